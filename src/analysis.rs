@@ -1,0 +1,272 @@
+//! From a solution to what it means: contact states, the Theorem 5.1 check, the order parameter.
+//!
+//! # Deciding solid or broken
+//! An interior-point solution never has `θ_e = 0` exactly, and in these problems most contacts
+//! are degenerate (`θ_e = λ_e = 0`), so a bare threshold on `θ` is wrong both ways. The decision
+//! uses the primal-dual pair `(θ̃_e, λ̃_e)` of the scaled problem. Near the end of the central
+//! path `θ̃_e λ̃_e ≈ μ` for every contact, with `μ` at the solver tolerance `τ`, so
+//! - a strictly active contact has `λ̃_e = O(1)` and `θ̃_e ≈ μ/λ̃_e`: `θ̃ ≪ λ̃`;
+//! - a degenerate active contact has `θ̃_e ≈ λ̃_e ≈ √μ`;
+//! - a broken contact has `θ̃_e = O(gap)` and `λ̃_e ≈ μ/θ̃_e`: `θ̃ ≫ λ̃`.
+//!
+//! The margin `m_e = log10(θ̃_e / max(λ̃_e, √τ))` puts all three on one axis: solid when
+//! `m_e <= -1` (the elongation is at least ten times below the multiplier or the degenerate
+//! level `√τ`), broken when `m_e >= 1` and `θ̃_e >= 10 √τ`, and *undecided* in between: the
+//! output at this tolerance cannot tell (a tighter tolerance or the exact mode can). `|m_e|`
+//! is the per-contact decision margin in decades.
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+use crate::boundary::Boundary;
+use crate::graph::ContactGraph;
+use crate::problem::Problem;
+use crate::solve::Solution;
+
+/// Solid-like (active) or broken (inactive), or undecidable from this solution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum State {
+    /// `θ_e = 0`: the constraint is active.
+    Solid,
+    /// `θ_e > 0`: the contact opened.
+    Broken,
+    /// The solution at this tolerance cannot tell.
+    Undecided,
+}
+
+/// The split of solid-like contacts (MODEL.md, "Contact states").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Motion {
+    /// `u_j - u_i = 0`: the pair moves as one translation.
+    Stuck,
+    /// `u_j - u_i ⊥ q_e`, not zero: the pair slides (an infinitesimal relative rotation).
+    Sheared,
+}
+
+/// The decision for one contact.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ContactState {
+    /// The state.
+    pub state: State,
+    /// For solid contacts, stuck or sheared.
+    pub motion: Option<Motion>,
+    /// The margin `m_e` in decades (negative: solid side; positive: broken side).
+    pub margin: f64,
+    /// Tangential relative displacement `s_e = (u_j - u_i) · q_e^⊥`, physical units.
+    pub tangential: f64,
+}
+
+/// Tolerances of the classification, all relative to the scaled problem.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Thresholds {
+    /// The solver tolerance `τ`.
+    pub tolerance: f64,
+    /// `√τ`: the level of degenerate pairs.
+    pub degenerate: f64,
+    /// Decades of margin needed for a decision.
+    pub decades: f64,
+    /// `|u_j - u_i|` below this (relative to the wall-motion scale) is stuck.
+    pub stuck: f64,
+}
+
+impl Thresholds {
+    /// The thresholds for solver tolerance `tolerance`.
+    pub fn for_tolerance(tolerance: f64) -> Self {
+        Thresholds {
+            tolerance,
+            degenerate: tolerance.sqrt(),
+            decades: 1.0,
+            stuck: tolerance.sqrt(),
+        }
+    }
+}
+
+/// Classifies every edge. Edges joining two boundary particles have exact data: solid when
+/// `|a_e|` is zero within the tolerance, broken otherwise.
+pub fn contact_states(
+    problem: &Problem,
+    graph: &ContactGraph,
+    solution: &Solution,
+    displacements: &[Vector2<f64>],
+    thresholds: &Thresholds,
+) -> Vec<ContactState> {
+    graph
+        .edges()
+        .iter()
+        .enumerate()
+        .map(|(e, &[i, j])| {
+            let (theta, lambda) = match problem.row_of_edge[e] {
+                Some(r) => (solution.theta[r], solution.lambda[r].max(0.0)),
+                None => (problem.a[e] / problem.scale, 0.0),
+            };
+            let exact = problem.row_of_edge[e].is_none();
+            let (state, margin) = decide(theta, lambda, exact, thresholds);
+            let rel = displacements[j] - displacements[i];
+            let q = problem.directions[e];
+            let tangential = rel.dot(&Vector2::new(-q.y, q.x));
+            let motion = (state == State::Solid).then(|| {
+                if rel.norm() <= thresholds.stuck * problem.scale {
+                    Motion::Stuck
+                } else {
+                    Motion::Sheared
+                }
+            });
+            ContactState {
+                state,
+                motion,
+                margin,
+                tangential,
+            }
+        })
+        .collect()
+}
+
+/// The decision rule of the module docs, on the scaled pair `(θ̃, λ̃)`.
+pub fn decide(theta: f64, lambda: f64, exact: bool, t: &Thresholds) -> (State, f64) {
+    if exact {
+        // Boundary-boundary edges: θ is data, rounding only.
+        let zero = 1e-12;
+        let margin = (theta.abs().max(1e-300) / zero).log10();
+        return if theta.abs() <= zero {
+            (State::Solid, margin)
+        } else {
+            (State::Broken, margin)
+        };
+    }
+    let theta_pos = theta.max(1e-300);
+    let reference = lambda.max(t.degenerate);
+    let margin = (theta_pos / reference).log10();
+    let state = if margin <= -t.decades {
+        State::Solid
+    } else if margin >= t.decades && theta >= 10.0 * t.degenerate {
+        State::Broken
+    } else {
+        State::Undecided
+    };
+    (state, margin)
+}
+
+/// The Theorem 5.1 verdict.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Theorem {
+    /// `true`: every interior vertex has two solid, non-collinear contacts; `false`: some has
+    /// not; `null`: no certain violation, but undecided contacts leave some vertex open.
+    pub holds: Option<bool>,
+    /// Interior ids with fewer than two solid, non-collinear contacts, even counting every
+    /// undecided contact as solid.
+    pub violations: Vec<usize>,
+    /// Interior ids whose verdict depends on undecided contacts.
+    pub undecided: Vec<usize>,
+    /// `|q × q'|` below this counts as collinear.
+    pub collinearity_tolerance: f64,
+}
+
+/// Whether two solid contacts among `dirs` are non-collinear.
+fn spans_plane(dirs: &[Vector2<f64>], tolerance: f64) -> bool {
+    for a in 0..dirs.len() {
+        for b in a + 1..dirs.len() {
+            if (dirs[a].x * dirs[b].y - dirs[a].y * dirs[b].x).abs() > tolerance {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Checks the conclusion of Theorem 5.1 at every interior vertex.
+///
+/// # Runtime
+/// `O(Σ deg²)`, linear for bounded degree.
+pub fn theorem(
+    problem: &Problem,
+    graph: &ContactGraph,
+    boundary: &Boundary,
+    states: &[ContactState],
+) -> Theorem {
+    let tolerance = 1e-12;
+    let mut violations = Vec::new();
+    let mut undecided = Vec::new();
+    for &i in &boundary.interior {
+        let mut sure = Vec::new();
+        let mut maybe = Vec::new();
+        for &(_, e) in graph.incident(i) {
+            match states[e].state {
+                State::Solid => sure.push(problem.directions[e]),
+                State::Undecided => maybe.push(problem.directions[e]),
+                State::Broken => {}
+            }
+        }
+        if spans_plane(&sure, tolerance) {
+            continue;
+        }
+        sure.extend(maybe);
+        if spans_plane(&sure, tolerance) {
+            undecided.push(i);
+        } else {
+            violations.push(i);
+        }
+    }
+    let holds = if !violations.is_empty() {
+        Some(false)
+    } else if !undecided.is_empty() {
+        None
+    } else {
+        Some(true)
+    };
+    Theorem {
+        holds,
+        violations,
+        undecided,
+        collinearity_tolerance: tolerance,
+    }
+}
+
+/// The order parameter `ρ(i, k)` (Def. 6.2): solid edges over all edges among the vertices
+/// within `k` hops of `i` (an edge counts when both ends are in the ball); `None` when the ball
+/// holds no edge.
+///
+/// # Runtime
+/// `O(N · |ball| · degree)`: a breadth-first search per vertex.
+pub fn order_parameter(graph: &ContactGraph, states: &[ContactState], k: usize) -> Vec<Option<f64>> {
+    let n = graph.vertex_count();
+    let mut stamp = vec![usize::MAX; n];
+    let mut ball = Vec::new();
+    (0..n)
+        .map(|i| {
+            ball.clear();
+            ball.push(i);
+            stamp[i] = i;
+            let mut frontier = 0;
+            for _ in 0..k {
+                let end = ball.len();
+                if frontier == end {
+                    break;
+                }
+                for b in frontier..end {
+                    let v = ball[b];
+                    for &(w, _) in graph.incident(v) {
+                        if stamp[w] != i {
+                            stamp[w] = i;
+                            ball.push(w);
+                        }
+                    }
+                }
+                frontier = end;
+            }
+            let (mut all, mut solid) = (0usize, 0usize);
+            for &v in &ball {
+                for &(w, e) in graph.incident(v) {
+                    if w > v && stamp[w] == i {
+                        all += 1;
+                        if states[e].state == State::Solid {
+                            solid += 1;
+                        }
+                    }
+                }
+            }
+            (all > 0).then(|| solid as f64 / all as f64)
+        })
+        .collect()
+}

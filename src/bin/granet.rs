@@ -1,0 +1,113 @@
+//! The `granet` command line.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use granet::{Error, Scene};
+
+#[derive(Parser)]
+#[command(name = "granet", version, about = "Solid and broken contacts of a pre-stressed 2D granular packing")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Solve a scene (the embedded dilatant shear box when none is given).
+    Run {
+        /// The scene file (TOML, or JSON when it ends in .json).
+        scene: Option<PathBuf>,
+        /// Write the result JSON to this file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print the result JSON to stdout instead of the summary.
+        #[arg(long)]
+        json: bool,
+        /// Draw the network into this .svg file.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
+    /// Check the paper's hypotheses only; no QP is assembled or solved.
+    Check {
+        /// The scene file.
+        scene: PathBuf,
+        /// Print the result JSON to stdout instead of the summary.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print the embedded default scene.
+    DefaultScene,
+}
+
+fn load(path: Option<&PathBuf>) -> Result<Scene, Error> {
+    match path {
+        Some(p) => Scene::from_file(p),
+        None => Ok(Scene::default_scene()),
+    }
+}
+
+fn emit(report: &granet::Report, json: bool, out: Option<&PathBuf>) -> Result<(), Error> {
+    let text = report.to_json();
+    if let Some(path) = out {
+        std::fs::write(path, &text).map_err(|e| Error::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+    }
+    let stdout = std::io::stdout();
+    let mut lock = stdout.lock();
+    let printed = if json {
+        writeln!(lock, "{text}")
+    } else {
+        write!(lock, "{}", report.summary())
+    };
+    // A closed pipe is not an error of the run.
+    let _ = printed;
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
+        }
+    };
+    let result = match &cli.command {
+        Command::Run {
+            scene,
+            out,
+            json,
+            plot,
+        } => load(scene.as_ref()).and_then(|mut scene| {
+            if let Some(p) = plot {
+                scene.outputs.plot = p.display().to_string();
+                scene.validate()?;
+            }
+            let report = granet::run(&scene)?;
+            emit(&report, *json, out.as_ref())?;
+            Ok(report.status == "optimal")
+        }),
+        Command::Check { scene, json } => load(Some(scene)).and_then(|scene| {
+            let report = granet::check(&scene)?;
+            emit(&report, *json, None)?;
+            Ok(true)
+        }),
+        Command::DefaultScene => {
+            print!("{}", granet::scene::DEFAULT_SCENE);
+            Ok(true)
+        }
+    };
+    match result {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(1),
+        Err(e) => {
+            eprintln!("granet: error: {e}");
+            ExitCode::from(if e.is_bad_input() { 2 } else { 1 })
+        }
+    }
+}

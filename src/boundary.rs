@@ -1,0 +1,223 @@
+//! Boundary groups and their prescribed rigid motions `u = c + alpha K (x - x*)`.
+
+use nalgebra::{Point2, Vector2};
+
+use crate::error::{Error, Result};
+use crate::graph::ContactGraph;
+use crate::packing::Packing;
+use crate::scene::GroupSpec;
+
+/// `K v` with `K = [[0, 1], [-1, 0]]`: a clockwise quarter turn.
+pub fn quarter_turn(v: Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(v.y, -v.x)
+}
+
+/// One boundary group with its rigid motion.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    /// The name used in messages and reports.
+    pub name: String,
+    /// Member ids, ascending.
+    pub members: Vec<usize>,
+    /// The translation `c`.
+    pub translate: Vector2<f64>,
+    /// The infinitesimal rotation `alpha` (clockwise positive).
+    pub rotate: f64,
+    /// The centre of rotation `x*`.
+    pub about: Point2<f64>,
+}
+
+impl Group {
+    /// The displacement the group prescribes at `x`.
+    pub fn displacement(&self, x: &Point2<f64>) -> Vector2<f64> {
+        self.translate + self.rotate * quarter_turn(x - self.about)
+    }
+}
+
+/// Which particles are boundary, their prescribed displacements, and the interior numbering.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Boundary {
+    /// The groups, in scene order.
+    pub groups: Vec<Group>,
+    /// The group of each particle (`None`: interior).
+    pub group_of: Vec<Option<usize>>,
+    /// Prescribed displacement of each particle (zero for interior ones).
+    pub prescribed: Vec<Vector2<f64>>,
+    /// Interior particle ids, ascending; interior particle `interior[k]` owns unknowns `2k, 2k+1`.
+    pub interior: Vec<usize>,
+    /// The interior index of each particle.
+    pub column: Vec<Option<usize>>,
+}
+
+impl Boundary {
+    /// Resolves the scene's groups against the packing.
+    pub fn from_spec(packing: &Packing, specs: &[GroupSpec]) -> Result<Self> {
+        let n = packing.len();
+        let mut group_of: Vec<Option<usize>> = vec![None; n];
+        let mut groups = Vec::with_capacity(specs.len());
+        for (k, spec) in specs.iter().enumerate() {
+            let name = spec.label(k);
+            let mut members = match (&spec.particles, spec.side) {
+                (Some(ids), _) => ids.clone(),
+                (None, Some(side)) => match &packing.lattice {
+                    Some(lattice) => lattice.side(side),
+                    None => {
+                        return Err(Error::field(
+                            format!("groups[{k}].side ({name})"),
+                            "`side` selects particles of a generated packing",
+                        ))
+                    }
+                },
+                (None, None) => {
+                    return Err(Error::field(
+                        format!("groups[{k}] ({name})"),
+                        "give `particles` or `side`",
+                    ))
+                }
+            };
+            if members.is_empty() {
+                return Err(Error::field(
+                    format!("groups[{k}].particles ({name})"),
+                    "the group has no particles",
+                ));
+            }
+            members.sort_unstable();
+            for w in members.windows(2) {
+                if w[0] == w[1] {
+                    return Err(Error::field(
+                        format!("groups[{k}].particles ({name})"),
+                        format!("particle {} is listed twice", w[0]),
+                    ));
+                }
+            }
+            for &id in &members {
+                if id >= n {
+                    return Err(Error::ParticleOutOfRange {
+                        field: format!("groups[{k}].particles ({name})"),
+                        id,
+                        count: n,
+                    });
+                }
+                if let Some(other) = group_of[id] {
+                    return Err(Error::ParticleInTwoGroups {
+                        particle: id,
+                        first: groups_label(&groups, other),
+                        second: name,
+                    });
+                }
+                group_of[id] = Some(k);
+            }
+            let about = match spec.about {
+                Some([x, y]) => Point2::new(x, y),
+                None => centroid(members.iter().map(|&i| packing.centres[i])),
+            };
+            groups.push(Group {
+                name,
+                members,
+                translate: Vector2::new(spec.translate[0], spec.translate[1]),
+                rotate: spec.rotate,
+                about,
+            });
+        }
+        let prescribed = (0..n)
+            .map(|i| match group_of[i] {
+                Some(g) => groups[g].displacement(&packing.centres[i]),
+                None => Vector2::zeros(),
+            })
+            .collect();
+        let interior: Vec<usize> = (0..n).filter(|&i| group_of[i].is_none()).collect();
+        let mut column = vec![None; n];
+        for (k, &i) in interior.iter().enumerate() {
+            column[i] = Some(k);
+        }
+        Ok(Boundary {
+            groups,
+            group_of,
+            prescribed,
+            interior,
+            column,
+        })
+    }
+
+    /// Whether particle `i` is in a group.
+    pub fn is_boundary(&self, i: usize) -> bool {
+        self.group_of[i].is_some()
+    }
+
+    /// The length scale of the wall motion: the largest prescribed displacement, or, when every
+    /// wall is at rest, `fallback` (so that relative tolerances stay meaningful for `u = 0`).
+    pub fn motion_scale(&self, fallback: f64) -> f64 {
+        let w = self.prescribed.iter().map(|u| u.norm()).fold(0.0, f64::max);
+        if w > 0.0 {
+            w
+        } else {
+            fallback
+        }
+    }
+
+    /// The elongations `a_e = (g_j - g_i) . q_e` that the walls alone impose on the edges whose
+    /// two ends are boundary particles, as `(edge id, a_e)`.
+    pub fn boundary_elongations(
+        &self,
+        graph: &ContactGraph,
+        directions: &[Vector2<f64>],
+    ) -> Vec<(usize, f64)> {
+        graph
+            .edges()
+            .iter()
+            .enumerate()
+            .filter(|(_, &[i, j])| self.is_boundary(i) && self.is_boundary(j))
+            .map(|(e, &[i, j])| (e, (self.prescribed[j] - self.prescribed[i]).dot(&directions[e])))
+            .collect()
+    }
+
+    /// Fails with [`Error::Interpenetration`] when the walls shorten a boundary-boundary edge by
+    /// more than `tolerance` (absolute, a length).
+    pub fn check_interpenetration(
+        &self,
+        graph: &ContactGraph,
+        directions: &[Vector2<f64>],
+        tolerance: f64,
+    ) -> Result<()> {
+        let mut bad: Vec<(usize, usize, f64)> = self
+            .boundary_elongations(graph, directions)
+            .into_iter()
+            .filter(|&(_, a)| a < -tolerance)
+            .map(|(e, a)| (graph.edges()[e][0], graph.edges()[e][1], a))
+            .collect();
+        if bad.is_empty() {
+            return Ok(());
+        }
+        bad.sort_by(|x, y| x.2.total_cmp(&y.2));
+        bad.truncate(20);
+        Err(Error::Interpenetration { edges: bad })
+    }
+
+    /// Checks the invariants: every member id in range and in one group only.
+    pub fn sanity_check(&self) -> Result<()> {
+        for (g, group) in self.groups.iter().enumerate() {
+            for &i in &group.members {
+                if self.group_of.get(i) != Some(&Some(g)) {
+                    return Err(Error::field(
+                        format!("groups[{g}]"),
+                        format!("particle {i} is not recorded in its group"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn groups_label(groups: &[Group], index: usize) -> String {
+    groups[index].name.clone()
+}
+
+fn centroid(points: impl Iterator<Item = Point2<f64>>) -> Point2<f64> {
+    let (mut sum, mut count) = (Vector2::zeros(), 0.0);
+    for p in points {
+        sum += p.coords;
+        count += 1.0;
+    }
+    Point2::from(sum / count)
+}

@@ -1,0 +1,73 @@
+//! # granet
+//!
+//! How a dense, pre-stressed 2D granular packing deforms when its walls move, and which contacts
+//! stay solid and which break: the network model of Ariyawansa, Berlyand and Panchenko, "A
+//! network model for granular statics with impenetrability constraints" (Networks and
+//! Heterogeneous Media 3 (2008) 125).
+//!
+//! ## The model in five lines
+//! - Disks `x_i, a_i` form a contact graph Γ (the Delaunay graph, touching pairs, or given edges).
+//! - Boundary groups move rigidly: `u_i = c + α K (x_i - x*)`, `K = [[0, 1], [-1, 0]]`.
+//! - Elongations `t_e = (u_j - u_i) · q_e`, `q_e = (x_j - x_i)/|x_j - x_i|`, pre-stress `d_e = d δ_e`.
+//! - Interior displacements minimize `Q = 1/2 d⁻³ Σ_e (t_e - d_e)²` subject to `t_e >= 0`.
+//! - Active constraints (`t_e = 0`) are solid-like contacts, inactive ones broken; Theorem 5.1:
+//!   under its hypotheses every interior disk keeps two solid, non-collinear contacts.
+//!
+//! ## Example
+//! ```
+//! use granet::Scene;
+//!
+//! let scene = Scene::from_toml_str(r#"
+//!     [packing]
+//!     generator = { kind = "hex", nx = 8, ny = 8, radius = 0.5, jitter = 0.05, seed = 3 }
+//!     [[groups]]
+//!     side = "bottom"
+//!     [[groups]]
+//!     side = "top"
+//!     translate = [0.02, 0.02]
+//!     [[groups]]
+//!     side = "left"
+//!     translate = [0.01, 0.01]
+//!     [[groups]]
+//!     side = "right"
+//!     translate = [0.01, 0.01]
+//!     [model]
+//!     d = 1e4
+//! "#)?;
+//! let report = granet::run(&scene)?;
+//! assert_eq!(report.status, "optimal");
+//! assert!(report.solver.as_ref().unwrap().kkt.dual < 1e-6);
+//! let states = report.states.unwrap();
+//! assert_eq!(states.solid + states.broken + states.undecided, report.edges);
+//! # Ok::<(), granet::Error>(())
+//! ```
+//!
+//! The stages are also public, one module each, in the order data flows:
+//! [`scene`] → [`packing`], [`graph`], [`boundary`] → [`checks`] → [`problem`] → [`solve`] →
+//! [`analysis`] → [`output`]; [`pipeline`] runs them.
+//!
+//! ## Cargo features
+//! - `cli`: the `granet` command line (`cargo build --release --features cli`), with clap.
+//! - `python`: the Python module `granet._core` (pyo3); not pulled by `cargo add granet`.
+//! - `proptest`: property-testing strategies for scenes.
+#![warn(missing_docs)]
+#![deny(rustdoc::broken_intra_doc_links)]
+#![forbid(unsafe_code)]
+
+pub mod analysis;
+pub mod boundary;
+pub mod checks;
+pub mod error;
+pub mod graph;
+pub mod output;
+pub mod packing;
+pub mod pipeline;
+pub mod plot;
+pub mod problem;
+pub mod scene;
+pub mod solve;
+
+pub use error::{Error, Result};
+pub use output::Report;
+pub use pipeline::{check, run, run_detailed, Built, Outcome};
+pub use scene::Scene;

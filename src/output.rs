@@ -1,0 +1,235 @@
+//! The result: what a run reports, in the shape of the result JSON of `CONTRACT.md`.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+/// One stage that ran, with its wall-clock time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Stage {
+    /// `build`, `checks`, `assemble`, `solve`, `solve.clarabel`, `analysis`, `output`.
+    pub name: String,
+    /// Seconds.
+    pub seconds: f64,
+}
+
+/// One contact in canonical edge order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Contact {
+    /// Smaller end.
+    pub i: usize,
+    /// Larger end.
+    pub j: usize,
+    /// `θ_e = (u_j - u_i) · q_e`, physical length.
+    pub elongation: f64,
+    /// `μ_e = d⁻³ λ_e`, energy units.
+    pub reaction: f64,
+    /// `solid`, `broken` or `undecided`.
+    pub state: String,
+    /// For solid contacts: `stuck` or `sheared`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motion: Option<String>,
+    /// Tangential relative displacement `(u_j - u_i) · q_e^⊥`.
+    pub tangential: f64,
+    /// Decision margin in decades (negative: solid side).
+    pub margin: f64,
+}
+
+/// KKT residuals, relative to the data's scale.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct KktReport {
+    /// Most negative elongation over the wall-motion scale.
+    pub primal: f64,
+    /// Stationarity (and sign of the multipliers), relative.
+    pub dual: f64,
+    /// Complementarity, relative.
+    pub complementarity: f64,
+}
+
+/// What the solver did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolverReport {
+    /// `clarabel` or `cholesky`.
+    pub name: String,
+    /// `lifted` or `reduced` for clarabel.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub form: Option<String>,
+    /// The solver's own status word.
+    pub status: String,
+    /// Iterations.
+    pub iterations: u32,
+    /// The tolerance asked for.
+    pub tolerance: f64,
+    /// Residuals computed by granet from the returned point.
+    pub kkt: KktReport,
+    /// The length scale `s` of the nondimensionalization (the largest wall displacement).
+    pub length_scale: f64,
+    /// The certificate of the exact mode; `verified` is false for interior-point output.
+    pub certificate: Certificate,
+}
+
+/// The KKT certificate of an exact solve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Certificate {
+    /// Whether an active set was identified and its KKT conditions verified.
+    pub verified: bool,
+}
+
+/// Counts of contact states.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StateCounts {
+    /// Solid-like contacts.
+    pub solid: usize,
+    /// Of them, stuck.
+    pub stuck: usize,
+    /// Of them, sheared.
+    pub sheared: usize,
+    /// Broken contacts.
+    pub broken: usize,
+    /// Contacts the output cannot decide.
+    pub undecided: usize,
+}
+
+/// One hypothesis check: a verdict with its evidence.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Check {
+    /// `true`, `false`, or `null` (undecided, with the reason in `detail`).
+    pub holds: Option<bool>,
+    /// For `true`: a certificate where one exists; for `false`: the vertices or edges that
+    /// break it.
+    #[serde(skip_serializing_if = "serde_json::Value::is_null", default)]
+    pub witness: serde_json::Value,
+    /// What was decided and how.
+    pub detail: String,
+}
+
+/// The result of a run or a check.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    /// The scene's name.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// `optimal`, `infeasible`, `solver_failed` or `not_solved`.
+    pub status: String,
+    /// Why the status is not `optimal`, when it is not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub message: Option<String>,
+    /// Number of particles.
+    pub particles: usize,
+    /// Number of interior particles.
+    pub interior: usize,
+    /// Number of contacts (edges of Γ).
+    pub edges: usize,
+    /// The stages that ran, in order.
+    pub stages: Vec<Stage>,
+    /// Displacement of every particle (absent when nothing was solved).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub displacements: Option<Vec<[f64; 2]>>,
+    /// Per contact, in canonical edge order.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contacts: Option<Vec<Contact>>,
+    /// Counts of the contact states.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub states: Option<StateCounts>,
+    /// The energy `Q`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy: Option<f64>,
+    /// What the solver did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub solver: Option<SolverReport>,
+    /// The Theorem 5.1 check.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub theorem: Option<crate::analysis::Theorem>,
+    /// One entry per hypothesis.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hypotheses: Option<BTreeMap<String, Check>>,
+    /// Per `k`, per particle (`null` where the ball holds no edge).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub order_parameter: Option<BTreeMap<String, Vec<Option<f64>>>>,
+}
+
+impl Report {
+    /// The result JSON, pretty-printed.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("reports serialize")
+    }
+
+    /// The seconds of a stage, if it ran.
+    pub fn stage_seconds(&self, name: &str) -> Option<f64> {
+        self.stages.iter().find(|s| s.name == name).map(|s| s.seconds)
+    }
+
+    /// The names of the stages that ran, in order.
+    pub fn stage_names(&self) -> Vec<&str> {
+        self.stages.iter().map(|s| s.name.as_str()).collect()
+    }
+
+    /// A short human summary.
+    pub fn summary(&self) -> String {
+        let mut out = String::new();
+        if let Some(name) = &self.name {
+            out += &format!("scene      {name}\n");
+        }
+        out += &format!(
+            "particles  {} ({} interior), contacts {}\n",
+            self.particles, self.interior, self.edges
+        );
+        out += &format!("status     {}", self.status);
+        if let Some(m) = &self.message {
+            out += &format!(": {m}");
+        }
+        out += "\n";
+        if let Some(s) = &self.states {
+            out += &format!(
+                "contacts   {} solid ({} stuck, {} sheared), {} broken, {} undecided\n",
+                s.solid, s.stuck, s.sheared, s.broken, s.undecided
+            );
+        }
+        if let Some(solver) = &self.solver {
+            out += &format!(
+                "solver     {}{} {} in {} iterations; KKT primal {:.1e}, dual {:.1e}, complementarity {:.1e}\n",
+                solver.name,
+                solver.form.as_ref().map(|f| format!(" ({f})")).unwrap_or_default(),
+                solver.status,
+                solver.iterations,
+                solver.kkt.primal,
+                solver.kkt.dual,
+                solver.kkt.complementarity
+            );
+        }
+        if let Some(e) = self.energy {
+            out += &format!("energy     {e:.6e}\n");
+        }
+        if let Some(t) = &self.theorem {
+            let verdict = match t.holds {
+                Some(true) => "holds".to_string(),
+                Some(false) => format!(
+                    "fails at {} interior particle(s): {:?}",
+                    t.violations.len(),
+                    &t.violations[..t.violations.len().min(10)]
+                ),
+                None => format!(
+                    "undecided at {} interior particle(s)",
+                    t.undecided.len()
+                ),
+            };
+            out += &format!("theorem    {verdict}\n");
+        }
+        if let Some(h) = &self.hypotheses {
+            let fmt = |v: Option<bool>| match v {
+                Some(true) => "yes",
+                Some(false) => "NO",
+                None => "?",
+            };
+            let list: Vec<String> = h.iter().map(|(k, c)| format!("{k} {}", fmt(c.holds))).collect();
+            out += &format!("hypotheses {}\n", list.join(", "));
+        }
+        let stages: Vec<String> = self
+            .stages
+            .iter()
+            .map(|s| format!("{} {:.3}s", s.name, s.seconds))
+            .collect();
+        out += &format!("stages     {}\n", stages.join(", "));
+        out
+    }
+}

@@ -1,0 +1,349 @@
+//! The one-way pipeline: scene → build (packing, contact graph, boundary) → checks → assemble →
+//! solve → analysis → output. Each stage runs only when the scene calls for it, and the report
+//! lists what ran with its seconds.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use nalgebra::Vector2;
+
+use crate::analysis::{self, ContactState, Motion, State, Thresholds};
+use crate::boundary::Boundary;
+use crate::checks;
+use crate::error::Result;
+use crate::graph::ContactGraph;
+use crate::output::{
+    Certificate, Contact, KktReport, Report, SolverReport, Stage, StateCounts,
+};
+use crate::packing::Packing;
+use crate::problem::{resolve_delta, Problem};
+use crate::scene::{QpForm, Scene};
+use crate::solve::{self, Solution, Status};
+
+/// Relative tolerance below which a wall motion that shortens a boundary-boundary edge counts
+/// as rounding (relative to the wall-motion scale).
+pub const INTERPENETRATION_TOLERANCE: f64 = 1e-12;
+
+/// The geometry of a scene: validated particles, contact graph, boundary, per-edge `δ`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Built {
+    /// The particles.
+    pub packing: Packing,
+    /// The contact graph.
+    pub graph: ContactGraph,
+    /// Boundary groups and prescribed motions.
+    pub boundary: Boundary,
+    /// `δ_e` in canonical edge order.
+    pub delta: Vec<f64>,
+}
+
+impl Built {
+    /// Builds the packing, the contact graph and the boundary, and rejects wall motions that
+    /// make boundary particles interpenetrate.
+    pub fn new(scene: &Scene) -> Result<Self> {
+        let packing = Packing::from_spec(&scene.packing)?;
+        let boundary = Boundary::from_spec(&packing, &scene.groups)?;
+        let graph = ContactGraph::from_spec(&packing, &scene.contacts)?;
+        let delta = resolve_delta(&scene.model.delta, graph.edge_count())?;
+        let directions = graph.directions(&packing.centres);
+        let scale = boundary.motion_scale(packing.mean_radius());
+        boundary.check_interpenetration(&graph, &directions, INTERPENETRATION_TOLERANCE * scale)?;
+        Ok(Built {
+            packing,
+            graph,
+            boundary,
+            delta,
+        })
+    }
+
+    /// Assembles the problem of the scene's `[model]` and `[effects]`.
+    pub fn assemble(&self, scene: &Scene) -> Problem {
+        Problem::assemble(
+            &self.packing,
+            &self.graph,
+            &self.boundary,
+            &self.delta,
+            &scene.model,
+            &scene.effects,
+        )
+    }
+}
+
+/// Everything a run computed, for library users who want more than the report.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// The geometry.
+    pub built: Built,
+    /// The assembled problem (absent for `check`).
+    pub problem: Option<Problem>,
+    /// The solution (absent for `check`).
+    pub solution: Option<Solution>,
+    /// Contact states (absent when no output needs them).
+    pub states: Option<Vec<ContactState>>,
+    /// Displacements of every particle (absent for `check`).
+    pub displacements: Option<Vec<Vector2<f64>>>,
+    /// The report.
+    pub report: Report,
+}
+
+struct Timer {
+    stages: Vec<Stage>,
+    start: Instant,
+}
+
+impl Timer {
+    fn new() -> Self {
+        Timer {
+            stages: Vec::new(),
+            start: Instant::now(),
+        }
+    }
+    fn lap(&mut self, name: &str) {
+        let now = Instant::now();
+        self.stages.push(Stage {
+            name: name.to_string(),
+            seconds: (now - self.start).as_secs_f64(),
+        });
+        self.start = Instant::now();
+    }
+    fn record(&mut self, name: &str, seconds: f64) {
+        self.stages.push(Stage {
+            name: name.to_string(),
+            seconds,
+        });
+    }
+}
+
+fn base_report(scene: &Scene, built: &Built, status: &str) -> Report {
+    Report {
+        name: scene.name.clone(),
+        status: status.to_string(),
+        message: None,
+        particles: built.packing.len(),
+        interior: built.boundary.interior.len(),
+        edges: built.graph.edge_count(),
+        stages: Vec::new(),
+        displacements: None,
+        contacts: None,
+        states: None,
+        energy: None,
+        solver: None,
+        theorem: None,
+        hypotheses: None,
+        order_parameter: None,
+    }
+}
+
+/// Runs the stages `build` and `checks` only: the hypotheses report, no QP.
+///
+/// # Examples
+/// ```
+/// let scene = granet::Scene::default_scene();
+/// let report = granet::check(&scene)?;
+/// assert_eq!(report.stage_names(), ["build", "checks"]);
+/// assert!(report.displacements.is_none());
+/// # Ok::<(), granet::Error>(())
+/// ```
+pub fn check(scene: &Scene) -> Result<Report> {
+    let mut timer = Timer::new();
+    let built = Built::new(scene)?;
+    timer.lap("build");
+    let hypotheses = checks::hypotheses(&built, scene);
+    timer.lap("checks");
+    let mut report = base_report(scene, &built, "not_solved");
+    report.hypotheses = Some(hypotheses);
+    report.stages = timer.stages;
+    Ok(report)
+}
+
+/// Runs a scene through every stage it calls for and returns the report.
+///
+/// # Examples
+/// ```
+/// let scene = granet::Scene::default_scene();
+/// let report = granet::run(&scene)?;
+/// assert_eq!(report.status, "optimal");
+/// # Ok::<(), granet::Error>(())
+/// ```
+pub fn run(scene: &Scene) -> Result<Report> {
+    run_detailed(scene).map(|o| o.report)
+}
+
+/// Like [`run`], keeping every intermediate result.
+pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
+    scene.solve.validate()?;
+    let mut timer = Timer::new();
+    let built = Built::new(scene)?;
+    timer.lap("build");
+    let hypotheses = if scene.outputs.hypotheses {
+        let h = checks::hypotheses(&built, scene);
+        timer.lap("checks");
+        Some(h)
+    } else {
+        None
+    };
+    let problem = built.assemble(scene);
+    timer.lap("assemble");
+    let solution = if scene.effects.impenetrability {
+        let started = Instant::now();
+        let s = solve::solve_qp(&problem, &scene.solve);
+        let seconds = started.elapsed().as_secs_f64();
+        timer.lap("solve");
+        timer.record("solve.clarabel", seconds);
+        s
+    } else {
+        let started = Instant::now();
+        let s = solve::solve_unconstrained(&problem);
+        let seconds = started.elapsed().as_secs_f64();
+        timer.lap("solve");
+        timer.record("solve.cholesky", seconds);
+        s
+    };
+    let displacements = problem.displacements(&built.boundary, &solution.z);
+    let outputs = &scene.outputs;
+    let solved = solution.status == Status::Optimal;
+    let wants_states = outputs.contacts || outputs.theorem || !outputs.order_parameter.is_empty();
+    let mut theorem = None;
+    let mut order = None;
+    let states = if solved && wants_states {
+        let thresholds = Thresholds::for_tolerance(if scene.effects.impenetrability {
+            scene.solve.tolerance
+        } else {
+            f64::EPSILON
+        });
+        let states = analysis::contact_states(
+            &problem,
+            &built.graph,
+            &solution,
+            &displacements,
+            &thresholds,
+        );
+        if outputs.theorem {
+            theorem = Some(analysis::theorem(&problem, &built.graph, &built.boundary, &states));
+        }
+        if !outputs.order_parameter.is_empty() {
+            let mut map = BTreeMap::new();
+            for &k in &outputs.order_parameter {
+                map.insert(k.to_string(), analysis::order_parameter(&built.graph, &states, k));
+            }
+            order = Some(map);
+        }
+        timer.lap("analysis");
+        Some(states)
+    } else {
+        None
+    };
+    let mut report = base_report(scene, &built, status_word(solution.status));
+    report.hypotheses = hypotheses;
+    if !solved {
+        report.message = Some(match solution.status {
+            Status::Infeasible => "no interior motion keeps every contact from shortening: the constraint set is empty".to_string(),
+            _ => format!("the solver stopped without a solution: {}", solution.detail),
+        });
+    }
+    let elongations = problem.elongations(&solution.theta);
+    if solved {
+        report.displacements = Some(displacements.iter().map(|u| [u.x, u.y]).collect());
+        report.energy = Some(problem.energy(&elongations));
+    }
+    report.solver = Some(SolverReport {
+        name: solution.solver.to_string(),
+        form: solution.form.map(|f| match f {
+            QpForm::Lifted => "lifted".to_string(),
+            QpForm::Reduced => "reduced".to_string(),
+        }),
+        status: solution.detail.clone(),
+        iterations: solution.iterations,
+        tolerance: scene.solve.tolerance,
+        kkt: KktReport {
+            primal: solution.kkt.primal,
+            dual: solution.kkt.dual,
+            complementarity: solution.kkt.complementarity,
+        },
+        length_scale: problem.scale,
+        certificate: Certificate { verified: false },
+    });
+    if let Some(states) = &states {
+        report.states = Some(count_states(states));
+        if outputs.contacts {
+            let factor = problem.reaction_factor();
+            report.contacts = Some(
+                built
+                    .graph
+                    .edges()
+                    .iter()
+                    .enumerate()
+                    .map(|(e, &[i, j])| Contact {
+                        i,
+                        j,
+                        elongation: elongations[e],
+                        reaction: problem.row_of_edge[e]
+                            .map_or(0.0, |r| solution.lambda[r].max(0.0) * factor),
+                        state: state_word(states[e].state).to_string(),
+                        motion: states[e].motion.map(|m| match m {
+                            Motion::Stuck => "stuck".to_string(),
+                            Motion::Sheared => "sheared".to_string(),
+                        }),
+                        tangential: states[e].tangential,
+                        margin: states[e].margin,
+                    })
+                    .collect(),
+            );
+        }
+    }
+    report.theorem = theorem;
+    report.order_parameter = order;
+    if !outputs.plot.is_empty() {
+        crate::plot::write_svg(
+            &outputs.plot,
+            &built,
+            report.displacements.is_some().then_some(displacements.as_slice()),
+            states.as_deref(),
+        )?;
+    }
+    timer.lap("output");
+    report.stages = timer.stages;
+    Ok(Outcome {
+        built,
+        problem: Some(problem),
+        solution: Some(solution),
+        states,
+        displacements: Some(displacements),
+        report,
+    })
+}
+
+fn status_word(status: Status) -> &'static str {
+    match status {
+        Status::Optimal => "optimal",
+        Status::Infeasible => "infeasible",
+        Status::SolverFailed => "solver_failed",
+        Status::NotSolved => "not_solved",
+    }
+}
+
+fn state_word(state: State) -> &'static str {
+    match state {
+        State::Solid => "solid",
+        State::Broken => "broken",
+        State::Undecided => "undecided",
+    }
+}
+
+fn count_states(states: &[ContactState]) -> StateCounts {
+    let mut c = StateCounts::default();
+    for s in states {
+        match s.state {
+            State::Solid => {
+                c.solid += 1;
+                match s.motion {
+                    Some(Motion::Stuck) => c.stuck += 1,
+                    _ => c.sheared += 1,
+                }
+            }
+            State::Broken => c.broken += 1,
+            State::Undecided => c.undecided += 1,
+        }
+    }
+    c
+}

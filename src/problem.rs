@@ -1,0 +1,303 @@
+//! The reduced problem of paper §2.3, assembled and nondimensionalized.
+//!
+//! Unknowns `z` are the interior displacements, `θ = R z + a` the elongations. In physical units
+//! the problem is `min 1/2 d⁻³ |θ - d δ|²` subject to `θ >= 0`. Dividing by `d⁻²` and measuring
+//! lengths in the wall-motion scale `s` (MODEL.md, "Scaling") gives the form that is solved:
+//!
+//! ```text
+//! min  1/2 κ |θ̃|² - δ̃ · θ̃     s.t.  θ̃ = R z̃ + ã >= 0,     θ = s θ̃,  z = s z̃,  a = s ã,
+//! ```
+//!
+//! with `κ = s / d`, `δ̃ = δ` (with pre-stress) or `κ = 1`, `δ̃ = 0` (without). All
+//! coefficients are O(1) or smaller for any `d` and any unit of length. Only rows with an
+//! interior end enter; rows joining two boundary particles are constants (`θ_e = a_e`).
+
+use nalgebra::Vector2;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::boundary::Boundary;
+use crate::error::{Error, Result};
+use crate::graph::ContactGraph;
+use crate::packing::Packing;
+use crate::scene::{Delta, Effects, ModelSpec};
+
+/// A sparse matrix in compressed sparse column form, rows sorted within each column.
+pub type Csc = clarabel::algebra::CscMatrix<f64>;
+
+/// Resolves `[model].delta` to one value per edge in canonical order.
+pub fn resolve_delta(delta: &Delta, edges: usize) -> Result<Vec<f64>> {
+    match delta {
+        Delta::Constant(v) => Ok(vec![*v; edges]),
+        Delta::List(list) => {
+            if list.len() != edges {
+                return Err(Error::field(
+                    "model.delta",
+                    format!(
+                        "the list has {} values but the contact graph has {edges} edges",
+                        list.len()
+                    ),
+                ));
+            }
+            Ok(list.clone())
+        }
+        Delta::Uniform {
+            uniform: [lo, hi],
+            seed,
+        } => {
+            let mut rng = ChaCha8Rng::seed_from_u64(*seed);
+            Ok((0..edges)
+                .map(|_| lo + (hi - lo) * rng.random::<f64>())
+                .collect())
+        }
+    }
+}
+
+/// One row of `R`: an edge with at least one interior end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Row {
+    /// The edge id.
+    pub edge: usize,
+    /// Interior index of the `i` end (`None`: boundary).
+    pub from: Option<usize>,
+    /// Interior index of the `j` end.
+    pub to: Option<usize>,
+    /// `q_e`.
+    pub q: Vector2<f64>,
+}
+
+/// The assembled, nondimensionalized problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    /// Number of particles.
+    pub particles: usize,
+    /// Number of interior particles `n` (unknowns: `2n`).
+    pub interior: usize,
+    /// `q_e` for every edge.
+    pub directions: Vec<Vector2<f64>>,
+    /// The rows of `R` (edges with an interior end), in edge order.
+    pub rows: Vec<Row>,
+    /// For each edge, its row in `rows`, or `None` for boundary-boundary edges.
+    pub row_of_edge: Vec<Option<usize>>,
+    /// `a_e` for every edge, physical units.
+    pub a: Vec<f64>,
+    /// `d_e = d δ_e` for every edge (zero without pre-stress), physical units.
+    pub target: Vec<f64>,
+    /// `ã` on the rows.
+    pub a_scaled: Vec<f64>,
+    /// `δ̃` on the rows.
+    pub delta_scaled: Vec<f64>,
+    /// `κ`.
+    pub kappa: f64,
+    /// The length scale `s`.
+    pub scale: f64,
+    /// `d`.
+    pub d: f64,
+    /// Whether the pre-stress is on.
+    pub prestress: bool,
+}
+
+impl Problem {
+    /// Assembles the problem.
+    ///
+    /// # Runtime
+    /// `O(E)`.
+    pub fn assemble(
+        packing: &Packing,
+        graph: &ContactGraph,
+        boundary: &Boundary,
+        delta: &[f64],
+        model: &ModelSpec,
+        effects: &Effects,
+    ) -> Self {
+        let directions = graph.directions(&packing.centres);
+        let scale = boundary.motion_scale(packing.mean_radius());
+        let mut rows = Vec::with_capacity(graph.edge_count());
+        let mut row_of_edge = vec![None; graph.edge_count()];
+        let mut a = Vec::with_capacity(graph.edge_count());
+        for (e, &[i, j]) in graph.edges().iter().enumerate() {
+            let q = directions[e];
+            a.push((boundary.prescribed[j] - boundary.prescribed[i]).dot(&q));
+            let (from, to) = (boundary.column[i], boundary.column[j]);
+            if from.is_some() || to.is_some() {
+                row_of_edge[e] = Some(rows.len());
+                rows.push(Row {
+                    edge: e,
+                    from,
+                    to,
+                    q,
+                });
+            }
+        }
+        let target: Vec<f64> = if effects.prestress {
+            delta.iter().map(|&x| model.d * x).collect()
+        } else {
+            vec![0.0; graph.edge_count()]
+        };
+        let (kappa, delta_scaled) = if effects.prestress {
+            (scale / model.d, rows.iter().map(|r| delta[r.edge]).collect())
+        } else {
+            (1.0, vec![0.0; rows.len()])
+        };
+        let a_scaled = rows.iter().map(|r| a[r.edge] / scale).collect();
+        Problem {
+            particles: packing.len(),
+            interior: boundary.interior.len(),
+            directions,
+            rows,
+            row_of_edge,
+            a,
+            target,
+            a_scaled,
+            delta_scaled,
+            kappa,
+            scale,
+            d: model.d,
+            prestress: effects.prestress,
+        }
+    }
+
+    /// Number of unknowns `2n`.
+    pub fn unknowns(&self) -> usize {
+        2 * self.interior
+    }
+
+    /// `R z̃ + ã` on the rows.
+    pub fn theta(&self, z: &[f64]) -> Vec<f64> {
+        self.rows
+            .iter()
+            .zip(&self.a_scaled)
+            .map(|(r, &a)| {
+                let mut t = a;
+                if let Some(k) = r.to {
+                    t += r.q.x * z[2 * k] + r.q.y * z[2 * k + 1];
+                }
+                if let Some(k) = r.from {
+                    t -= r.q.x * z[2 * k] + r.q.y * z[2 * k + 1];
+                }
+                t
+            })
+            .collect()
+    }
+
+    /// `Rᵀ y` for `y` on the rows.
+    pub fn rt_mul(&self, y: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.unknowns()];
+        for (r, &v) in self.rows.iter().zip(y) {
+            if let Some(k) = r.to {
+                out[2 * k] += r.q.x * v;
+                out[2 * k + 1] += r.q.y * v;
+            }
+            if let Some(k) = r.from {
+                out[2 * k] -= r.q.x * v;
+                out[2 * k + 1] -= r.q.y * v;
+            }
+        }
+        out
+    }
+
+    /// The entries `(row, column, value)` of `R`.
+    pub fn r_triplets(&self) -> Vec<(usize, usize, f64)> {
+        let mut t = Vec::with_capacity(4 * self.rows.len());
+        for (row, r) in self.rows.iter().enumerate() {
+            if let Some(k) = r.from {
+                t.push((row, 2 * k, -r.q.x));
+                t.push((row, 2 * k + 1, -r.q.y));
+            }
+            if let Some(k) = r.to {
+                t.push((row, 2 * k, r.q.x));
+                t.push((row, 2 * k + 1, r.q.y));
+            }
+        }
+        t
+    }
+
+    /// The entries of one triangle of `RᵀR` (`upper`: row <= column), duplicates not summed.
+    pub fn normal_triplets(&self, upper: bool) -> Vec<(usize, usize, f64)> {
+        let mut t = Vec::with_capacity(10 * self.rows.len());
+        for r in &self.rows {
+            let q = [r.q.x, r.q.y];
+            let ends = [(r.from, -1.0), (r.to, 1.0)];
+            for &(a, sa) in &ends {
+                let Some(a) = a else { continue };
+                for &(b, sb) in &ends {
+                    let Some(b) = b else { continue };
+                    for (p, qp) in q.iter().enumerate() {
+                        for (c, qc) in q.iter().enumerate() {
+                            let (row, col) = (2 * a + p, 2 * b + c);
+                            if (upper && row <= col) || (!upper && row >= col) {
+                                t.push((row, col, sa * sb * qp * qc));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        t
+    }
+
+    /// Interior displacements in physical units from `z̃`, scattered to every particle together
+    /// with the prescribed boundary displacements.
+    pub fn displacements(&self, boundary: &Boundary, z: &[f64]) -> Vec<Vector2<f64>> {
+        (0..self.particles)
+            .map(|i| match boundary.column[i] {
+                Some(k) => Vector2::new(z[2 * k], z[2 * k + 1]) * self.scale,
+                None => boundary.prescribed[i],
+            })
+            .collect()
+    }
+
+    /// Elongations of every edge in physical units, from the row values `θ̃`.
+    pub fn elongations(&self, theta_rows: &[f64]) -> Vec<f64> {
+        self.row_of_edge
+            .iter()
+            .enumerate()
+            .map(|(e, row)| match row {
+                Some(r) => theta_rows[*r] * self.scale,
+                None => self.a[e],
+            })
+            .collect()
+    }
+
+    /// The energy `Q = 1/2 d⁻³ Σ_e (θ_e - d_e)²` over every edge, physical units.
+    pub fn energy(&self, elongations: &[f64]) -> f64 {
+        let sum: f64 = elongations
+            .iter()
+            .zip(&self.target)
+            .map(|(t, d)| (t - d) * (t - d))
+            .sum();
+        0.5 * sum / self.d.powi(3)
+    }
+
+    /// The factor from the scaled multipliers `λ̃` to the reaction `μ = d⁻³ λ` (energy units).
+    pub fn reaction_factor(&self) -> f64 {
+        if self.prestress {
+            1.0 / (self.d * self.d)
+        } else {
+            self.scale / self.d.powi(3)
+        }
+    }
+}
+
+/// Builds a CSC matrix from triplets, summing duplicates.
+pub fn csc_from_triplets(m: usize, n: usize, mut t: Vec<(usize, usize, f64)>) -> Csc {
+    t.sort_unstable_by(|x, y| (x.1, x.0).cmp(&(y.1, y.0)));
+    let mut colptr = vec![0usize; n + 1];
+    let mut rowval = Vec::with_capacity(t.len());
+    let mut nzval: Vec<f64> = Vec::with_capacity(t.len());
+    let mut last: Option<(usize, usize)> = None;
+    for (r, c, v) in t {
+        if last == Some((r, c)) {
+            *nzval.last_mut().expect("a previous entry") += v;
+        } else {
+            rowval.push(r);
+            nzval.push(v);
+            colptr[c + 1] += 1;
+            last = Some((r, c));
+        }
+    }
+    for c in 0..n {
+        colptr[c + 1] += colptr[c];
+    }
+    clarabel::algebra::CscMatrix::new(m, n, colptr, rowval, nzval)
+}

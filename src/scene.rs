@@ -1,0 +1,619 @@
+//! The scene file: what to build, which walls move, which effects and outputs to compute.
+//!
+//! A scene is read from TOML (or JSON, the same schema) and deserialized strictly: an unknown
+//! key is an error that names it. [`Scene::validate`] then checks every value that serde cannot
+//! (finite numbers, ranges, ids); the later stages check what needs the geometry (duplicate
+//! centres, crossing edges, interpenetrating walls).
+
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{finite, Error, Result};
+
+/// A whole scene, as in the scene file (see `CONTRACT.md`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// A name for reports.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// The particles, given or generated.
+    pub packing: PackingSpec,
+    /// How the contact graph is made.
+    #[serde(default)]
+    pub contacts: ContactsSpec,
+    /// Boundary groups and their rigid motions; particles in no group are interior.
+    #[serde(default)]
+    pub groups: Vec<GroupSpec>,
+    /// Spring constants and pre-stress.
+    #[serde(default)]
+    pub model: ModelSpec,
+    /// The physics the scene calls for.
+    #[serde(default)]
+    pub effects: Effects,
+    /// Solver settings.
+    #[serde(default)]
+    pub solve: SolveSettings,
+    /// What to compute and report; nothing else is computed.
+    #[serde(default)]
+    pub outputs: Outputs,
+}
+
+/// `[packing]`: exactly one of `particles` or `generator`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PackingSpec {
+    /// `[x, y, radius]` per particle; the input order gives the ids.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub particles: Option<Vec<[f64; 3]>>,
+    /// A generated packing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub generator: Option<Generator>,
+}
+
+/// Packing generators.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum Generator {
+    /// A hexagonal (triangular-lattice) packing of `ny` rows of `nx` disks, odd rows shifted by
+    /// half a spacing, spacing `2 radius`, centres jittered uniformly in a disk of radius
+    /// `jitter * spacing`, radii drawn uniformly in `radius * [1 - p, 1 + p]` with
+    /// `p = polydispersity`.
+    Hex {
+        /// Disks per row (>= 2).
+        nx: usize,
+        /// Rows (>= 2).
+        ny: usize,
+        /// Mean radius.
+        radius: f64,
+        /// Centre jitter as a fraction of the spacing, in `[0, 0.5)`.
+        #[serde(default)]
+        jitter: f64,
+        /// Seed of the jitter and radii.
+        #[serde(default)]
+        seed: u64,
+        /// Relative spread of the radii, in `[0, 1)`.
+        #[serde(default)]
+        polydispersity: f64,
+    },
+}
+
+/// The contact rule.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ContactRule {
+    /// The Delaunay graph of the centres (exact predicates).
+    #[default]
+    Delaunay,
+    /// Pairs with `|x_i - x_j| <= (a_i + a_j)(1 + tolerance)`.
+    Touching,
+    /// The edges listed in `edges`.
+    Explicit,
+}
+
+/// `[contacts]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactsSpec {
+    /// The rule.
+    #[serde(default)]
+    pub rule: ContactRule,
+    /// Relative gap tolerance of the `touching` rule.
+    #[serde(default = "default_touch_tolerance")]
+    pub tolerance: f64,
+    /// The edges of the `explicit` rule.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub edges: Option<Vec<[usize; 2]>>,
+}
+
+fn default_touch_tolerance() -> f64 {
+    1e-6
+}
+
+impl Default for ContactsSpec {
+    fn default() -> Self {
+        Self {
+            rule: ContactRule::Delaunay,
+            tolerance: default_touch_tolerance(),
+            edges: None,
+        }
+    }
+}
+
+/// A side of a generated rectangular packing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Side {
+    /// The first row.
+    Bottom,
+    /// The last row.
+    Top,
+    /// The first disk of every row but the first and the last.
+    Left,
+    /// The last disk of every row but the first and the last.
+    Right,
+}
+
+/// `[[groups]]`: one boundary group and its rigid motion `u = c + alpha K (x - about)`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroupSpec {
+    /// A name for messages and reports.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Member ids.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub particles: Option<Vec<usize>>,
+    /// Members by side (generated packings only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub side: Option<Side>,
+    /// The translation `c`.
+    #[serde(default)]
+    pub translate: [f64; 2],
+    /// The infinitesimal rotation `alpha` (clockwise positive).
+    #[serde(default)]
+    pub rotate: f64,
+    /// The centre of rotation `x*`; the group's centroid when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub about: Option<[f64; 2]>,
+}
+
+impl GroupSpec {
+    /// The name used in messages: the given name, or `groups[k]`.
+    pub fn label(&self, index: usize) -> String {
+        self.name
+            .clone()
+            .unwrap_or_else(|| format!("groups[{index}]"))
+    }
+}
+
+/// `[model]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    /// The pre-stress scale `d > 0`.
+    #[serde(default = "default_d")]
+    pub d: f64,
+    /// The relative pre-stress `delta_e` in `[1/2, 1]`.
+    #[serde(default)]
+    pub delta: Delta,
+}
+
+fn default_d() -> f64 {
+    1e4
+}
+
+impl Default for ModelSpec {
+    fn default() -> Self {
+        Self {
+            d: default_d(),
+            delta: Delta::default(),
+        }
+    }
+}
+
+/// How `delta_e` is given.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Delta {
+    /// The same value on every edge.
+    Constant(f64),
+    /// One value per edge in canonical edge order.
+    List(Vec<f64>),
+    /// Independent uniform draws in `[lo, hi]` from `seed`, in canonical edge order.
+    Uniform {
+        /// `[lo, hi]`.
+        uniform: [f64; 2],
+        /// The seed.
+        seed: u64,
+    },
+}
+
+impl Default for Delta {
+    fn default() -> Self {
+        Delta::Uniform {
+            uniform: [0.5, 1.0],
+            seed: 0,
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Delta {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+        struct DeltaVisitor;
+        impl<'de> Visitor<'de> for DeltaVisitor {
+            type Value = Delta;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number, a list of numbers in canonical edge order, or { uniform = [lo, hi], seed = S }")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> std::result::Result<Delta, E> {
+                Ok(Delta::Constant(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> std::result::Result<Delta, E> {
+                Ok(Delta::Constant(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> std::result::Result<Delta, E> {
+                Ok(Delta::Constant(v as f64))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> std::result::Result<Delta, A::Error> {
+                let mut values = Vec::with_capacity(seq.size_hint().unwrap_or(0));
+                while let Some(v) = seq.next_element::<f64>()? {
+                    values.push(v);
+                }
+                Ok(Delta::List(values))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> std::result::Result<Delta, A::Error> {
+                let mut uniform = None;
+                let mut seed = None;
+                while let Some(key) = map.next_key::<String>()? {
+                    match key.as_str() {
+                        "uniform" => uniform = Some(map.next_value::<[f64; 2]>()?),
+                        "seed" => seed = Some(map.next_value::<u64>()?),
+                        other => {
+                            return Err(de::Error::unknown_field(other, &["uniform", "seed"]))
+                        }
+                    }
+                }
+                let uniform = uniform.ok_or_else(|| de::Error::missing_field("uniform"))?;
+                Ok(Delta::Uniform {
+                    uniform,
+                    seed: seed.unwrap_or(0),
+                })
+            }
+        }
+        deserializer.deserialize_any(DeltaVisitor)
+    }
+}
+
+/// `[effects]`: the physics the scene calls for.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Effects {
+    /// Enforce `t_e >= 0`; without it the problem is one sparse least-squares solve.
+    #[serde(default = "yes")]
+    pub impenetrability: bool,
+    /// Pre-stress `d_e = d delta_e`; without it `d_e = 0`.
+    #[serde(default = "yes")]
+    pub prestress: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Default for Effects {
+    fn default() -> Self {
+        Self {
+            impenetrability: true,
+            prestress: true,
+        }
+    }
+}
+
+/// Which equivalent form of the QP is handed to clarabel.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum QpForm {
+    /// Variables `z` only: `P = R^T R / d`, `E` inequality rows.
+    Reduced,
+    /// Variables `(z, theta)`: `theta - R z = a` and `theta >= 0`; `P` diagonal.
+    #[default]
+    Lifted,
+}
+
+/// `[solve]`: solver settings, with [`Default`] and [`SolveSettings::validate`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolveSettings {
+    /// Clarabel's gap and feasibility tolerances (absolute and relative), in `[1e-14, 1e-1]`.
+    #[serde(default = "default_tolerance")]
+    pub tolerance: f64,
+    /// Identify the active set and verify a KKT certificate (not in this build yet).
+    #[serde(default)]
+    pub exact: bool,
+    /// The form of the QP handed to clarabel.
+    #[serde(default)]
+    pub form: QpForm,
+    /// Clarabel's iteration cap.
+    #[serde(default = "default_max_iter")]
+    pub max_iter: u32,
+}
+
+fn default_tolerance() -> f64 {
+    1e-8
+}
+
+fn default_max_iter() -> u32 {
+    200
+}
+
+impl Default for SolveSettings {
+    fn default() -> Self {
+        Self {
+            tolerance: default_tolerance(),
+            exact: false,
+            form: QpForm::default(),
+            max_iter: default_max_iter(),
+        }
+    }
+}
+
+impl SolveSettings {
+    /// Checks ranges.
+    pub fn validate(&self) -> Result<()> {
+        let t = finite(|| "solve.tolerance".into(), self.tolerance)?;
+        if !(1e-14..=1e-1).contains(&t) {
+            return Err(Error::field(
+                "solve.tolerance",
+                format!("{t} is outside [1e-14, 0.1]"),
+            ));
+        }
+        if self.max_iter == 0 {
+            return Err(Error::field("solve.max_iter", "must be at least 1"));
+        }
+        if self.exact {
+            return Err(Error::Unsupported {
+                field: "solve.exact".into(),
+                message: "the exact, certified mode is not in this version of granet; \
+                          remove the key or set it to false"
+                    .into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// `[outputs]`: what to compute.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Outputs {
+    /// Per-contact elongation, reaction and state.
+    #[serde(default = "yes")]
+    pub contacts: bool,
+    /// The Theorem 5.1 check per interior vertex.
+    #[serde(default = "yes")]
+    pub theorem: bool,
+    /// The hypotheses report.
+    #[serde(default)]
+    pub hypotheses: bool,
+    /// Hop radii `k` of the order parameter.
+    #[serde(default)]
+    pub order_parameter: Vec<usize>,
+    /// An `.svg` path to draw the network into (empty: none).
+    #[serde(default)]
+    pub plot: String,
+}
+
+impl Default for Outputs {
+    fn default() -> Self {
+        Self {
+            contacts: true,
+            theorem: true,
+            hypotheses: false,
+            order_parameter: Vec::new(),
+            plot: String::new(),
+        }
+    }
+}
+
+/// The embedded default scene: a dilatant shear box.
+pub const DEFAULT_SCENE: &str = include_str!("default_scene.toml");
+
+impl Scene {
+    /// Parses TOML text and validates it.
+    ///
+    /// # Examples
+    /// ```
+    /// let scene = granet::Scene::from_toml_str(granet::scene::DEFAULT_SCENE)?;
+    /// assert_eq!(scene.groups.len(), 4);
+    /// # Ok::<(), granet::Error>(())
+    /// ```
+    pub fn from_toml_str(text: &str) -> Result<Self> {
+        let scene: Scene = toml::from_str(text).map_err(|e| Error::Parse {
+            format: "TOML",
+            message: e.to_string().trim_end().replace('\n', " "),
+        })?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// Parses JSON text (the same schema) and validates it.
+    pub fn from_json_str(text: &str) -> Result<Self> {
+        let scene: Scene = serde_json::from_str(text).map_err(|e| Error::Parse {
+            format: "JSON",
+            message: e.to_string(),
+        })?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// Reads a scene file: JSON when the name ends in `.json`, TOML otherwise.
+    pub fn from_file(path: impl AsRef<std::path::Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        let is_json = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+        if is_json {
+            Self::from_json_str(&text)
+        } else {
+            Self::from_toml_str(&text)
+        }
+    }
+
+    /// The embedded default scene.
+    pub fn default_scene() -> Self {
+        Self::from_toml_str(DEFAULT_SCENE).expect("the embedded default scene is valid")
+    }
+
+    /// Serializes the scene as TOML (the file format `from_toml_str` reads).
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("scenes serialize")
+    }
+
+    /// Checks every value that does not need the geometry: finite numbers, ranges, the shape of
+    /// each section. Ids are checked against the packing when it is built.
+    pub fn validate(&self) -> Result<()> {
+        match (&self.packing.particles, &self.packing.generator) {
+            (Some(_), Some(_)) => {
+                return Err(Error::field(
+                    "packing",
+                    "give exactly one of `particles` or `generator`, not both",
+                ))
+            }
+            (None, None) => {
+                return Err(Error::field(
+                    "packing",
+                    "give exactly one of `particles` or `generator`",
+                ))
+            }
+            (Some(list), None) => {
+                if list.is_empty() {
+                    return Err(Error::field("packing.particles", "the list is empty"));
+                }
+                for (i, p) in list.iter().enumerate() {
+                    for (k, name) in ["x", "y", "radius"].iter().enumerate() {
+                        finite(|| format!("packing.particles[{i}] ({name})"), p[k])?;
+                    }
+                    if p[2] <= 0.0 {
+                        return Err(Error::NonPositiveRadius {
+                            particle: i,
+                            radius: p[2],
+                        });
+                    }
+                }
+            }
+            (None, Some(Generator::Hex {
+                nx,
+                ny,
+                radius,
+                jitter,
+                polydispersity,
+                ..
+            })) => {
+                if *nx < 2 || *ny < 2 {
+                    return Err(Error::field(
+                        "packing.generator",
+                        format!("nx and ny must be at least 2 (got nx = {nx}, ny = {ny})"),
+                    ));
+                }
+                nx.checked_mul(*ny)
+                    .filter(|n| *n <= 50_000_000)
+                    .ok_or_else(|| {
+                        Error::field("packing.generator", "nx * ny exceeds 5e7 particles")
+                    })?;
+                let r = finite(|| "packing.generator.radius".into(), *radius)?;
+                if r <= 0.0 {
+                    return Err(Error::field(
+                        "packing.generator.radius",
+                        format!("{r} is not positive"),
+                    ));
+                }
+                let j = finite(|| "packing.generator.jitter".into(), *jitter)?;
+                if !(0.0..0.5).contains(&j) {
+                    return Err(Error::field(
+                        "packing.generator.jitter",
+                        format!("{j} is outside [0, 0.5)"),
+                    ));
+                }
+                let p = finite(|| "packing.generator.polydispersity".into(), *polydispersity)?;
+                if !(0.0..1.0).contains(&p) {
+                    return Err(Error::field(
+                        "packing.generator.polydispersity",
+                        format!("{p} is outside [0, 1)"),
+                    ));
+                }
+            }
+        }
+        let t = finite(|| "contacts.tolerance".into(), self.contacts.tolerance)?;
+        if t < 0.0 {
+            return Err(Error::field(
+                "contacts.tolerance",
+                format!("{t} is negative"),
+            ));
+        }
+        match (self.contacts.rule, &self.contacts.edges) {
+            (ContactRule::Explicit, None) => {
+                return Err(Error::field(
+                    "contacts.edges",
+                    "rule = \"explicit\" needs an edge list",
+                ))
+            }
+            (ContactRule::Delaunay | ContactRule::Touching, Some(_)) => {
+                return Err(Error::field(
+                    "contacts.edges",
+                    "an edge list is only read with rule = \"explicit\"",
+                ))
+            }
+            _ => {}
+        }
+        for (k, g) in self.groups.iter().enumerate() {
+            let label = g.label(k);
+            match (&g.particles, &g.side) {
+                (Some(_), Some(_)) | (None, None) => {
+                    return Err(Error::field(
+                        format!("groups[{k}] ({label})"),
+                        "give exactly one of `particles` or `side`",
+                    ))
+                }
+                (None, Some(_)) if self.packing.generator.is_none() => {
+                    return Err(Error::field(
+                        format!("groups[{k}].side ({label})"),
+                        "`side` selects particles of a generated packing; list `particles` instead",
+                    ))
+                }
+                _ => {}
+            }
+            finite(|| format!("groups[{k}].translate ({label})"), g.translate[0])?;
+            finite(|| format!("groups[{k}].translate ({label})"), g.translate[1])?;
+            finite(|| format!("groups[{k}].rotate ({label})"), g.rotate)?;
+            if let Some(about) = g.about {
+                finite(|| format!("groups[{k}].about ({label})"), about[0])?;
+                finite(|| format!("groups[{k}].about ({label})"), about[1])?;
+            }
+        }
+        let d = finite(|| "model.d".into(), self.model.d)?;
+        if d <= 0.0 {
+            return Err(Error::field("model.d", format!("{d} is not positive")));
+        }
+        let check_delta = |field: String, v: f64| -> Result<()> {
+            finite(|| field.clone(), v)?;
+            if !(0.5..=1.0).contains(&v) {
+                return Err(Error::field(field, format!("{v} is outside [1/2, 1]")));
+            }
+            Ok(())
+        };
+        match &self.model.delta {
+            Delta::Constant(v) => check_delta("model.delta".into(), *v)?,
+            Delta::List(list) => {
+                for (e, v) in list.iter().enumerate() {
+                    check_delta(format!("model.delta[{e}] (edge {e} in canonical order)"), *v)?;
+                }
+            }
+            Delta::Uniform { uniform, .. } => {
+                check_delta("model.delta.uniform[0]".into(), uniform[0])?;
+                check_delta("model.delta.uniform[1]".into(), uniform[1])?;
+                if uniform[0] > uniform[1] {
+                    return Err(Error::field(
+                        "model.delta.uniform",
+                        format!("lo = {} exceeds hi = {}", uniform[0], uniform[1]),
+                    ));
+                }
+            }
+        }
+        self.solve.validate()?;
+        if !self.outputs.plot.is_empty() && !self.outputs.plot.ends_with(".svg") {
+            return Err(Error::field(
+                "outputs.plot",
+                format!(
+                    "{:?}: the command line draws SVG (use a .svg path; PNG comes from the Python package)",
+                    self.outputs.plot
+                ),
+            ));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,263 @@
+//! Solving the assembled problem: clarabel for the QP, one faer Cholesky for the unconstrained
+//! spring network, and KKT residuals that granet computes itself from the returned point.
+//!
+//! # Reduced or lifted form
+//! Both forms are built. The reduced form hands clarabel `P = κ RᵀR` (2n unknowns, `E` rows);
+//! the lifted form adds `θ̃` as unknowns with `θ̃ - R z̃ = ã`, `θ̃ >= 0` and a diagonal `P`, so
+//! that clarabel factors a KKT matrix as sparse as `R` itself. Measured with
+//! `cargo bench --bench pipeline -- form` (criterion, hex shear boxes, tolerance 1e-8, this
+//! 2-core machine), see README "Benchmarks": the lifted form is the default.
+
+use faer::linalg::solvers::Solve;
+use faer::sparse::{SparseColMat, Triplet};
+use faer::Side;
+use serde::Serialize;
+
+use crate::problem::{csc_from_triplets, Problem};
+use crate::scene::{QpForm, SolveSettings};
+
+/// How a solve ended, as in the result JSON.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// A solution within tolerance.
+    Optimal,
+    /// The constraint set is empty (the walls cannot move this way without interpenetration).
+    Infeasible,
+    /// The solver stopped without a solution (iteration cap, numerical trouble).
+    SolverFailed,
+    /// Nothing was solved.
+    NotSolved,
+}
+
+/// KKT residuals of a returned point, in the scaled units (relative to the data's scale).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Kkt {
+    /// The most negative elongation, relative to the wall-motion scale (0 when all are >= 0).
+    pub primal: f64,
+    /// `|Rᵀ(κθ̃ - δ̃ - λ̃)|_∞` and the most negative multiplier, relative to the largest term.
+    pub dual: f64,
+    /// `max_e |θ̃_e λ̃_e|`, relative to `max(1, |θ̃|_∞) max(1, |λ̃|_∞)`.
+    pub complementarity: f64,
+}
+
+/// A solution of the scaled problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// How it ended.
+    pub status: Status,
+    /// The solver: `"clarabel"` or `"cholesky"`.
+    pub solver: &'static str,
+    /// The form handed to clarabel (`None` for the unconstrained solve).
+    pub form: Option<QpForm>,
+    /// The solver's own status word.
+    pub detail: String,
+    /// Iterations (1 for the direct solve).
+    pub iterations: u32,
+    /// `z̃`, the scaled interior displacements.
+    pub z: Vec<f64>,
+    /// `θ̃ = R z̃ + ã` on the rows.
+    pub theta: Vec<f64>,
+    /// `λ̃ >= 0` on the rows (zero for the unconstrained solve).
+    pub lambda: Vec<f64>,
+    /// Residuals computed from `z̃` and `λ̃`.
+    pub kkt: Kkt,
+}
+
+/// Computes the KKT residuals of `(θ̃, λ̃)`.
+pub fn kkt_residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> Kkt {
+    let inf = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let primal = theta.iter().fold(0.0f64, |m, &t| m.max(-t));
+    let kt: Vec<f64> = theta.iter().map(|t| problem.kappa * t).collect();
+    let w: Vec<f64> = (0..theta.len())
+        .map(|r| kt[r] - problem.delta_scaled[r] - lambda[r])
+        .collect();
+    let stationarity = inf(&problem.rt_mul(&w));
+    let term = 1.0f64
+        .max(inf(&kt))
+        .max(inf(&problem.delta_scaled))
+        .max(inf(lambda));
+    let negative = lambda.iter().fold(0.0f64, |m, &l| m.max(-l));
+    let comp = theta
+        .iter()
+        .zip(lambda)
+        .fold(0.0f64, |m, (t, l)| m.max((t * l).abs()));
+    Kkt {
+        primal,
+        dual: (stationarity / term).max(negative / term),
+        complementarity: comp / (1.0f64.max(inf(theta)) * 1.0f64.max(inf(lambda))),
+    }
+}
+
+/// Solves the QP with clarabel in the given form.
+///
+/// # Runtime
+/// One sparse LDLᵀ factorization per interior-point iteration (typically 10–30).
+pub fn solve_qp(problem: &Problem, settings: &SolveSettings) -> Solution {
+    use clarabel::solver::{
+        DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
+    };
+    let nz = problem.unknowns();
+    let m = problem.rows.len();
+    let tol = settings.tolerance;
+    let clarabel_settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(settings.max_iter)
+        .tol_gap_abs(tol)
+        .tol_gap_rel(tol)
+        .tol_feas(tol)
+        .tol_infeas_abs(tol)
+        .tol_infeas_rel(tol)
+        .tol_ktratio(tol.sqrt().min(1e-6))
+        .build()
+        .expect("these clarabel settings are valid");
+    let r = problem.r_triplets();
+    let (p, q, a, b, cones) = match settings.form {
+        QpForm::Reduced => {
+            let p = csc_from_triplets(
+                nz,
+                nz,
+                problem
+                    .normal_triplets(true)
+                    .into_iter()
+                    .map(|(i, j, v)| (i, j, problem.kappa * v))
+                    .collect(),
+            );
+            let ka: Vec<f64> = problem
+                .a_scaled
+                .iter()
+                .zip(&problem.delta_scaled)
+                .map(|(a, d)| problem.kappa * a - d)
+                .collect();
+            let q = problem.rt_mul(&ka);
+            let a = csc_from_triplets(m, nz, r.into_iter().map(|(i, j, v)| (i, j, -v)).collect());
+            (p, q, a, problem.a_scaled.clone(), vec![NonnegativeConeT(m)])
+        }
+        QpForm::Lifted => {
+            let n = nz + m;
+            let p = csc_from_triplets(n, n, (0..m).map(|k| (nz + k, nz + k, problem.kappa)).collect());
+            let mut q = vec![0.0; n];
+            for k in 0..m {
+                q[nz + k] = -problem.delta_scaled[k];
+            }
+            let mut t: Vec<(usize, usize, f64)> = r.into_iter().map(|(i, j, v)| (i, j, -v)).collect();
+            for k in 0..m {
+                t.push((k, nz + k, 1.0));
+                t.push((m + k, nz + k, -1.0));
+            }
+            let a = csc_from_triplets(2 * m, n, t);
+            let mut b = problem.a_scaled.clone();
+            b.resize(2 * m, 0.0);
+            (p, q, a, b, vec![ZeroConeT(m), NonnegativeConeT(m)])
+        }
+    };
+    let failed = |detail: String| Solution {
+        status: Status::SolverFailed,
+        solver: "clarabel",
+        form: Some(settings.form),
+        detail,
+        iterations: 0,
+        z: vec![0.0; nz],
+        theta: problem.theta(&vec![0.0; nz]),
+        lambda: vec![0.0; m],
+        kkt: Kkt::default(),
+    };
+    let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, clarabel_settings) {
+        Ok(s) => s,
+        Err(e) => return failed(format!("clarabel rejected the problem: {e}")),
+    };
+    solver.solve();
+    let sol = &solver.solution;
+    let status = match sol.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Status::Optimal,
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Status::Infeasible,
+        _ => Status::SolverFailed,
+    };
+    let z = sol.x[..nz].to_vec();
+    let lambda = match settings.form {
+        QpForm::Reduced => sol.z.clone(),
+        QpForm::Lifted => sol.z[m..].to_vec(),
+    };
+    let theta = problem.theta(&z);
+    let kkt = kkt_residuals(problem, &theta, &lambda);
+    Solution {
+        status,
+        solver: "clarabel",
+        form: Some(settings.form),
+        detail: format!("{:?}", sol.status),
+        iterations: sol.iterations,
+        z,
+        theta,
+        lambda,
+        kkt,
+    }
+}
+
+/// Solves the unconstrained spring network `RᵀR z̃ = Rᵀ(δ̃/κ - ã)` with one sparse Cholesky
+/// factorization (faer).
+///
+/// Fails (status `solver_failed`) when `RᵀR` is not positive definite, i.e. when the network is
+/// not rigid (rank `R < 2n`).
+///
+/// # Runtime
+/// One sparse Cholesky factorization of a `2n × 2n` matrix with `O(E)` entries.
+pub fn solve_unconstrained(problem: &Problem) -> Solution {
+    let nz = problem.unknowns();
+    let m = problem.rows.len();
+    let rhs_rows: Vec<f64> = problem
+        .delta_scaled
+        .iter()
+        .zip(&problem.a_scaled)
+        .map(|(d, a)| d / problem.kappa - a)
+        .collect();
+    let rhs = problem.rt_mul(&rhs_rows);
+    let result = normal_solve(problem, &rhs);
+    let (status, detail, z) = match result {
+        Ok(z) => (Status::Optimal, "Cholesky".to_string(), z),
+        Err(message) => (Status::SolverFailed, message, vec![0.0; nz]),
+    };
+    let theta = problem.theta(&z);
+    let lambda = vec![0.0; m];
+    // Without constraints only stationarity is a residual.
+    let mut kkt = kkt_residuals(problem, &theta, &lambda);
+    kkt.primal = 0.0;
+    kkt.complementarity = 0.0;
+    Solution {
+        status,
+        solver: "cholesky",
+        form: None,
+        detail,
+        iterations: 1,
+        z,
+        theta,
+        lambda,
+        kkt,
+    }
+}
+
+/// Solves `RᵀR x = rhs` with a sparse Cholesky factorization.
+pub fn normal_solve(problem: &Problem, rhs: &[f64]) -> Result<Vec<f64>, String> {
+    let nz = problem.unknowns();
+    if nz == 0 {
+        return Ok(Vec::new());
+    }
+    let triplets: Vec<Triplet<usize, usize, f64>> = problem
+        .normal_triplets(false)
+        .into_iter()
+        .map(|(i, j, v)| Triplet::new(i, j, v))
+        .collect();
+    let k = SparseColMat::<usize, f64>::try_new_from_triplets(nz, nz, &triplets)
+        .map_err(|e| format!("cannot assemble RᵀR: {e:?}"))?;
+    let llt = k.sp_cholesky(Side::Lower).map_err(|_| {
+        "RᵀR is not positive definite: the network is not rigid (rank R < 2n), \
+         so the unconstrained minimizer is not unique"
+            .to_string()
+    })?;
+    let b = faer::Col::<f64>::from_fn(nz, |i| rhs[i]);
+    let x = llt.solve(&b);
+    let x: Vec<f64> = (0..nz).map(|i| x[i]).collect();
+    if x.iter().any(|v| !v.is_finite()) {
+        return Err("the Cholesky solve of RᵀR produced non-finite values".into());
+    }
+    Ok(x)
+}
