@@ -64,6 +64,8 @@ pub mod packing;
 pub mod pipeline;
 pub mod plot;
 pub mod problem;
+#[cfg(feature = "python")]
+mod python;
 pub mod scene;
 pub mod solve;
 

@@ -109,7 +109,7 @@ pub fn solve_qp(problem: &Problem, settings: &SolveSettings) -> Solution {
         .tol_infeas_abs(tol)
         .tol_infeas_rel(tol)
         .tol_ktratio(tol.sqrt().min(1e-6))
-        .direct_solve_method(std::env::var("GRANET_LDL").unwrap_or("faer".into()))
+        .direct_solve_method("qdldl".to_string())
         .build()
         .expect("these clarabel settings are valid");
     let r = problem.r_triplets();
