@@ -33,6 +33,8 @@ pub enum State {
     Broken,
     /// The solution at this tolerance cannot tell.
     Undecided,
+    /// `θ_e < 0`: the disks interpenetrate (only without impenetrability).
+    Overlap,
 }
 
 /// The split of solid-like contacts (MODEL.md, "Contact states").
@@ -61,6 +63,9 @@ pub struct ContactState {
 /// Tolerances of the classification, all relative to the scaled problem.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Thresholds {
+    /// Whether `θ >= 0` was enforced; without it the solve is direct and a contact is solid
+    /// only when `θ_e` is zero to rounding, overlapping when negative.
+    pub constrained: bool,
     /// The solver tolerance `τ`.
     pub tolerance: f64,
     /// `√τ`: the level of degenerate pairs.
@@ -72,16 +77,29 @@ pub struct Thresholds {
 }
 
 impl Thresholds {
-    /// The thresholds for solver tolerance `tolerance`.
+    /// The thresholds for an interior-point solve at tolerance `tolerance`.
     pub fn for_tolerance(tolerance: f64) -> Self {
         Thresholds {
+            constrained: true,
             tolerance,
             degenerate: tolerance.sqrt(),
             decades: 1.0,
             stuck: tolerance.sqrt(),
         }
     }
+
+    /// The thresholds for a direct (unconstrained) solve.
+    pub fn unconstrained() -> Self {
+        Thresholds {
+            constrained: false,
+            ..Self::for_tolerance(ROUNDING * ROUNDING)
+        }
+    }
 }
+
+/// `|θ̃|` below this (relative to the wall-motion scale) is zero when `θ̃` is exact data or the
+/// result of one direct solve.
+pub const ROUNDING: f64 = 1e-12;
 
 /// Classifies every edge. Edges joining two boundary particles have exact data: solid when
 /// `|a_e|` is zero within the tolerance, broken otherwise.
@@ -123,16 +141,17 @@ pub fn contact_states(
         .collect()
 }
 
-/// The decision rule of the module docs, on the scaled pair `(θ̃, λ̃)`.
+/// The decision rule of the module docs, on the scaled pair `(θ̃, λ̃)`. `exact`: `θ̃` is data
+/// (a boundary-boundary edge), decided up to rounding.
 pub fn decide(theta: f64, lambda: f64, exact: bool, t: &Thresholds) -> (State, f64) {
-    if exact {
-        // Boundary-boundary edges: θ is data, rounding only.
-        let zero = 1e-12;
-        let margin = (theta.abs().max(1e-300) / zero).log10();
-        return if theta.abs() <= zero {
+    if exact || !t.constrained {
+        let margin = (theta.abs().max(1e-300) / ROUNDING).log10();
+        return if theta.abs() <= ROUNDING {
             (State::Solid, margin)
-        } else {
+        } else if theta > 0.0 {
             (State::Broken, margin)
+        } else {
+            (State::Overlap, margin)
         };
     }
     let theta_pos = theta.max(1e-300);
@@ -195,7 +214,7 @@ pub fn theorem(
             match states[e].state {
                 State::Solid => sure.push(problem.directions[e]),
                 State::Undecided => maybe.push(problem.directions[e]),
-                State::Broken => {}
+                State::Broken | State::Overlap => {}
             }
         }
         if spans_plane(&sure, tolerance) {
@@ -229,7 +248,11 @@ pub fn theorem(
 ///
 /// # Runtime
 /// `O(N · |ball| · degree)`: a breadth-first search per vertex.
-pub fn order_parameter(graph: &ContactGraph, states: &[ContactState], k: usize) -> Vec<Option<f64>> {
+pub fn order_parameter(
+    graph: &ContactGraph,
+    states: &[ContactState],
+    k: usize,
+) -> Vec<Option<f64>> {
     let n = graph.vertex_count();
     let mut stamp = vec![usize::MAX; n];
     let mut ball = Vec::new();

@@ -146,9 +146,10 @@ fn format_edges(edges: &[(usize, usize, f64)]) -> String {
 }
 
 impl Error {
-    /// Whether the error is the user's input (exit status 2) rather than a failed computation.
+    /// Whether the error is the user's input or usage (exit status 2: an unreadable scene, an
+    /// unwritable output path, a bad value) rather than a failed computation.
     pub fn is_bad_input(&self) -> bool {
-        !matches!(self, Error::Numerical { .. } | Error::Io { .. })
+        !matches!(self, Error::Numerical { .. })
     }
 
     pub(crate) fn field(field: impl Into<String>, message: impl Into<String>) -> Self {

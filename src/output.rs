@@ -24,7 +24,8 @@ pub struct Contact {
     pub elongation: f64,
     /// `μ_e = d⁻³ λ_e`, energy units.
     pub reaction: f64,
-    /// `solid`, `broken` or `undecided`.
+    /// `solid`, `broken`, `undecided`, or `overlap` (negative elongation, only without
+    /// impenetrability).
     pub state: String,
     /// For solid contacts: `stuck` or `sheared`.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -88,6 +89,9 @@ pub struct StateCounts {
     pub broken: usize,
     /// Contacts the output cannot decide.
     pub undecided: usize,
+    /// Interpenetrating contacts (only without impenetrability).
+    #[serde(default)]
+    pub overlap: usize,
 }
 
 /// One hypothesis check: a verdict with its evidence.
@@ -156,7 +160,10 @@ impl Report {
 
     /// The seconds of a stage, if it ran.
     pub fn stage_seconds(&self, name: &str) -> Option<f64> {
-        self.stages.iter().find(|s| s.name == name).map(|s| s.seconds)
+        self.stages
+            .iter()
+            .find(|s| s.name == name)
+            .map(|s| s.seconds)
     }
 
     /// The names of the stages that ran, in order.
@@ -181,9 +188,13 @@ impl Report {
         out += "\n";
         if let Some(s) = &self.states {
             out += &format!(
-                "contacts   {} solid ({} stuck, {} sheared), {} broken, {} undecided\n",
+                "contacts   {} solid ({} stuck, {} sheared), {} broken, {} undecided",
                 s.solid, s.stuck, s.sheared, s.broken, s.undecided
             );
+            if s.overlap > 0 {
+                out += &format!(", {} overlapping", s.overlap);
+            }
+            out += "\n";
         }
         if let Some(solver) = &self.solver {
             out += &format!(
@@ -208,10 +219,7 @@ impl Report {
                     t.violations.len(),
                     &t.violations[..t.violations.len().min(10)]
                 ),
-                None => format!(
-                    "undecided at {} interior particle(s)",
-                    t.undecided.len()
-                ),
+                None => format!("undecided at {} interior particle(s)", t.undecided.len()),
             };
             out += &format!("theorem    {verdict}\n");
         }
@@ -221,7 +229,10 @@ impl Report {
                 Some(false) => "NO",
                 None => "?",
             };
-            let list: Vec<String> = h.iter().map(|(k, c)| format!("{k} {}", fmt(c.holds))).collect();
+            let list: Vec<String> = h
+                .iter()
+                .map(|(k, c)| format!("{k} {}", fmt(c.holds)))
+                .collect();
             out += &format!("hypotheses {}\n", list.join(", "));
         }
         let stages: Vec<String> = self

@@ -12,9 +12,7 @@ use crate::boundary::Boundary;
 use crate::checks;
 use crate::error::Result;
 use crate::graph::ContactGraph;
-use crate::output::{
-    Certificate, Contact, KktReport, Report, SolverReport, Stage, StateCounts,
-};
+use crate::output::{Certificate, Contact, KktReport, Report, SolverReport, Stage, StateCounts};
 use crate::packing::Packing;
 use crate::problem::{resolve_delta, Problem};
 use crate::scene::{QpForm, Scene};
@@ -206,11 +204,11 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     let mut theorem = None;
     let mut order = None;
     let states = if solved && wants_states {
-        let thresholds = Thresholds::for_tolerance(if scene.effects.impenetrability {
-            scene.solve.tolerance
+        let thresholds = if scene.effects.impenetrability {
+            Thresholds::for_tolerance(scene.solve.tolerance)
         } else {
-            f64::EPSILON
-        });
+            Thresholds::unconstrained()
+        };
         let states = analysis::contact_states(
             &problem,
             &built.graph,
@@ -219,12 +217,20 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
             &thresholds,
         );
         if outputs.theorem {
-            theorem = Some(analysis::theorem(&problem, &built.graph, &built.boundary, &states));
+            theorem = Some(analysis::theorem(
+                &problem,
+                &built.graph,
+                &built.boundary,
+                &states,
+            ));
         }
         if !outputs.order_parameter.is_empty() {
             let mut map = BTreeMap::new();
             for &k in &outputs.order_parameter {
-                map.insert(k.to_string(), analysis::order_parameter(&built.graph, &states, k));
+                map.insert(
+                    k.to_string(),
+                    analysis::order_parameter(&built.graph, &states, k),
+                );
             }
             order = Some(map);
         }
@@ -297,7 +303,10 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
         crate::plot::write_svg(
             &outputs.plot,
             &built,
-            report.displacements.is_some().then_some(displacements.as_slice()),
+            report
+                .displacements
+                .is_some()
+                .then_some(displacements.as_slice()),
             states.as_deref(),
         )?;
     }
@@ -327,6 +336,7 @@ fn state_word(state: State) -> &'static str {
         State::Solid => "solid",
         State::Broken => "broken",
         State::Undecided => "undecided",
+        State::Overlap => "overlap",
     }
 }
 
@@ -343,6 +353,7 @@ fn count_states(states: &[ContactState]) -> StateCounts {
             }
             State::Broken => c.broken += 1,
             State::Undecided => c.undecided += 1,
+            State::Overlap => c.overlap += 1,
         }
     }
     c

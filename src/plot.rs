@@ -21,7 +21,10 @@ pub fn svg(
     states: Option<&[ContactState]>,
 ) -> String {
     let p = &built.packing;
-    let (mut lo, mut hi) = (Vector2::repeat(f64::INFINITY), Vector2::repeat(f64::NEG_INFINITY));
+    let (mut lo, mut hi) = (
+        Vector2::repeat(f64::INFINITY),
+        Vector2::repeat(f64::NEG_INFINITY),
+    );
     for (c, r) in p.centres.iter().zip(&p.radii) {
         lo = lo.inf(&(c.coords - Vector2::repeat(*r)));
         hi = hi.sup(&(c.coords + Vector2::repeat(*r)));
@@ -54,8 +57,11 @@ pub fn svg(
         let (x2, y2) = map(p.centres[j].coords);
         let style = match states.map(|st| st[e].state) {
             Some(State::Solid) | None => r##"stroke="#000000" stroke-width="1.6""##,
-            Some(State::Broken) => r##"stroke="#777777" stroke-width="0.8" stroke-dasharray="3,3""##,
+            Some(State::Broken) => {
+                r##"stroke="#777777" stroke-width="0.8" stroke-dasharray="3,3""##
+            }
             Some(State::Undecided) => r##"stroke="#ff7f0e" stroke-width="1.6""##,
+            Some(State::Overlap) => r##"stroke="#d62728" stroke-width="1.6""##,
         };
         let _ = writeln!(
             s,

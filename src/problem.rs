@@ -135,7 +135,10 @@ impl Problem {
             vec![0.0; graph.edge_count()]
         };
         let (kappa, delta_scaled) = if effects.prestress {
-            (scale / model.d, rows.iter().map(|r| delta[r.edge]).collect())
+            (
+                scale / model.d,
+                rows.iter().map(|r| delta[r.edge]).collect(),
+            )
         } else {
             (1.0, vec![0.0; rows.len()])
         };
@@ -281,7 +284,7 @@ impl Problem {
 
 /// Builds a CSC matrix from triplets, summing duplicates.
 pub fn csc_from_triplets(m: usize, n: usize, mut t: Vec<(usize, usize, f64)>) -> Csc {
-    t.sort_unstable_by(|x, y| (x.1, x.0).cmp(&(y.1, y.0)));
+    t.sort_unstable_by_key(|x| (x.1, x.0));
     let mut colptr = vec![0usize; n + 1];
     let mut rowval = Vec::with_capacity(t.len());
     let mut nzval: Vec<f64> = Vec::with_capacity(t.len());

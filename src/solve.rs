@@ -89,11 +89,43 @@ pub fn kkt_residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> Kkt {
     }
 }
 
-/// Solves the QP with clarabel in the given form.
+/// Solves the QP with clarabel in the form of `settings`; when clarabel ends with reduced
+/// accuracy (`AlmostSolved`) or fails, the other form is tried and the better answer kept (seen:
+/// the lifted form at tolerance 1e-12 stopping `AlmostSolved` with an elongation off by 5e-2
+/// of the wall scale on a scene the reduced form solves).
 ///
 /// # Runtime
-/// One sparse LDLᵀ factorization per interior-point iteration (typically 10–30).
+/// One sparse LDLᵀ factorization per interior-point iteration (typically 20–90 here).
 pub fn solve_qp(problem: &Problem, settings: &SolveSettings) -> Solution {
+    let first = solve_form(problem, settings, settings.form);
+    if first.detail == "Solved" || first.status == Status::Infeasible {
+        return first;
+    }
+    let other = match settings.form {
+        QpForm::Lifted => QpForm::Reduced,
+        QpForm::Reduced => QpForm::Lifted,
+    };
+    let second = solve_form(problem, settings, other);
+    let worst = |s: &Solution| s.kkt.primal.max(s.kkt.dual).max(s.kkt.complementarity);
+    let rank = |s: &Solution| match (s.detail.as_str(), s.status) {
+        ("Solved", _) => 0,
+        (_, Status::Optimal) => 1,
+        _ => 2,
+    };
+    let iterations = first.iterations + second.iterations;
+    let (mut best, other_detail) =
+        if (rank(&second), worst(&second)) < (rank(&first), worst(&first)) {
+            (second, first.detail.clone())
+        } else {
+            let d = second.detail.clone();
+            (first, d)
+        };
+    best.iterations = iterations;
+    best.detail = format!("{} (the other form ended {other_detail})", best.detail);
+    best
+}
+
+fn solve_form(problem: &Problem, settings: &SolveSettings, form: QpForm) -> Solution {
     use clarabel::solver::{
         DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
     };
@@ -113,7 +145,7 @@ pub fn solve_qp(problem: &Problem, settings: &SolveSettings) -> Solution {
         .build()
         .expect("these clarabel settings are valid");
     let r = problem.r_triplets();
-    let (p, q, a, b, cones) = match settings.form {
+    let (p, q, a, b, cones) = match form {
         QpForm::Reduced => {
             let p = csc_from_triplets(
                 nz,
@@ -136,12 +168,17 @@ pub fn solve_qp(problem: &Problem, settings: &SolveSettings) -> Solution {
         }
         QpForm::Lifted => {
             let n = nz + m;
-            let p = csc_from_triplets(n, n, (0..m).map(|k| (nz + k, nz + k, problem.kappa)).collect());
+            let p = csc_from_triplets(
+                n,
+                n,
+                (0..m).map(|k| (nz + k, nz + k, problem.kappa)).collect(),
+            );
             let mut q = vec![0.0; n];
             for k in 0..m {
                 q[nz + k] = -problem.delta_scaled[k];
             }
-            let mut t: Vec<(usize, usize, f64)> = r.into_iter().map(|(i, j, v)| (i, j, -v)).collect();
+            let mut t: Vec<(usize, usize, f64)> =
+                r.into_iter().map(|(i, j, v)| (i, j, -v)).collect();
             for k in 0..m {
                 t.push((k, nz + k, 1.0));
                 t.push((m + k, nz + k, -1.0));
@@ -155,7 +192,7 @@ pub fn solve_qp(problem: &Problem, settings: &SolveSettings) -> Solution {
     let failed = |detail: String| Solution {
         status: Status::SolverFailed,
         solver: "clarabel",
-        form: Some(settings.form),
+        form: Some(form),
         detail,
         iterations: 0,
         z: vec![0.0; nz],
@@ -175,7 +212,7 @@ pub fn solve_qp(problem: &Problem, settings: &SolveSettings) -> Solution {
         _ => Status::SolverFailed,
     };
     let z = sol.x[..nz].to_vec();
-    let lambda = match settings.form {
+    let lambda = match form {
         QpForm::Reduced => sol.z.clone(),
         QpForm::Lifted => sol.z[m..].to_vec(),
     };
@@ -184,7 +221,7 @@ pub fn solve_qp(problem: &Problem, settings: &SolveSettings) -> Solution {
     Solution {
         status,
         solver: "clarabel",
-        form: Some(settings.form),
+        form: Some(form),
         detail: format!("{:?}", sol.status),
         iterations: sol.iterations,
         z,

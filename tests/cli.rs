@@ -1,0 +1,187 @@
+//! The command line (CONTRACT.md): exit status 0 done, 1 done but infeasible or failed, 2 bad
+//! input or usage with one clear line on stderr.
+#![cfg(feature = "cli")]
+
+mod common;
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use common::*;
+
+fn granet(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_granet"))
+        .args(args)
+        .output()
+        .expect("the granet binary runs")
+}
+
+/// A scratch directory of this test binary, one per test.
+fn scratch(test: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("cli-{test}"));
+    std::fs::create_dir_all(&dir).expect("create the scratch directory");
+    dir
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Exit status 2 and exactly one non-empty line on stderr containing every needle.
+fn assert_bad_input(out: &Output, needles: &[&str]) {
+    let err = stderr(out);
+    assert_eq!(out.status.code(), Some(2), "stderr: {err}");
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "not one line: {err:?}");
+    for n in needles {
+        assert!(lines[0].contains(n), "stderr does not name {n:?}: {err}");
+    }
+}
+
+#[test]
+fn default_run_succeeds() {
+    let out = granet(&["run"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let summary = String::from_utf8_lossy(&out.stdout);
+    assert!(summary.contains("optimal"), "{summary}");
+}
+
+#[test]
+fn run_writes_the_result_json() {
+    let dir = scratch("run_writes_the_result_json");
+    let scene = dir.join("ring.toml");
+    let eps = 0.01;
+    let ring = hex_ring_scene(1.0, granet::scene::Delta::Constant(0.75), |x| {
+        [eps * x[0], eps * x[1]]
+    });
+    std::fs::write(&scene, ring.to_toml_string()).unwrap();
+    let result = dir.join("result.json");
+    let out = granet(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        result.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&result).unwrap()).unwrap();
+    assert_eq!(json["status"], "optimal");
+    // The hand answer of tests/hand_solvable.rs: the centre stays, every contact opens by ε.
+    let u0 = &json["displacements"][0];
+    assert!(u0[0].as_f64().unwrap().abs() < 1e-10 && u0[1].as_f64().unwrap().abs() < 1e-10);
+    for c in json["contacts"].as_array().unwrap() {
+        assert_eq!(c["state"], "broken");
+    }
+    // --json prints the same document to stdout.
+    let out = granet(&["run", scene.to_str().unwrap(), "--json"]);
+    assert_eq!(out.status.code(), Some(0));
+    let printed: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
+    assert_eq!(printed["contacts"], json["contacts"]);
+    // A JSON scene file works the same.
+    let as_json = dir.join("ring.json");
+    std::fs::write(&as_json, serde_json::to_string(&ring).unwrap()).unwrap();
+    let out = granet(&["run", as_json.to_str().unwrap(), "--json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+}
+
+#[test]
+fn check_solves_nothing() {
+    let dir = scratch("check_solves_nothing");
+    let scene = dir.join("box.toml");
+    std::fs::write(&scene, small_box(5, 5).to_toml_string()).unwrap();
+    let out = granet(&["check", scene.to_str().unwrap(), "--json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let stages: Vec<&str> = json["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(stages, ["build", "checks"]);
+    assert!(json.get("displacements").is_none());
+}
+
+#[test]
+fn bad_scene_files_exit_2_with_one_line() {
+    let dir = scratch("bad_scene_files_exit_2_with_one_line");
+    let cases: &[(&str, &str, &[&str])] = &[
+        (
+            "unknown.toml",
+            "[packing]\nparticles = [[0.0, 0.0, 0.5], [1.0, 0.0, 0.5]]\nwobble = 1\n",
+            &["wobble"],
+        ),
+        (
+            "radius.toml",
+            "[packing]\nparticles = [[0.0, 0.0, 0.5], [1.0, 0.0, -0.5]]\n",
+            &["particle 1", "radius"],
+        ),
+        (
+            "nan.toml",
+            "[packing]\nparticles = [[0.0, 0.0, 0.5], [1.0, 0.0, 0.5]]\n[model]\nd = nan\n",
+            &["model.d"],
+        ),
+        (
+            "crossing.json",
+            r#"{"packing": {"particles": [[0, 0, 0.4], [1, 0, 0.4], [1, 1, 0.4], [0, 1, 0.4]]},
+                "contacts": {"rule": "explicit", "edges": [[0, 2], [1, 3]]}}"#,
+            &["(0, 2)", "(1, 3)"],
+        ),
+        (
+            "squash.toml",
+            "[packing]\nparticles = [[0.0, 0.0, 0.5], [1.0, 0.0, 0.5], [0.5, 1.0, 0.5]]\n\
+             [[groups]]\nparticles = [0]\ntranslate = [0.01, 0.0]\n\
+             [[groups]]\nparticles = [1]\ntranslate = [-0.01, 0.0]\n",
+            &["interpenetrate", "(0, 1)"],
+        ),
+    ];
+    for (file, text, needles) in cases {
+        let path = dir.join(file);
+        std::fs::write(&path, text).unwrap();
+        assert_bad_input(&granet(&["run", path.to_str().unwrap()]), needles);
+    }
+    let path = dir.join("radius.toml");
+    assert_bad_input(&granet(&["check", path.to_str().unwrap()]), &["particle 1"]);
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    let out = granet(&["frobnicate"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let out = granet(&["run", "--no-such-flag"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let out = granet(&["check"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+}
+
+/// A scene file that does not exist is bad input (status 2), not a failed run (status 1):
+/// CONTRACT.md reserves 1 for "done but the problem is infeasible or the solver failed".
+#[test]
+fn a_missing_scene_file_exits_2() {
+    let out = granet(&["run", "/nonexistent/granet/missing.toml"]);
+    assert_bad_input(&out, &["/nonexistent/granet/missing.toml"]);
+}
+
+#[test]
+fn infeasible_scene_exits_1() {
+    let dir = scratch("infeasible_scene_exits_1");
+    let path = dir.join("squeeze.toml");
+    std::fs::write(&path, squeeze_scene(0.01).to_toml_string()).unwrap();
+    let out = granet(&["run", path.to_str().unwrap(), "--json"]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("the JSON says why");
+    assert_eq!(json["status"], "infeasible");
+    assert!(json.get("displacements").is_none());
+    assert!(json["message"].is_string());
+}
+
+#[test]
+fn the_embedded_default_scene_is_printed_and_reads_back() {
+    let out = granet(&["default-scene"]);
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(
+        granet::Scene::from_toml_str(&text).unwrap(),
+        granet::Scene::default_scene()
+    );
+}
