@@ -63,9 +63,10 @@ pub struct ContactState {
 /// Tolerances of the classification, all relative to the scaled problem.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Thresholds {
-    /// Whether `θ >= 0` was enforced; without it the solve is direct and a contact is solid
-    /// only when `θ_e` is zero to rounding, overlapping when negative.
-    pub constrained: bool,
+    /// Whether `θ̃` is exact to rounding (a direct solve without impenetrability, or an active
+    /// set with a verified KKT certificate): then a contact is solid when `|θ̃_e| <=`
+    /// [`ROUNDING`], broken when larger, overlapping when negative.
+    pub exact: bool,
     /// The solver tolerance `τ`.
     pub tolerance: f64,
     /// `√τ`: the level of degenerate pairs.
@@ -80,7 +81,7 @@ impl Thresholds {
     /// The thresholds for an interior-point solve at tolerance `tolerance`.
     pub fn for_tolerance(tolerance: f64) -> Self {
         Thresholds {
-            constrained: true,
+            exact: false,
             tolerance,
             degenerate: tolerance.sqrt(),
             decades: 1.0,
@@ -88,10 +89,10 @@ impl Thresholds {
         }
     }
 
-    /// The thresholds for a direct (unconstrained) solve.
-    pub fn unconstrained() -> Self {
+    /// The thresholds for an exact solution (see [`Thresholds::exact`]).
+    pub fn exact() -> Self {
         Thresholds {
-            constrained: false,
+            exact: true,
             ..Self::for_tolerance(ROUNDING * ROUNDING)
         }
     }
@@ -144,7 +145,7 @@ pub fn contact_states(
 /// The decision rule of the module docs, on the scaled pair `(θ̃, λ̃)`. `exact`: `θ̃` is data
 /// (a boundary-boundary edge), decided up to rounding.
 pub fn decide(theta: f64, lambda: f64, exact: bool, t: &Thresholds) -> (State, f64) {
-    if exact || !t.constrained {
+    if exact || t.exact {
         let margin = (theta.abs().max(1e-300) / ROUNDING).log10();
         return if theta.abs() <= ROUNDING {
             (State::Solid, margin)

@@ -167,7 +167,12 @@ impl Boundary {
             .iter()
             .enumerate()
             .filter(|(_, &[i, j])| self.is_boundary(i) && self.is_boundary(j))
-            .map(|(e, &[i, j])| (e, (self.prescribed[j] - self.prescribed[i]).dot(&directions[e])))
+            .map(|(e, &[i, j])| {
+                (
+                    e,
+                    (self.prescribed[j] - self.prescribed[i]).dot(&directions[e]),
+                )
+            })
             .collect()
     }
 

@@ -25,7 +25,10 @@ impl ContactGraph {
         let mut edges: Vec<[usize; 2]> = edges
             .into_iter()
             .map(|[a, b]| {
-                assert!(a != b && a < particles && b < particles, "bad edge ({a}, {b})");
+                assert!(
+                    a != b && a < particles && b < particles,
+                    "bad edge ({a}, {b})"
+                );
                 [a.min(b), a.max(b)]
             })
             .collect();
@@ -114,7 +117,10 @@ impl ContactGraph {
             }
         }
         if self.incident.len() != 2 * self.edges.len() {
-            return Err(Error::field("contacts", "adjacency does not match the edges"));
+            return Err(Error::field(
+                "contacts",
+                "adjacency does not match the edges",
+            ));
         }
         Ok(())
     }

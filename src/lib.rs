@@ -58,6 +58,7 @@ pub mod analysis;
 pub mod boundary;
 pub mod checks;
 pub mod error;
+pub mod exact;
 pub mod graph;
 pub mod output;
 pub mod packing;

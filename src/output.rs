@@ -69,11 +69,47 @@ pub struct SolverReport {
     pub certificate: Certificate,
 }
 
-/// The KKT certificate of an exact solve.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// The KKT certificate of an exact solve (see [`crate::exact::Certificate`]).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Certificate {
     /// Whether an active set was identified and its KKT conditions verified.
     pub verified: bool,
+    /// Active rows.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub active: Option<usize>,
+    /// Unknowns `2n`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unknowns: Option<usize>,
+    /// Active-set iterations.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub iterations: Option<usize>,
+    /// Numeric Cholesky factorizations.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub factorizations: Option<usize>,
+    /// Residuals of the verified point (relative).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kkt: Option<KktReport>,
+    /// How the verification ended.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub detail: Option<String>,
+}
+
+impl From<&crate::exact::Certificate> for Certificate {
+    fn from(c: &crate::exact::Certificate) -> Self {
+        Certificate {
+            verified: c.verified,
+            active: Some(c.active),
+            unknowns: Some(c.unknowns),
+            iterations: Some(c.iterations),
+            factorizations: Some(c.factorizations),
+            kkt: Some(KktReport {
+                primal: c.primal,
+                dual: c.dual,
+                complementarity: c.complementarity,
+            }),
+            detail: Some(c.detail.clone()),
+        }
+    }
 }
 
 /// Counts of contact states.

@@ -130,7 +130,9 @@ impl Packing {
         let mut order: Vec<usize> = (0..self.len()).collect();
         order.sort_by(|&a, &b| {
             let (p, q) = (self.centres[a], self.centres[b]);
-            p.x.total_cmp(&q.x).then(p.y.total_cmp(&q.y)).then(a.cmp(&b))
+            p.x.total_cmp(&q.x)
+                .then(p.y.total_cmp(&q.y))
+                .then(a.cmp(&b))
         });
         for w in order.windows(2) {
             let (p, q) = (self.centres[w[0]], self.centres[w[1]]);

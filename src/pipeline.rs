@@ -183,11 +183,11 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     let problem = built.assemble(scene);
     timer.lap("assemble");
     let solution = if scene.effects.impenetrability {
-        let started = Instant::now();
-        let s = solve::solve_qp(&problem, &scene.solve);
-        let seconds = started.elapsed().as_secs_f64();
+        let (s, parts) = solve_constrained(&problem, &scene.solve);
         timer.lap("solve");
-        timer.record("solve.clarabel", seconds);
+        for (name, seconds) in parts {
+            timer.record(name, seconds);
+        }
         s
     } else {
         let started = Instant::now();
@@ -204,10 +204,11 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     let mut theorem = None;
     let mut order = None;
     let states = if solved && wants_states {
-        let thresholds = if scene.effects.impenetrability {
+        let verified = solution.certificate.as_ref().is_some_and(|c| c.verified);
+        let thresholds = if scene.effects.impenetrability && !verified {
             Thresholds::for_tolerance(scene.solve.tolerance)
         } else {
-            Thresholds::unconstrained()
+            Thresholds::exact()
         };
         let states = analysis::contact_states(
             &problem,
@@ -267,7 +268,14 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
             complementarity: solution.kkt.complementarity,
         },
         length_scale: problem.scale,
-        certificate: Certificate { verified: false },
+        certificate: match &solution.certificate {
+            Some(c) => Certificate::from(c),
+            None => Certificate {
+                verified: false,
+                detail: Some("interior-point output: no active set was verified".into()),
+                ..Certificate::default()
+            },
+        },
     });
     if let Some(states) = &states {
         report.states = Some(count_states(states));
@@ -320,6 +328,55 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
         displacements: Some(displacements),
         report,
     })
+}
+
+/// clarabel, and in exact mode the active-set refinement, retried once from a clarabel solve
+/// at a hundredth of the tolerance when the first refinement cannot be verified. Returns the
+/// solution and the seconds of each sub-stage.
+fn solve_constrained(
+    problem: &Problem,
+    settings: &crate::scene::SolveSettings,
+) -> (Solution, Vec<(&'static str, f64)>) {
+    let mut parts = Vec::new();
+    let mut timed = |name, f: &mut dyn FnMut() -> Solution| {
+        let started = Instant::now();
+        let s = f();
+        parts.push((name, started.elapsed().as_secs_f64()));
+        s
+    };
+    let seed = timed("solve.clarabel", &mut || solve::solve_qp(problem, settings));
+    if !settings.exact || seed.status != Status::Optimal {
+        return (seed, parts);
+    }
+    let mut refine = |seed: &Solution| {
+        let mut out = None;
+        let s = timed("solve.exact", &mut || {
+            let (s, c) = crate::exact::refine(problem, seed);
+            out = Some(c);
+            s
+        });
+        (s, out.expect("refine ran"))
+    };
+    let (mut solution, mut certificate) = refine(&seed);
+    if !certificate.verified {
+        let tighter = crate::scene::SolveSettings {
+            tolerance: (settings.tolerance * 1e-2).max(1e-14),
+            ..settings.clone()
+        };
+        let started = Instant::now();
+        let seed = solve::solve_qp(problem, &tighter);
+        parts.push(("solve.clarabel", started.elapsed().as_secs_f64()));
+        if seed.status == Status::Optimal {
+            (solution, certificate) = {
+                let started = Instant::now();
+                let (s, c) = crate::exact::refine(problem, &seed);
+                parts.push(("solve.exact", started.elapsed().as_secs_f64()));
+                (s, c)
+            };
+        }
+    }
+    solution.certificate = Some(certificate);
+    (solution, parts)
 }
 
 fn status_word(status: Status) -> &'static str {

@@ -235,23 +235,27 @@ impl<'de> Deserialize<'de> for Delta {
             fn visit_u64<E: de::Error>(self, v: u64) -> std::result::Result<Delta, E> {
                 Ok(Delta::Constant(v as f64))
             }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> std::result::Result<Delta, A::Error> {
+            fn visit_seq<A: SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> std::result::Result<Delta, A::Error> {
                 let mut values = Vec::with_capacity(seq.size_hint().unwrap_or(0));
                 while let Some(v) = seq.next_element::<f64>()? {
                     values.push(v);
                 }
                 Ok(Delta::List(values))
             }
-            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> std::result::Result<Delta, A::Error> {
+            fn visit_map<A: MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> std::result::Result<Delta, A::Error> {
                 let mut uniform = None;
                 let mut seed = None;
                 while let Some(key) = map.next_key::<String>()? {
                     match key.as_str() {
                         "uniform" => uniform = Some(map.next_value::<[f64; 2]>()?),
                         "seed" => seed = Some(map.next_value::<u64>()?),
-                        other => {
-                            return Err(de::Error::unknown_field(other, &["uniform", "seed"]))
-                        }
+                        other => return Err(de::Error::unknown_field(other, &["uniform", "seed"])),
                     }
                 }
                 let uniform = uniform.ok_or_else(|| de::Error::missing_field("uniform"))?;
@@ -308,7 +312,8 @@ pub struct SolveSettings {
     /// Clarabel's gap and feasibility tolerances (absolute and relative), in `[1e-14, 1e-1]`.
     #[serde(default = "default_tolerance")]
     pub tolerance: f64,
-    /// Identify the active set and verify a KKT certificate (not in this build yet).
+    /// Identify the active set from the interior-point solution and verify a KKT certificate
+    /// (see [`crate::exact`]).
     #[serde(default)]
     pub exact: bool,
     /// The form of the QP handed to clarabel.
@@ -350,14 +355,6 @@ impl SolveSettings {
         }
         if self.max_iter == 0 {
             return Err(Error::field("solve.max_iter", "must be at least 1"));
-        }
-        if self.exact {
-            return Err(Error::Unsupported {
-                field: "solve.exact".into(),
-                message: "the exact, certified mode is not in this version of granet; \
-                          remove the key or set it to false"
-                    .into(),
-            });
         }
         Ok(())
     }
@@ -486,14 +483,17 @@ impl Scene {
                     }
                 }
             }
-            (None, Some(Generator::Hex {
-                nx,
-                ny,
-                radius,
-                jitter,
-                polydispersity,
-                ..
-            })) => {
+            (
+                None,
+                Some(Generator::Hex {
+                    nx,
+                    ny,
+                    radius,
+                    jitter,
+                    polydispersity,
+                    ..
+                }),
+            ) => {
                 if *nx < 2 || *ny < 2 {
                     return Err(Error::field(
                         "packing.generator",
@@ -519,7 +519,10 @@ impl Scene {
                         format!("{j} is outside [0, 0.5)"),
                     ));
                 }
-                let p = finite(|| "packing.generator.polydispersity".into(), *polydispersity)?;
+                let p = finite(
+                    || "packing.generator.polydispersity".into(),
+                    *polydispersity,
+                )?;
                 if !(0.0..1.0).contains(&p) {
                     return Err(Error::field(
                         "packing.generator.polydispersity",
@@ -567,8 +570,14 @@ impl Scene {
                 }
                 _ => {}
             }
-            finite(|| format!("groups[{k}].translate ({label})"), g.translate[0])?;
-            finite(|| format!("groups[{k}].translate ({label})"), g.translate[1])?;
+            finite(
+                || format!("groups[{k}].translate ({label})"),
+                g.translate[0],
+            )?;
+            finite(
+                || format!("groups[{k}].translate ({label})"),
+                g.translate[1],
+            )?;
             finite(|| format!("groups[{k}].rotate ({label})"), g.rotate)?;
             if let Some(about) = g.about {
                 finite(|| format!("groups[{k}].about ({label})"), about[0])?;
@@ -590,7 +599,10 @@ impl Scene {
             Delta::Constant(v) => check_delta("model.delta".into(), *v)?,
             Delta::List(list) => {
                 for (e, v) in list.iter().enumerate() {
-                    check_delta(format!("model.delta[{e}] (edge {e} in canonical order)"), *v)?;
+                    check_delta(
+                        format!("model.delta[{e}] (edge {e} in canonical order)"),
+                        *v,
+                    )?;
                 }
             }
             Delta::Uniform { uniform, .. } => {

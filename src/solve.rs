@@ -62,6 +62,8 @@ pub struct Solution {
     pub lambda: Vec<f64>,
     /// Residuals computed from `z̃` and `λ̃`.
     pub kkt: Kkt,
+    /// The exact mode's certificate (absent for a plain interior-point or direct solve).
+    pub certificate: Option<crate::exact::Certificate>,
 }
 
 /// Computes the KKT residuals of `(θ̃, λ̃)`.
@@ -141,7 +143,12 @@ fn solve_form(problem: &Problem, settings: &SolveSettings, form: QpForm) -> Solu
         .tol_infeas_abs(tol)
         .tol_infeas_rel(tol)
         .tol_ktratio(tol.sqrt().min(1e-6))
-        .direct_solve_method("qdldl".to_string())
+        // Measured on hex shear boxes at tolerance 1e-8 (2-core machine): iterative refinement
+        // costs up to 40% of the time for ~3 iterations saved and moves no output beyond the
+        // interior-point error itself; faer's supernodal LDLᵀ is ~3.5x faster per iteration than
+        // qdldl at N = 1e5 (2.1 s against 7.3 s), equal at N = 1e4, slower on small problems.
+        .iterative_refinement_enable(false)
+        .direct_solve_method(if nz + m > 100_000 { "faer" } else { "qdldl" }.to_string())
         .build()
         .expect("these clarabel settings are valid");
     let r = problem.r_triplets();
@@ -199,6 +206,7 @@ fn solve_form(problem: &Problem, settings: &SolveSettings, form: QpForm) -> Solu
         theta: problem.theta(&vec![0.0; nz]),
         lambda: vec![0.0; m],
         kkt: Kkt::default(),
+        certificate: None,
     };
     let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, clarabel_settings) {
         Ok(s) => s,
@@ -228,6 +236,7 @@ fn solve_form(problem: &Problem, settings: &SolveSettings, form: QpForm) -> Solu
         theta,
         lambda,
         kkt,
+        certificate: None,
     }
 }
 
@@ -270,6 +279,7 @@ pub fn solve_unconstrained(problem: &Problem) -> Solution {
         theta,
         lambda,
         kkt,
+        certificate: None,
     }
 }
 

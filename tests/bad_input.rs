@@ -465,10 +465,9 @@ fn other_ranges() {
         &base_with("contacts = true", "contacts = true\nplot = \"net.bmp\""),
         &["outputs.plot"],
     );
-    // The exact mode is not in this build: say so, naming the key.
     rejects(
-        &base_with("tolerance = 1e-8", "tolerance = 1e-8\nexact = true"),
-        &["solve.exact"],
+        &base_with("tolerance = 1e-8", "tolerance = 1e-8\nmax_iter = 0"),
+        &["solve.max_iter"],
     );
 }
 

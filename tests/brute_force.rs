@@ -752,15 +752,12 @@ fn tighter_tolerance_never_degrades_the_answer() {
     }
 }
 
-/// At tolerance 1e-10 the elongations and displacements should agree with the brute force to
-/// 1e-6 of the wall scale (the target of the reference scenes is 1e-7). On this scene the
-/// error is 3.4e-5 (lifted form) and 4.6e-6 (reduced form), shrinking only like √tolerance
-/// (3.5e-4 at 1e-8, 1.3e-7 at 1e-12): one near-degenerate contact (θ = 1.3e-4 wall scales,
-/// λ = 0) slows the interior-point convergence of the whole solution, and granet returns the
-/// interior-point iterate without a polishing step, while its own KKT report (complementarity
-/// 2.6e-11) looks converged.
+/// At tolerance 1e-10 the interior-point output is off by 3.4e-5 of the wall scale on this
+/// scene (lifted form; 4.6e-6 reduced), shrinking only like √tolerance: one near-degenerate
+/// contact (θ = 1.3e-4 wall scales, λ = 0) slows the convergence of the whole solution. The
+/// exact mode identifies the active set and solves on it to rounding, so it must agree with
+/// the brute force to the comparison's 1e-6, with a verified certificate.
 #[test]
-#[ignore = "BUG: src/solve.rs solve_qp: at tolerance 1e-10 elongations are off by 3.4e-5 of the wall scale on a near-degenerate scene (no polish of the interior-point iterate)"]
 fn near_degenerate_scene_is_accurate_at_tolerance_1e_10() {
     for form in [
         granet::scene::QpForm::Lifted,
@@ -768,6 +765,10 @@ fn near_degenerate_scene_is_accurate_at_tolerance_1e_10() {
     ] {
         let mut scene = near_degenerate_scene();
         scene.solve.form = form;
+        scene.solve.exact = true;
+        let report = granet::run(&scene).unwrap();
+        let certificate = &report.solver.as_ref().unwrap().certificate;
+        assert!(certificate.verified, "{form:?}: {certificate:?}");
         compare(
             &scene,
             &format!("near_degenerate, {form:?}"),

@@ -8,7 +8,11 @@ use clap::{Parser, Subcommand};
 use granet::{Error, Scene};
 
 #[derive(Parser)]
-#[command(name = "granet", version, about = "Solid and broken contacts of a pre-stressed 2D granular packing")]
+#[command(
+    name = "granet",
+    version,
+    about = "Solid and broken contacts of a pre-stressed 2D granular packing"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -74,7 +78,11 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => {
             let _ = e.print();
-            return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
         }
     };
     let result = match &cli.command {
