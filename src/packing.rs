@@ -63,7 +63,11 @@ impl Packing {
                 list.iter().map(|p| Point2::new(p[0], p[1])).collect(),
                 list.iter().map(|p| p[2]).collect(),
             ),
-            (None, Some(generator)) => Ok(generate(generator)),
+            (None, Some(generator)) => {
+                let packing = generate(generator);
+                packing.sanity_check()?;
+                Ok(packing)
+            }
             _ => Err(Error::field(
                 "packing",
                 "give exactly one of `particles` or `generator`",
@@ -113,6 +117,17 @@ impl Packing {
                     field: format!("particle {i} centre"),
                     value,
                 });
+            }
+            for v in [c.x, c.y] {
+                if spade::validate_coordinate(v).is_err() {
+                    return Err(Error::field(
+                        format!("particle {i} centre"),
+                        format!(
+                            "{v:e} is outside the range of the exact geometric predicates \
+                             (|x| = 0 or between 1.8e-43 and 3.2e60)"
+                        ),
+                    ));
+                }
             }
             if !r.is_finite() {
                 return Err(Error::NotFinite {

@@ -22,12 +22,22 @@ fn reference_scenes_are_verified_and_fully_decided() {
         let report = &outcome.report;
         let certificate = &report.solver.as_ref().unwrap().certificate;
         assert!(certificate.verified, "{name}: {certificate:?}");
-        assert_eq!(report.stage_names().iter().filter(|s| **s == "solve.exact").count(), 1);
+        assert_eq!(
+            report
+                .stage_names()
+                .iter()
+                .filter(|s| **s == "solve.exact")
+                .count(),
+            1
+        );
         let kkt = certificate.kkt.unwrap();
         assert!(kkt.primal <= 1e-12 && kkt.dual <= 1e-12, "{name}: {kkt:?}");
         assert_kkt(&outcome, 1e-9);
         let ours = states_of(report);
-        assert!(ours.iter().all(|s| s == "solid" || s == "broken"), "{name}: undecided left");
+        assert!(
+            ours.iter().all(|s| s == "solid" || s == "broken"),
+            "{name}: undecided left"
+        );
         let reference: Vec<String> = expected["contacts"]
             .as_array()
             .unwrap()
@@ -35,7 +45,10 @@ fn reference_scenes_are_verified_and_fully_decided() {
             .map(|c| c["state"].as_str().unwrap().to_string())
             .collect();
         for (e, (a, b)) in ours.iter().zip(&reference).enumerate() {
-            assert!(b == "undecided" || a == b, "{name}: contact {e} ours {a}, reference {b}");
+            assert!(
+                b == "undecided" || a == b,
+                "{name}: contact {e} ours {a}, reference {b}"
+            );
         }
         let w = wall_scale(&outcome);
         let u_ref: Vec<[f64; 2]> = expected["displacements"]
@@ -45,7 +58,10 @@ fn reference_scenes_are_verified_and_fully_decided() {
             .map(|v| [v[0].as_f64().unwrap(), v[1].as_f64().unwrap()])
             .collect();
         let du = max_diff2(&u_of(report), &u_ref) / w;
-        assert!(du <= 1e-7, "{name}: displacements differ by {du:e} of the wall scale");
+        assert!(
+            du <= 1e-7,
+            "{name}: displacements differ by {du:e} of the wall scale"
+        );
     }
 }
 
@@ -67,7 +83,12 @@ fn exact_answer_is_independent_of_the_seed_tolerance() {
     let w = wall_scale(&solve(&scene));
     for pair in answers.windows(2) {
         let du = max_diff2(&pair[0].1, &pair[1].1) / w;
-        assert!(du <= 1e-10, "tolerances {:e} and {:e}: du = {du:e}", pair[0].0, pair[1].0);
+        assert!(
+            du <= 1e-10,
+            "tolerances {:e} and {:e}: du = {du:e}",
+            pair[0].0,
+            pair[1].0
+        );
         assert_eq!(pair[0].2, pair[1].2);
     }
 }
@@ -79,5 +100,9 @@ fn interior_point_output_is_not_verified() {
     let report = solve(&scene).report;
     let certificate = &report.solver.as_ref().unwrap().certificate;
     assert!(!certificate.verified);
-    assert!(certificate.detail.as_deref().unwrap().contains("interior-point"));
+    assert!(certificate
+        .detail
+        .as_deref()
+        .unwrap()
+        .contains("interior-point"));
 }

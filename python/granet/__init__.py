@@ -1,0 +1,799 @@
+"""Solid and broken contacts of a pre-stressed 2D granular packing.
+
+granet implements the network model of granular statics of Ariyawansa, Berlyand and
+Panchenko: disks form a contact graph; boundary groups of disks move rigidly; the interior
+displacements minimize the pre-stressed spring energy
+``Q = 1/2 d^-3 sum_e (t_e - d delta_e)^2`` subject to the linearized impenetrability
+constraints ``t_e >= 0``; contacts with ``t_e = 0`` are solid-like, the others broken.
+
+The numerics run in Rust (``granet._core``); this package converts to and from numpy.
+
+Examples
+--------
+>>> import granet
+>>> scene = granet.Scene.hex(8, 8, jitter=0.05, seed=3, shear=0.02, lift=0.02)
+>>> result = scene.solve()
+>>> result.status
+'optimal'
+>>> result.displacements.shape
+(64, 2)
+>>> int(result.solid.sum() + (result.states != "solid").sum()) == len(result.edges)
+True
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import TYPE_CHECKING, Any, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from granet import _core
+from granet._core import (
+    DEFAULT_SCENE,
+    GeometryError,
+    GranetError,
+    InterpenetrationError,
+    NumericalError,
+    ParseError,
+    SceneError,
+    UnsupportedError,
+    __version__,
+)
+
+if TYPE_CHECKING:  # pragma: no cover
+    import networkx  # type: ignore[import-untyped,unused-ignore]
+    from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "DEFAULT_SCENE",
+    "GeometryError",
+    "GranetError",
+    "InterpenetrationError",
+    "NumericalError",
+    "ParseError",
+    "Result",
+    "Scene",
+    "SceneError",
+    "UnsupportedError",
+    "__version__",
+    "plot",
+]
+
+Delta = Union[float, "ArrayLike", Mapping[str, Any], None]
+
+
+def _group_data(group: Mapping[str, Any], count: Optional[int]) -> dict[str, Any]:
+    """A ``[[groups]]`` entry; a boolean mask of length N selects particles too."""
+    data = dict(group)
+    members = data.get("particles")
+    if members is not None:
+        ids = np.asarray(members)
+        if ids.dtype == bool:
+            if count is not None and ids.shape != (count,):
+                raise SceneError(
+                    f"groups ({data.get('name', '?')}): a boolean mask needs one entry per "
+                    f"particle ({count}), got shape {ids.shape}"
+                )
+            ids = np.flatnonzero(ids)
+        data["particles"] = ids
+    return data
+
+
+def _sections(
+    d: Optional[float],
+    delta: Delta,
+    effects: Optional[Mapping[str, Any]],
+    solve: Optional[Mapping[str, Any]],
+    outputs: Optional[Mapping[str, Any]],
+) -> dict[str, Any]:
+    model: dict[str, Any] = {}
+    if d is not None:
+        model["d"] = d
+    if delta is not None:
+        model["delta"] = delta
+    return {"model": model, "effects": effects, "solve": solve, "outputs": outputs}
+
+
+class Scene:
+    """A validated scene: particles, contact rule, boundary groups and their rigid motions,
+    the model, the physics, solver settings and the outputs to compute.
+
+    The scene has the schema of the scene file (TOML or JSON, see the project's CONTRACT.md);
+    every constructor validates it in Rust and raises a :class:`GranetError` (a ``ValueError``)
+    whose message names the field, particle or edge at fault. What needs the geometry
+    (duplicate centres, ids out of range, crossing explicit edges, wall motions that make
+    boundary particles interpenetrate) is checked when :meth:`check` or :meth:`solve` builds it.
+
+    Construct with :meth:`from_file`, :meth:`from_toml`, :meth:`from_json`, :meth:`from_dict`,
+    :meth:`from_arrays`, :meth:`hex` or :meth:`default`.
+
+    Examples
+    --------
+    >>> scene = Scene.default()
+    >>> scene.name
+    'shear-box'
+    >>> Scene.from_toml(scene.to_toml()) == scene
+    True
+    """
+
+    __slots__ = ("_core",)
+
+    def __init__(self, core: _core.Scene) -> None:
+        if not isinstance(core, _core.Scene):
+            raise TypeError("use Scene.from_file, Scene.from_arrays, Scene.hex, ... to make a Scene")
+        self._core = core
+
+    # -- constructors -------------------------------------------------------------------------
+
+    @classmethod
+    def from_file(cls, path: Union[str, os.PathLike[str]]) -> Scene:
+        """Read a scene file.
+
+        Parameters
+        ----------
+        path : str or path-like
+            A TOML file, or JSON when the name ends in ``.json``.
+
+        Returns
+        -------
+        Scene
+
+        Raises
+        ------
+        OSError
+            When the file cannot be read.
+        GranetError
+            When the scene is invalid (a ``ValueError``).
+
+        Examples
+        --------
+        >>> import pathlib, tempfile
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "box.toml"
+        >>> Scene.default().write(path)
+        >>> Scene.from_file(path) == Scene.default()
+        True
+        """
+        return cls(_core.Scene.from_file(os.fspath(path)))
+
+    @classmethod
+    def from_toml(cls, text: str) -> Scene:
+        """Parse the text of a TOML scene file.
+
+        Examples
+        --------
+        >>> scene = Scene.from_toml('''
+        ... [packing]
+        ... generator = { kind = "hex", nx = 4, ny = 4, radius = 0.5 }
+        ... [[groups]]
+        ... side = "bottom"
+        ... ''')
+        >>> scene.solve().status
+        'optimal'
+        """
+        return cls(_core.Scene.from_toml(text))
+
+    @classmethod
+    def from_json(cls, text: str) -> Scene:
+        """Parse the text of a JSON scene file (the same schema as TOML).
+
+        Examples
+        --------
+        >>> Scene.from_json(Scene.default().to_json()) == Scene.default()
+        True
+        """
+        return cls(_core.Scene.from_json(text))
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Scene:
+        """Build a scene from plain data in the schema of the scene file.
+
+        Values may be Python or numpy numbers and arrays; a key whose value is ``None`` counts
+        as absent. Unknown keys are rejected, as in a file.
+
+        Examples
+        --------
+        >>> scene = Scene.from_dict({
+        ...     "packing": {"particles": [[0, 0, 0.5], [1, 0, 0.5], [0.5, 0.9, 0.5]]},
+        ...     "groups": [{"particles": [0, 1]}],
+        ... })
+        >>> scene.solve().status
+        'optimal'
+        >>> Scene.from_dict({"packing": {"particles": [[0, 0, 1]]}, "colour": "red"})
+        Traceback (most recent call last):
+        ...
+        granet.ParseError: cannot parse the scene as Python data: ... unknown field `colour`...
+        """
+        return cls(_core.Scene.from_data(data))
+
+    @classmethod
+    def default(cls) -> Scene:
+        """The embedded default scene: a dilatant shear box of 16 x 16 jittered disks.
+
+        Examples
+        --------
+        >>> Scene.default().to_toml() == Scene.from_toml(DEFAULT_SCENE).to_toml()
+        True
+        """
+        return cls(_core.Scene.default())
+
+    @classmethod
+    def from_arrays(
+        cls,
+        particles: ArrayLike,
+        groups: Sequence[Mapping[str, Any]] = (),
+        d: Optional[float] = None,
+        delta: Delta = None,
+        *,
+        rule: Optional[str] = None,
+        edges: Optional[ArrayLike] = None,
+        touch_tolerance: Optional[float] = None,
+        name: Optional[str] = None,
+        effects: Optional[Mapping[str, Any]] = None,
+        solve: Optional[Mapping[str, Any]] = None,
+        outputs: Optional[Mapping[str, Any]] = None,
+    ) -> Scene:
+        """Build a scene from arrays of particles.
+
+        Parameters
+        ----------
+        particles : array_like, shape (N, 3)
+            ``[x, y, radius]`` per particle; the row order gives the ids.
+        groups : sequence of dict
+            Boundary groups, each ``{"name": str, "particles": ids or boolean mask,
+            "translate": (cx, cy), "rotate": alpha, "about": (x, y)}``; only ``particles`` is
+            required. A group moves rigidly, ``u = c + alpha K (x - about)`` with
+            ``K = [[0, 1], [-1, 0]]`` (``alpha > 0`` turns it clockwise); ``about`` defaults to
+            the group's centroid. Particles in no group are interior.
+        d : float, optional
+            The pre-stress scale ``d > 0`` (default 1e4).
+        delta : float, array_like of shape (E,), or dict, optional
+            The relative pre-stress ``delta_e`` in ``[1/2, 1]``: one number, one per edge in
+            canonical edge order, or ``{"uniform": [lo, hi], "seed": s}`` (the default is
+            ``{"uniform": [0.5, 1.0], "seed": 0}``).
+        rule : {"delaunay", "touching", "explicit"}, optional
+            The contact rule; ``"explicit"`` when `edges` is given, else ``"delaunay"``.
+        edges : array_like of shape (E, 2), optional
+            The contacts of the explicit rule.
+        touch_tolerance : float, optional
+            The relative gap of the touching rule, ``|x_i - x_j| <= (a_i + a_j)(1 + tol)``.
+        name : str, optional
+            A name for reports.
+        effects, solve, outputs : dict, optional
+            The ``[effects]``, ``[solve]`` and ``[outputs]`` sections of the scene file.
+
+        Returns
+        -------
+        Scene
+
+        Raises
+        ------
+        GranetError
+            For every invalid input, with a message that names it (a ``ValueError``).
+
+        Examples
+        --------
+        Three disks in a row between two walls, the right wall pulled away:
+
+        >>> import numpy as np
+        >>> particles = np.array([[0, 0, 0.5], [1, 0, 0.5], [2, 0, 0.5],
+        ...                       [1, 1, 0.5], [1, -1, 0.5]])
+        >>> scene = Scene.from_arrays(
+        ...     particles,
+        ...     groups=[{"name": "left", "particles": [0]},
+        ...             {"name": "right", "particles": [2], "translate": [0.1, 0]},
+        ...             {"name": "top", "particles": [3]},
+        ...             {"name": "bottom", "particles": [4]}],
+        ...     edges=[[0, 1], [1, 2], [1, 3], [1, 4]], d=0.1, delta=0.5)
+        >>> result = scene.solve()
+        >>> bool(np.allclose(result.displacements[1], [0.05, 0.0]))
+        True
+
+        Bad input raises a ``ValueError`` that names it (errors of the geometry when it is
+        built, by :meth:`check` or :meth:`solve`):
+
+        >>> Scene.from_arrays([[0, 0, 0.5], [0, 0, 0.5]]).solve()
+        Traceback (most recent call last):
+        ...
+        granet.GeometryError: particles 0 and 1 have the same centre (0, 0)
+        """
+        count = len(particles) if isinstance(particles, (Sequence, np.ndarray)) else None
+        contacts: dict[str, Any] = {
+            "rule": rule if rule is not None else ("explicit" if edges is not None else None),
+            "edges": edges,
+            "tolerance": touch_tolerance,
+        }
+        data = {
+            "name": name,
+            "packing": {"particles": particles},
+            "contacts": contacts,
+            "groups": [_group_data(g, count) for g in groups],
+            **_sections(d, delta, effects, solve, outputs),
+        }
+        return cls.from_dict(data)
+
+    @classmethod
+    def hex(
+        cls,
+        nx: int,
+        ny: int,
+        radius: float = 0.5,
+        jitter: float = 0.0,
+        seed: int = 0,
+        *,
+        polydispersity: float = 0.0,
+        shear: float = 0.0,
+        lift: float = 0.0,
+        groups: Optional[Sequence[Mapping[str, Any]]] = None,
+        d: Optional[float] = None,
+        delta: Delta = None,
+        rule: Optional[str] = None,
+        touch_tolerance: Optional[float] = None,
+        name: Optional[str] = None,
+        effects: Optional[Mapping[str, Any]] = None,
+        solve: Optional[Mapping[str, Any]] = None,
+        outputs: Optional[Mapping[str, Any]] = None,
+    ) -> Scene:
+        """A hexagonal packing of `ny` rows of `nx` disks in a shear box.
+
+        Odd rows are shifted by half a spacing; the spacing is ``2 radius``; centres are jittered
+        uniformly in a disk of radius ``jitter * spacing`` and radii drawn in
+        ``radius * [1 - polydispersity, 1 + polydispersity]``, both from `seed`.
+
+        Without `groups` the four sides are the boundary groups ``bottom`` (the first row,
+        fixed), ``top`` (the last row, translated by ``(shear, lift)``), ``left`` and ``right``
+        (the first and last disk of the other rows, translated by ``(shear/2, lift/2)``): the
+        dilatant shear box of :meth:`default`. Lift at least ``|shear|`` keeps the corner
+        contacts from being shortened (smaller lift can make the walls interpenetrate, an
+        :class:`InterpenetrationError`).
+
+        Parameters
+        ----------
+        nx, ny : int
+            Disks per row and rows (each >= 2).
+        radius : float
+            Mean radius.
+        jitter : float
+            Centre jitter as a fraction of the spacing, in ``[0, 0.5)``.
+        seed : int
+            Seed of the jitter and the radii.
+        polydispersity : float
+            Relative spread of the radii, in ``[0, 1)``.
+        shear, lift : float
+            The top wall's translation; the side walls move by half of it.
+        groups : sequence of dict, optional
+            Boundary groups instead of the shear box, each with ``"side"`` (``"bottom"``,
+            ``"top"``, ``"left"``, ``"right"``) or ``"particles"``, and the motion keys of
+            :meth:`from_arrays`.
+        d, delta, rule, touch_tolerance, name, effects, solve, outputs
+            As in :meth:`from_arrays`.
+
+        Returns
+        -------
+        Scene
+
+        Examples
+        --------
+        >>> result = Scene.hex(6, 5, jitter=0.1, seed=7, shear=0.01, lift=0.01).solve()
+        >>> result.group_names
+        ['bottom', 'top', 'left', 'right']
+        >>> result.displacements[result.group_of == 1][0].tolist()
+        [0.01, 0.01]
+        """
+        if groups is None:
+            half = [shear / 2, lift / 2]
+            groups = [
+                {"name": "bottom", "side": "bottom"},
+                {"name": "top", "side": "top", "translate": [shear, lift]},
+                {"name": "left", "side": "left", "translate": half},
+                {"name": "right", "side": "right", "translate": half},
+            ]
+        elif shear != 0.0 or lift != 0.0:
+            raise SceneError("groups: give either `groups` or the shear box's `shear` and `lift`")
+        generator = {
+            "kind": "hex",
+            "nx": nx,
+            "ny": ny,
+            "radius": radius,
+            "jitter": jitter,
+            "seed": seed,
+            "polydispersity": polydispersity,
+        }
+        data = {
+            "name": name,
+            "packing": {"generator": generator},
+            "contacts": {"rule": rule, "tolerance": touch_tolerance},
+            "groups": [_group_data(g, nx * ny) for g in groups],
+            **_sections(d, delta, effects, solve, outputs),
+        }
+        return cls.from_dict(data)
+
+    # -- conversions --------------------------------------------------------------------------
+
+    def to_toml(self) -> str:
+        """The scene as the text of a TOML scene file.
+
+        Examples
+        --------
+        >>> print(Scene.hex(3, 3).to_toml())  # doctest: +ELLIPSIS
+        [packing.generator]
+        kind = "hex"
+        nx = 3
+        ...
+        """
+        return self._core.to_toml()
+
+    def to_json(self) -> str:
+        """The scene as the text of a JSON scene file."""
+        return self._core.to_json()
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scene as plain data (what :meth:`from_dict` reads).
+
+        Examples
+        --------
+        >>> Scene.default().to_dict()["groups"][1]["translate"]
+        [0.05, 0.05]
+        """
+        data: dict[str, Any] = json.loads(self._core.to_json())
+        return data
+
+    def write(self, path: Union[str, os.PathLike[str]]) -> None:
+        """Write the scene file: JSON when the name ends in ``.json``, TOML otherwise."""
+        path = os.fspath(path)
+        text = self.to_json() if path.lower().endswith(".json") else self.to_toml()
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(text)
+
+    @property
+    def name(self) -> Optional[str]:
+        """The scene's name, if any."""
+        return self._core.name
+
+    # -- computations -------------------------------------------------------------------------
+
+    def check(self) -> dict[str, Any]:
+        """Check the paper's hypotheses; no QP is assembled or solved.
+
+        Returns
+        -------
+        dict
+            One entry per hypothesis, ``{"holds": True | False | None, "witness": ...,
+            "detail": str}`` (``None``: undecided, with the reason in ``detail``).
+
+        Examples
+        --------
+        >>> report = Scene.hex(5, 5, jitter=0.05, lift=0.01).check()
+        >>> report["a1_feasible"]["holds"]
+        True
+        """
+        report = json.loads(self._core.check().to_json())
+        hypotheses: dict[str, Any] = report.get("hypotheses") or {}
+        return hypotheses
+
+    def solve(self, tolerance: Optional[float] = None, exact: Optional[bool] = None) -> Result:
+        """Solve the scene; the GIL is released while the Rust core runs.
+
+        Parameters
+        ----------
+        tolerance : float, optional
+            The solver's gap and feasibility tolerance, in ``[1e-14, 0.1]``; default: the
+            scene's ``[solve] tolerance``.
+        exact : bool, optional
+            Identify the active set and verify a KKT certificate (reported in
+            ``result.solver["certificate"]``); default: the scene's ``[solve] exact``. A build
+            without the exact mode raises :class:`UnsupportedError` for ``True``.
+
+        Returns
+        -------
+        Result
+            With status ``"optimal"``, or ``"infeasible"`` / ``"solver_failed"`` and a
+            message (then it holds no solution arrays).
+
+        Examples
+        --------
+        >>> result = Scene.default().solve(tolerance=1e-9)
+        >>> result.status, result.kkt["dual"] < 1e-6
+        ('optimal', True)
+        >>> Scene.default().solve(tolerance=1.0)
+        Traceback (most recent call last):
+        ...
+        granet.SceneError: solve.tolerance: 1 is outside [1e-14, 0.1]
+        """
+        return Result(self._core.solve(tolerance, exact, True), self)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Scene):
+            return NotImplemented
+        return self._core == other._core
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return f"Scene(name={self.name!r})" if self.name is not None else "Scene()"
+
+
+def _frozen(array: NDArray[Any]) -> NDArray[Any]:
+    array.flags.writeable = False
+    return array
+
+
+class Result:
+    """What a solve computed, with numpy arrays in canonical edge order.
+
+    Attributes are computed on first access and cached; arrays are read-only. The solution's
+    arrays (``displacements`` and the per-contact ones) exist when the solve ended
+    ``"optimal"`` (:attr:`solved`); otherwise reading them raises :class:`GranetError` with the
+    reason, and the geometry (``centres``, ``edges``, ...) is still there.
+
+    Examples
+    --------
+    >>> result = Scene.hex(6, 6, jitter=0.05, lift=0.02).solve()
+    >>> result.edges.shape[1], result.edges.dtype
+    (2, dtype('int64'))
+    >>> bool((result.elongation[result.solid] < 1e-6).all())
+    True
+    >>> sorted(result.stages)[:2]
+    ['analysis', 'assemble']
+    """
+
+    def __init__(self, core: _core.Outcome, scene: Scene) -> None:
+        self._core = core
+        self.scene = scene
+        self._cache: dict[str, Any] = {}
+
+    def _get(self, key: str, make: Any) -> Any:
+        if key not in self._cache:
+            self._cache[key] = make()
+        return self._cache[key]
+
+    @property
+    def _meta(self) -> dict[str, Any]:
+        meta: dict[str, Any] = self._get("meta", lambda: json.loads(self._core.meta_json()))
+        return meta
+
+    # -- the report ---------------------------------------------------------------------------
+
+    @property
+    def status(self) -> str:
+        """``"optimal"``, ``"infeasible"``, ``"solver_failed"`` or ``"not_solved"``."""
+        return self._core.status
+
+    @property
+    def message(self) -> Optional[str]:
+        """Why the solve did not end ``"optimal"``, else None."""
+        message: Optional[str] = self._meta["message"]
+        return message
+
+    @property
+    def energy(self) -> Optional[float]:
+        """The energy ``Q`` of the minimizer, None without a solution."""
+        energy: Optional[float] = self._meta["energy"]
+        return energy
+
+    @property
+    def stages(self) -> dict[str, float]:
+        """Seconds of each stage that ran, in order (``build``, ``assemble``, ``solve``, ...)."""
+        return {s["name"]: s["seconds"] for s in self._meta["stages"]}
+
+    @property
+    def theorem(self) -> Optional[dict[str, Any]]:
+        """The Theorem 5.1 check: ``{"holds", "violations", "undecided", ...}``."""
+        theorem: Optional[dict[str, Any]] = self._meta["theorem"]
+        return theorem
+
+    @property
+    def hypotheses(self) -> Optional[dict[str, Any]]:
+        """The hypotheses report when the scene asked for it (``outputs.hypotheses``)."""
+        hypotheses: Optional[dict[str, Any]] = self._meta["hypotheses"]
+        return hypotheses
+
+    @property
+    def solver(self) -> dict[str, Any]:
+        """What the solver did: name, status, iterations, tolerance, KKT residuals, ..."""
+        solver: dict[str, Any] = self._meta["solver"]
+        return solver
+
+    @property
+    def kkt(self) -> dict[str, float]:
+        """KKT residuals granet computed from the returned point: primal, dual, complementarity."""
+        kkt: dict[str, float] = self.solver["kkt"]
+        return kkt
+
+    @property
+    def counts(self) -> Optional[dict[str, int]]:
+        """Counts of contact states: solid (stuck, sheared), broken, undecided."""
+        counts: Optional[dict[str, int]] = self._meta["states"]
+        return counts
+
+    @property
+    def interior(self) -> int:
+        """The number of interior (free) particles."""
+        interior: int = self._meta["interior"]
+        return interior
+
+    # -- geometry -----------------------------------------------------------------------------
+
+    @property
+    def centres(self) -> NDArray[np.float64]:
+        """Centres ``x_i``, shape (N, 2)."""
+        return self._get("centres", lambda: _frozen(self._core.centres))  # type: ignore[no-any-return]
+
+    @property
+    def radii(self) -> NDArray[np.float64]:
+        """Radii ``a_i``, shape (N,)."""
+        return self._get("radii", lambda: _frozen(self._core.radii))  # type: ignore[no-any-return]
+
+    @property
+    def group_of(self) -> NDArray[np.int64]:
+        """The index of each particle's boundary group in :attr:`group_names`, -1 if interior."""
+        return self._get("group_of", lambda: _frozen(self._core.group_of))  # type: ignore[no-any-return]
+
+    @property
+    def group_names(self) -> list[str]:
+        """The boundary groups' names, in scene order."""
+        return list(self._core.group_names)
+
+    @property
+    def edges(self) -> NDArray[np.int64]:
+        """The contacts ``(i, j)`` with ``i < j`` in canonical (lexicographic) order, (E, 2)."""
+        return self._get("edges", lambda: _frozen(self._core.edges))  # type: ignore[no-any-return]
+
+    @property
+    def delta(self) -> NDArray[np.float64]:
+        """The relative pre-stress ``delta_e`` per contact, shape (E,)."""
+        return self._get("delta", lambda: _frozen(self._core.delta))  # type: ignore[no-any-return]
+
+    # -- the solution -------------------------------------------------------------------------
+
+    def _solved(self, key: str, make: Any) -> Any:
+        def checked() -> Any:
+            value = make()
+            if value is None:
+                raise GranetError(
+                    f"{key}: no solution, the solve ended {self.status!r}: {self.message}"
+                )
+            return value
+
+        return self._get(key, checked)
+
+    def _array(self, key: str) -> Any:
+        def make() -> Any:
+            value = getattr(self._core, key)
+            return None if value is None else _frozen(value)
+
+        return self._solved(key, make)
+
+    @property
+    def solved(self) -> bool:
+        """Whether the solve ended ``"optimal"``: only then are the solution's arrays there."""
+        return self.status == "optimal"
+
+    @property
+    def displacements(self) -> NDArray[np.float64]:
+        """Displacements ``u_i`` of every particle, shape (N, 2); boundary ones as prescribed."""
+        return self._array("displacements")  # type: ignore[no-any-return]
+
+    @property
+    def elongation(self) -> NDArray[np.float64]:
+        """Elongations ``t_e = (u_j - u_i) . q_e``, shape (E,)."""
+        return self._array("elongation")  # type: ignore[no-any-return]
+
+    @property
+    def reaction(self) -> NDArray[np.float64]:
+        """Reactions ``mu_e = d^-3 lambda_e`` in energy units, shape (E,): the force chains."""
+        return self._array("reaction")  # type: ignore[no-any-return]
+
+    @property
+    def margin(self) -> NDArray[np.float64]:
+        """Decision margin of each contact state in decades (negative: solid side), (E,)."""
+        return self._array("margin")  # type: ignore[no-any-return]
+
+    @property
+    def tangential(self) -> NDArray[np.float64]:
+        """Tangential relative displacement ``(u_j - u_i) . q_e^perp``, shape (E,)."""
+        return self._array("tangential")  # type: ignore[no-any-return]
+
+    @property
+    def states(self) -> NDArray[np.str_]:
+        """``"solid"``, ``"broken"`` or ``"undecided"`` per contact, shape (E,)."""
+
+        def make() -> Optional[NDArray[np.str_]]:
+            states = self._core.states
+            return None if states is None else _frozen(np.array(states, dtype=str))
+
+        return self._solved("states", make)  # type: ignore[no-any-return]
+
+    @property
+    def solid(self) -> NDArray[np.bool_]:
+        """Whether each contact is solid-like (its constraint active), shape (E,)."""
+        return self._solved("solid", lambda: _frozen(self.states == "solid"))  # type: ignore[no-any-return]
+
+    @property
+    def motions(self) -> list[Optional[str]]:
+        """``"stuck"`` or ``"sheared"`` per solid contact, None for the others."""
+        return self._solved("motions", lambda: self._core.motions)  # type: ignore[no-any-return]
+
+    def order_parameter(self, k: int) -> NDArray[np.float64]:
+        """The order parameter ``rho(i, k)`` (Def. 6.2) of every particle.
+
+        Parameters
+        ----------
+        k : int
+            The hop radius of the ball around each particle.
+
+        Returns
+        -------
+        numpy.ndarray, shape (N,)
+            Solid edges over all edges among the particles within `k` hops of ``i`` (an edge
+            counts when both ends are in the ball); NaN where the ball holds no edge.
+
+        Examples
+        --------
+        >>> result = Scene.default().solve()
+        >>> rho = result.order_parameter(1)
+        >>> rho.shape, bool(((rho >= 0) & (rho <= 1)).all())
+        ((256,), True)
+        """
+        return self._core.order_parameter(k)
+
+    # -- output -------------------------------------------------------------------------------
+
+    def summary(self) -> str:
+        """The short human summary the command line prints."""
+        return self._core.summary()
+
+    def to_json(self) -> str:
+        """The result JSON (the schema of the command line's ``--out``)."""
+        return self._core.to_json()
+
+    def to_networkx(self) -> networkx.Graph:
+        """The contact network as a :class:`networkx.Graph` (networkx is imported here).
+
+        Nodes carry ``pos``, ``radius``, ``group`` (name or None) and ``displacement``; edges
+        carry ``delta`` and, with a solution, ``elongation``, ``reaction``, ``state`` and
+        ``margin``.
+
+        Examples
+        --------
+        >>> g = Scene.hex(4, 4, lift=0.01).solve().to_networkx()
+        >>> g.number_of_nodes(), g.number_of_edges() > 0
+        (16, True)
+        """
+        import networkx as nx  # type: ignore[import-untyped,unused-ignore]
+
+        graph = nx.Graph(name=self.scene.name or "", status=self.status)
+        names = self.group_names
+        u = self.displacements if self.solved else None
+        for i, (x, r, g) in enumerate(zip(self.centres, self.radii, self.group_of)):
+            graph.add_node(
+                i,
+                pos=(float(x[0]), float(x[1])),
+                radius=float(r),
+                group=names[g] if g >= 0 else None,
+                displacement=None if u is None else (float(u[i, 0]), float(u[i, 1])),
+            )
+        solved = self.solved
+        if solved:
+            states, theta, mu, margin = self.states, self.elongation, self.reaction, self.margin
+        for e, (i, j) in enumerate(self.edges.tolist()):
+            attributes: dict[str, Any] = {"delta": float(self.delta[e])}
+            if solved:
+                attributes.update(
+                    state=str(states[e]),
+                    elongation=float(theta[e]),
+                    reaction=float(mu[e]),
+                    margin=float(margin[e]),
+                )
+            graph.add_edge(i, j, **attributes)
+        return graph
+
+    def __repr__(self) -> str:
+        return (
+            f"Result(status={self.status!r}, particles={len(self.radii)}, "
+            f"edges={len(self.edges)})"
+        )
+
+
+from granet.plot import plot  # noqa: E402  (the function shadows the submodule's name)

@@ -1,0 +1,517 @@
+//! The Python module `granet._core` (feature `python`).
+//!
+//! Thin wrappers: each converts Python values to the crate's types, calls one core function and
+//! converts its errors; the Python package `granet` (in `python/granet/`) builds the friendly
+//! API on top. Long computations release the GIL. Errors keep the Rust message and map to a
+//! hierarchy under `ValueError`; see [`to_py_err`].
+
+use std::path::PathBuf;
+
+use numpy::ndarray::Array2;
+use numpy::{Element, IntoPyArray, PyArray1, PyArray2};
+use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use pyo3::{create_exception, intern};
+
+use crate::analysis;
+use crate::error::Error;
+use crate::output::Report;
+use crate::pipeline::Outcome;
+use crate::scene::{Scene, DEFAULT_SCENE};
+
+create_exception!(
+    granet,
+    GranetError,
+    PyValueError,
+    "Base class of granet's errors (a subclass of ValueError); the message is the Rust one."
+);
+create_exception!(
+    granet,
+    ParseError,
+    GranetError,
+    "The scene cannot be parsed: syntax, a wrong type, an unknown key."
+);
+create_exception!(
+    granet,
+    SceneError,
+    GranetError,
+    "A value of the scene is out of range or inconsistent; the message names the field, particle or edge."
+);
+create_exception!(
+    granet,
+    GeometryError,
+    SceneError,
+    "The geometry is invalid: duplicate centres, self-loops, repeated or crossing explicit edges."
+);
+create_exception!(
+    granet,
+    InterpenetrationError,
+    SceneError,
+    "The wall motions make boundary particles interpenetrate; the message names the edges."
+);
+create_exception!(
+    granet,
+    UnsupportedError,
+    GranetError,
+    "The scene asks for a feature this build of granet does not have."
+);
+create_exception!(
+    granet,
+    NumericalError,
+    GranetError,
+    "A computation failed (for example a singular system): not the input's fault as such."
+);
+
+/// Maps a core error to its Python exception, keeping the message. File errors are `OSError`,
+/// as Python's own file functions raise. Every exception carries `bad_input`
+/// ([`Error::is_bad_input`]), which picks the command line's exit status.
+fn to_py_err(error: Error) -> PyErr {
+    let bad_input = error.is_bad_input();
+    let err = exception_of(error);
+    Python::attach(|py| {
+        // Setting an attribute on a fresh exception instance cannot fail in practice; if it
+        // did, the exception without it is still the right one to raise.
+        let _ = err.value(py).setattr(intern!(py, "bad_input"), bad_input);
+    });
+    err
+}
+
+fn exception_of(error: Error) -> PyErr {
+    let message = error.to_string();
+    match error {
+        Error::Parse { .. } => ParseError::new_err(message),
+        Error::Io { .. } => PyOSError::new_err(message),
+        Error::DuplicateCentre { .. }
+        | Error::SelfLoop { .. }
+        | Error::RepeatedEdge { .. }
+        | Error::CrossingEdges { .. } => GeometryError::new_err(message),
+        Error::Interpenetration { .. } => InterpenetrationError::new_err(message),
+        Error::Unsupported { .. } => UnsupportedError::new_err(message),
+        e if e.is_bad_input() => SceneError::new_err(message),
+        _ => NumericalError::new_err(message),
+    }
+}
+
+fn parse_error(path: &str, message: impl std::fmt::Display) -> PyErr {
+    let at = if path.is_empty() { "the scene" } else { path };
+    to_py_err(Error::Parse {
+        format: "Python data",
+        message: format!("{at}: {message}"),
+    })
+}
+
+fn child(path: &str, key: &str) -> String {
+    if path.is_empty() {
+        key.to_string()
+    } else {
+        format!("{path}.{key}")
+    }
+}
+
+/// Converts plain Python data (dicts, lists, tuples, numbers, strings, numpy arrays and scalars)
+/// to a TOML value, so that the scene schema is deserialized by the same serde code as a file.
+/// TOML has floats for NaN and infinities, so `validate` reports them by field. `None` means
+/// "absent": a key whose value is `None` is left out.
+fn toml_value(value: &Bound<'_, PyAny>, path: &str) -> PyResult<Option<toml::Value>> {
+    if value.is_none() {
+        return Ok(None);
+    }
+    let is_builtin = value.is_instance_of::<PyBool>()
+        || value.is_instance_of::<PyInt>()
+        || value.is_instance_of::<PyFloat>()
+        || value.is_instance_of::<PyString>()
+        || value.is_instance_of::<PyDict>()
+        || value.is_instance_of::<PyList>()
+        || value.is_instance_of::<PyTuple>();
+    if !is_builtin && value.hasattr(intern!(value.py(), "tolist"))? {
+        // numpy arrays and scalars
+        let plain = value.call_method0(intern!(value.py(), "tolist"))?;
+        return toml_value(&plain, path);
+    }
+    let converted = if value.is_instance_of::<PyBool>() {
+        toml::Value::Boolean(value.extract::<bool>()?)
+    } else if value.is_instance_of::<PyInt>() {
+        let i = value
+            .extract::<i64>()
+            .map_err(|_| parse_error(path, format!("integer {value} is out of range")))?;
+        toml::Value::Integer(i)
+    } else if value.is_instance_of::<PyFloat>() {
+        toml::Value::Float(value.extract::<f64>()?)
+    } else if value.is_instance_of::<PyString>() {
+        toml::Value::String(value.extract::<String>()?)
+    } else if let Ok(dict) = value.cast::<PyDict>() {
+        let mut table = toml::Table::new();
+        for (k, v) in dict.iter() {
+            let key: String = k
+                .extract()
+                .map_err(|_| parse_error(path, format!("key {k} is not a string")))?;
+            if let Some(v) = toml_value(&v, &child(path, &key))? {
+                table.insert(key, v);
+            }
+        }
+        toml::Value::Table(table)
+    } else if value.is_instance_of::<PyList>() || value.is_instance_of::<PyTuple>() {
+        let mut items = Vec::new();
+        for (k, item) in value.try_iter()?.enumerate() {
+            let at = format!("{path}[{k}]");
+            match toml_value(&item?, &at)? {
+                Some(v) => items.push(v),
+                None => return Err(parse_error(&at, "None in a list")),
+            }
+        }
+        toml::Value::Array(items)
+    } else {
+        let kind = value.get_type().name()?;
+        return Err(parse_error(
+            path,
+            format!("a value of type {kind} is not scene data"),
+        ));
+    };
+    Ok(Some(converted))
+}
+
+fn pairs<'py, T: Element + Copy>(py: Python<'py>, rows: &[[T; 2]]) -> Bound<'py, PyArray2<T>> {
+    let flat: Vec<T> = rows.iter().flatten().copied().collect();
+    Array2::from_shape_vec((rows.len(), 2), flat)
+        .expect("rows of two fill an (n, 2) array")
+        .into_pyarray(py)
+}
+
+/// A validated scene (see the scene file of CONTRACT.md). `granet.Scene` wraps it.
+#[pyclass(frozen, eq, module = "granet._core", name = "Scene")]
+#[derive(Clone, PartialEq)]
+pub struct PyScene {
+    inner: Scene,
+}
+
+#[pymethods]
+impl PyScene {
+    /// Reads a scene file: JSON when the name ends in ``.json``, TOML otherwise.
+    #[staticmethod]
+    fn from_file(path: PathBuf) -> PyResult<Self> {
+        Scene::from_file(path)
+            .map(|inner| Self { inner })
+            .map_err(to_py_err)
+    }
+
+    /// Parses TOML text.
+    #[staticmethod]
+    fn from_toml(text: &str) -> PyResult<Self> {
+        Scene::from_toml_str(text)
+            .map(|inner| Self { inner })
+            .map_err(to_py_err)
+    }
+
+    /// Parses JSON text (the same schema as TOML).
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        Scene::from_json_str(text)
+            .map(|inner| Self { inner })
+            .map_err(to_py_err)
+    }
+
+    /// Builds a scene from plain Python data in the schema of the scene file.
+    #[staticmethod]
+    fn from_data(data: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let value = toml_value(data, "")?.ok_or_else(|| parse_error("", "None is not a scene"))?;
+        let inner: Scene = value.try_into().map_err(|e: toml::de::Error| {
+            // The error's display ends with "in `key.path`" when it knows where it happened.
+            let text = e.to_string();
+            match text.trim_end().rsplit_once("\nin `") {
+                Some((message, keys)) => parse_error(keys.trim_end_matches('`'), message.trim()),
+                None => parse_error("", text.trim()),
+            }
+        })?;
+        inner.validate().map_err(to_py_err)?;
+        Ok(Self { inner })
+    }
+
+    /// The embedded default scene (a dilatant shear box).
+    #[staticmethod]
+    fn default() -> Self {
+        Self {
+            inner: Scene::default_scene(),
+        }
+    }
+
+    /// The scene as TOML text (what ``from_toml`` reads).
+    fn to_toml(&self) -> String {
+        self.inner.to_toml_string()
+    }
+
+    /// The scene as JSON text (what ``from_json`` reads).
+    fn to_json(&self) -> String {
+        serde_json::to_string_pretty(&self.inner).expect("scenes serialize")
+    }
+
+    /// The scene's name, if any.
+    #[getter]
+    fn name(&self) -> Option<String> {
+        self.inner.name.clone()
+    }
+
+    /// The hypotheses only (stages ``build`` and ``checks``); the GIL is released.
+    fn check(&self, py: Python<'_>) -> PyResult<PyReport> {
+        let scene = &self.inner;
+        py.detach(|| crate::check(scene))
+            .map(|inner| PyReport { inner })
+            .map_err(to_py_err)
+    }
+
+    /// Runs every stage the scene calls for (as the command line does), the given settings
+    /// overriding ``[solve]`` and ``outputs.contacts``; the GIL is released.
+    #[pyo3(signature = (tolerance=None, exact=None, contacts=None))]
+    fn solve(
+        &self,
+        py: Python<'_>,
+        tolerance: Option<f64>,
+        exact: Option<bool>,
+        contacts: Option<bool>,
+    ) -> PyResult<PyOutcome> {
+        let mut scene = self.inner.clone();
+        if let Some(t) = tolerance {
+            scene.solve.tolerance = t;
+        }
+        if let Some(e) = exact {
+            scene.solve.exact = e;
+        }
+        if let Some(c) = contacts {
+            scene.outputs.contacts = c;
+        }
+        py.detach(|| crate::run_detailed(&scene))
+            .map(|inner| PyOutcome { inner })
+            .map_err(to_py_err)
+    }
+
+    fn __repr__(&self) -> String {
+        match &self.inner.name {
+            Some(name) => format!("Scene(name={name:?})"),
+            None => "Scene()".to_string(),
+        }
+    }
+}
+
+/// The report of a run or a check (the result JSON).
+#[pyclass(frozen, module = "granet._core", name = "Report")]
+pub struct PyReport {
+    inner: Report,
+}
+
+#[pymethods]
+impl PyReport {
+    /// The result JSON, pretty-printed.
+    fn to_json(&self) -> String {
+        self.inner.to_json()
+    }
+
+    /// The short human summary the command line prints.
+    fn summary(&self) -> String {
+        self.inner.summary()
+    }
+
+    /// ``optimal``, ``infeasible``, ``solver_failed`` or ``not_solved``.
+    #[getter]
+    fn status(&self) -> String {
+        self.inner.status.clone()
+    }
+}
+
+/// Everything a solve computed: the report and the geometry it is about.
+#[pyclass(frozen, module = "granet._core", name = "Outcome")]
+pub struct PyOutcome {
+    inner: Outcome,
+}
+
+impl PyOutcome {
+    fn contact_column<'py>(
+        &self,
+        py: Python<'py>,
+        field: impl Fn(&crate::output::Contact) -> f64,
+    ) -> Option<Bound<'py, PyArray1<f64>>> {
+        let contacts = self.inner.report.contacts.as_ref()?;
+        let column: Vec<f64> = contacts.iter().map(field).collect();
+        Some(column.into_pyarray(py))
+    }
+}
+
+#[pymethods]
+impl PyOutcome {
+    /// The result JSON, pretty-printed.
+    fn to_json(&self) -> String {
+        self.inner.report.to_json()
+    }
+
+    /// The short human summary the command line prints.
+    fn summary(&self) -> String {
+        self.inner.report.summary()
+    }
+
+    /// The report without its per-particle and per-contact arrays, as JSON.
+    fn meta_json(&self) -> String {
+        let r = &self.inner.report;
+        serde_json::json!({
+            "name": r.name,
+            "status": r.status,
+            "message": r.message,
+            "particles": r.particles,
+            "interior": r.interior,
+            "edges": r.edges,
+            "stages": r.stages,
+            "states": r.states,
+            "energy": r.energy,
+            "solver": r.solver,
+            "theorem": r.theorem,
+            "hypotheses": r.hypotheses,
+        })
+        .to_string()
+    }
+
+    /// ``optimal``, ``infeasible``, ``solver_failed`` or ``not_solved``.
+    #[getter]
+    fn status(&self) -> String {
+        self.inner.report.status.clone()
+    }
+
+    /// Centres ``x_i``, shape (N, 2).
+    #[getter]
+    fn centres<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let rows: Vec<[f64; 2]> = self
+            .inner
+            .built
+            .packing
+            .centres
+            .iter()
+            .map(|c| [c.x, c.y])
+            .collect();
+        pairs(py, &rows)
+    }
+
+    /// Radii ``a_i``, shape (N,).
+    #[getter]
+    fn radii<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.built.packing.radii)
+    }
+
+    /// The group index of every particle, -1 for interior ones, shape (N,).
+    #[getter]
+    fn group_of<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        let groups: Vec<i64> = self
+            .inner
+            .built
+            .boundary
+            .group_of
+            .iter()
+            .map(|g| g.map_or(-1, |g| g as i64))
+            .collect();
+        groups.into_pyarray(py)
+    }
+
+    /// The names of the boundary groups, in scene order.
+    #[getter]
+    fn group_names(&self) -> Vec<String> {
+        let groups = &self.inner.built.boundary.groups;
+        groups.iter().map(|g| g.name.clone()).collect()
+    }
+
+    /// The contact graph's edges ``(i, j)``, ``i < j``, in canonical order, shape (E, 2).
+    #[getter]
+    fn edges<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
+        let edges = self.inner.built.graph.edges();
+        let rows: Vec<[i64; 2]> = edges.iter().map(|&[i, j]| [i as i64, j as i64]).collect();
+        pairs(py, &rows)
+    }
+
+    /// ``δ_e`` in canonical edge order, shape (E,).
+    #[getter]
+    fn delta<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.built.delta)
+    }
+
+    /// Displacements of every particle, shape (N, 2); None when nothing was solved.
+    #[getter]
+    fn displacements<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        let rows = self.inner.report.displacements.as_ref()?;
+        Some(pairs(py, rows))
+    }
+
+    /// Elongations ``θ_e``, shape (E,); None without a solution.
+    #[getter]
+    fn elongation<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.contact_column(py, |c| c.elongation)
+    }
+
+    /// Reactions ``μ_e`` in energy units, shape (E,); None without a solution.
+    #[getter]
+    fn reaction<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.contact_column(py, |c| c.reaction)
+    }
+
+    /// Decision margins in decades, shape (E,); None without a solution.
+    #[getter]
+    fn margin<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.contact_column(py, |c| c.margin)
+    }
+
+    /// Tangential relative displacements, shape (E,); None without a solution.
+    #[getter]
+    fn tangential<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.contact_column(py, |c| c.tangential)
+    }
+
+    /// ``solid``, ``broken`` or ``undecided`` per contact; None without a solution.
+    #[getter]
+    fn states(&self) -> Option<Vec<String>> {
+        let contacts = self.inner.report.contacts.as_ref()?;
+        Some(contacts.iter().map(|c| c.state.clone()).collect())
+    }
+
+    /// ``stuck`` or ``sheared`` per solid contact, None for the others; None without a
+    /// solution.
+    #[getter]
+    fn motions(&self) -> Option<Vec<Option<String>>> {
+        let contacts = self.inner.report.contacts.as_ref()?;
+        Some(contacts.iter().map(|c| c.motion.clone()).collect())
+    }
+
+    /// The order parameter ``ρ(i, k)`` of every particle, NaN where the ball holds no edge.
+    fn order_parameter<'py>(
+        &self,
+        py: Python<'py>,
+        k: usize,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let states = self.inner.states.as_ref().ok_or_else(|| {
+            GranetError::new_err(format!(
+                "order_parameter: no contact states (the run ended {})",
+                self.inner.report.status
+            ))
+        })?;
+        let graph = &self.inner.built.graph;
+        let rho = py.detach(|| analysis::order_parameter(graph, states, k));
+        let values: Vec<f64> = rho.into_iter().map(|r| r.unwrap_or(f64::NAN)).collect();
+        Ok(values.into_pyarray(py))
+    }
+}
+
+/// The compiled core of the `granet` Python package.
+#[pymodule]
+#[pyo3(name = "_core")]
+fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("DEFAULT_SCENE", DEFAULT_SCENE)?;
+    m.add_class::<PyScene>()?;
+    m.add_class::<PyReport>()?;
+    m.add_class::<PyOutcome>()?;
+    m.add("GranetError", py.get_type::<GranetError>())?;
+    m.add("ParseError", py.get_type::<ParseError>())?;
+    m.add("SceneError", py.get_type::<SceneError>())?;
+    m.add("GeometryError", py.get_type::<GeometryError>())?;
+    m.add(
+        "InterpenetrationError",
+        py.get_type::<InterpenetrationError>(),
+    )?;
+    m.add("UnsupportedError", py.get_type::<UnsupportedError>())?;
+    m.add("NumericalError", py.get_type::<NumericalError>())?;
+    Ok(())
+}

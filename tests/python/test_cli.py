@@ -1,0 +1,111 @@
+"""``python -m granet``: the flags, output and exit status of the Rust binary."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import granet
+
+
+def granet_py(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "granet", *args], capture_output=True, text=True)
+
+
+def test_run_default_scene() -> None:
+    out = granet_py("run")
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.startswith("scene      shear-box\n")
+    assert "status     optimal" in out.stdout
+    def timeless(text: str) -> list[str]:
+        return [line for line in text.splitlines() if not line.startswith("stages")]
+
+    assert timeless(out.stdout) == timeless(granet.Scene.default().solve().summary())
+
+
+def test_run_json_and_out(tmp_path: Path) -> None:
+    path = tmp_path / "result.json"
+    out = granet_py("run", "--json", "--out", str(path))
+    assert out.returncode == 0, out.stderr
+    printed = json.loads(out.stdout)
+    written = json.loads(path.read_text())
+    assert printed["status"] == written["status"] == "optimal"
+    assert printed["contacts"] == written["contacts"]
+    assert [s["name"] for s in printed["stages"]][0] == "build"
+
+
+def test_run_scene_file_with_svg_and_png_plots(tmp_path: Path) -> None:
+    scene = tmp_path / "box.toml"
+    granet.Scene.hex(6, 6, jitter=0.05, lift=0.02).write(scene)
+    for name in ("net.svg", "net.png"):
+        out = granet_py("run", str(scene), "--plot", str(tmp_path / name))
+        assert out.returncode == 0, out.stderr
+        assert (tmp_path / name).stat().st_size > 1000
+    assert (tmp_path / "net.svg").read_text().lstrip().startswith("<")
+
+
+def test_check(tmp_path: Path) -> None:
+    scene = tmp_path / "box.toml"
+    granet.Scene.hex(5, 5, jitter=0.05, lift=0.01).write(scene)
+    out = granet_py("check", str(scene), "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert [s["name"] for s in report["stages"]] == ["build", "checks"]
+    assert "displacements" not in report
+    assert "a1_feasible" in report["hypotheses"]
+    assert "hypotheses" in granet_py("check", str(scene)).stdout
+
+
+def test_default_scene_prints_the_embedded_scene() -> None:
+    out = granet_py("default-scene")
+    assert out.returncode == 0
+    assert out.stdout == granet.DEFAULT_SCENE
+    assert granet.Scene.from_toml(out.stdout) == granet.Scene.default()
+
+
+def test_bad_input_exits_2(tmp_path: Path) -> None:
+    scene = tmp_path / "bad.toml"
+    scene.write_text("[packing]\nparticles = [[0, 0, 1], [0, 0, 1]]\n")
+    out = granet_py("run", str(scene))
+    assert out.returncode == 2
+    assert out.stderr == "granet: error: particles 0 and 1 have the same centre (0, 0)\n"
+    missing = granet_py("check", str(tmp_path / "none.toml"))
+    assert missing.stderr.startswith("granet: error: ") and "none.toml" in missing.stderr
+    try:
+        granet.Scene.from_file(tmp_path / "none.toml")
+    except OSError as e:  # the exit status is the core's verdict on the error
+        assert missing.returncode == (2 if e.bad_input else 1)  # type: ignore[attr-defined]
+    assert granet_py("run", "--plot", str(tmp_path / "x.svg"), "--nonsense").returncode == 2
+    assert granet_py().returncode == 2
+
+
+def test_infeasible_exits_1(tmp_path: Path, infeasible_scene: granet.Scene) -> None:
+    path = tmp_path / "squeezed.toml"
+    infeasible_scene.write(path)
+    out = granet_py("run", str(path), "--json")
+    assert out.returncode == 1
+    assert json.loads(out.stdout)["status"] == "infeasible"
+
+
+def test_version() -> None:
+    out = granet_py("--version")
+    assert out.returncode == 0 and out.stdout.strip() == f"granet {granet.__version__}"
+
+
+@pytest.mark.skipif("GRANET_BIN" not in os.environ, reason="set GRANET_BIN to the Rust binary")
+def test_same_json_as_the_rust_binary(tmp_path: Path) -> None:
+    scene = tmp_path / "box.toml"
+    granet.Scene.hex(6, 6, jitter=0.05, lift=0.02, outputs={"order_parameter": [1, 2]}).write(scene)
+    rust = subprocess.run([os.environ["GRANET_BIN"], "run", str(scene), "--json"],
+                          capture_output=True, text=True)
+    python = granet_py("run", str(scene), "--json")
+    assert rust.returncode == python.returncode == 0
+    a, b = json.loads(rust.stdout), json.loads(python.stdout)
+    for report in (a, b):
+        report.pop("stages")
+    assert a == b

@@ -1,0 +1,143 @@
+"""The Result's numpy arrays agree with the result JSON, and the rest of its surface."""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+
+import numpy as np
+import pytest
+from conftest import kkt_residual, theorem_violations
+
+import granet
+
+
+def test_arrays_match_the_result_json(default_result: granet.Result) -> None:
+    r = default_result
+    report = json.loads(r.to_json())
+    n, e = report["particles"], report["edges"]
+    assert r.displacements.shape == (n, 2) and r.displacements.dtype == np.float64
+    assert r.edges.shape == (e, 2) and r.edges.dtype == np.int64
+    for name in ("elongation", "reaction", "margin", "tangential", "delta"):
+        assert getattr(r, name).shape == (e,)
+    assert r.solid.dtype == np.bool_ and r.solid.shape == (e,)
+    assert r.states.shape == (e,)
+    contacts = report["contacts"]
+    np.testing.assert_array_equal(r.edges, [[c["i"], c["j"]] for c in contacts])
+    np.testing.assert_array_equal(r.elongation, [c["elongation"] for c in contacts])
+    np.testing.assert_array_equal(r.reaction, [c["reaction"] for c in contacts])
+    np.testing.assert_array_equal(r.states, [c["state"] for c in contacts])
+    np.testing.assert_array_equal(r.displacements, report["displacements"])
+    assert r.energy == report["energy"]
+    assert r.theorem == report["theorem"]
+    assert list(r.stages) == [s["name"] for s in report["stages"]]
+    assert r.counts == report["states"]
+    assert r.interior == report["interior"] == int((r.group_of < 0).sum())
+    assert r.solver["kkt"] == r.kkt == report["solver"]["kkt"]
+
+
+def test_canonical_edge_order(default_result: granet.Result) -> None:
+    edges = default_result.edges
+    assert (edges[:, 0] < edges[:, 1]).all()
+    keys = edges[:, 0] * len(default_result.radii) + edges[:, 1]
+    assert (np.diff(keys) > 0).all()
+
+
+def test_arrays_are_read_only(default_result: granet.Result) -> None:
+    with pytest.raises(ValueError):
+        default_result.displacements[0, 0] = 1.0
+    assert default_result.displacements is default_result.displacements
+
+
+def test_boundary_displacements_are_prescribed(default_result: granet.Result) -> None:
+    u, groups = default_result.displacements, default_result.group_of
+    np.testing.assert_array_equal(u[groups == 0], 0.0)
+    np.testing.assert_allclose(u[groups == 1], [[0.05, 0.05]] * int((groups == 1).sum()))
+    np.testing.assert_allclose(u[groups >= 2], 0.025)
+
+
+def test_kkt_and_theorem_from_the_arrays(default_result: granet.Result) -> None:
+    r = default_result
+    assert kkt_residual(r, 1e4) < 1e-6
+    assert (r.reaction >= 0).all()
+    assert (r.elongation[r.solid] <= 1e-6).all()
+    # the theorem's verdict agrees with the states: violations even counting undecided ones
+    assert r.theorem["violations"] == theorem_violations(r, counting="undecided")
+    certain = set(theorem_violations(r)) - set(r.theorem["violations"])
+    assert certain == set(r.theorem["undecided"])
+
+
+def test_order_parameter(default_result: granet.Result) -> None:
+    r = default_result
+    rho = r.order_parameter(1)
+    assert rho.shape == (256,) and rho.dtype == np.float64
+    report = json.loads(r.to_json())["order_parameter"]["1"]
+    np.testing.assert_array_equal(rho, [np.nan if v is None else v for v in report])
+    # k = 0: a ball of one vertex holds no edge
+    assert np.isnan(r.order_parameter(0)).all()
+    # k large: the whole graph, solid edges over all edges
+    np.testing.assert_allclose(r.order_parameter(1000), r.solid.mean())
+
+
+def test_to_networkx(default_result: granet.Result) -> None:
+    g = default_result.to_networkx()
+    assert g.number_of_nodes() == 256
+    assert g.number_of_edges() == len(default_result.edges)
+    i, j = default_result.edges[0]
+    assert g.edges[i, j]["state"] == default_result.states[0]
+    assert g.edges[i, j]["reaction"] == default_result.reaction[0]
+    assert g.nodes[0]["group"] == "bottom"
+    assert g.nodes[int(np.flatnonzero(default_result.group_of < 0)[0])]["group"] is None
+
+
+def test_summary_is_the_command_lines(default_result: granet.Result) -> None:
+    text = default_result.summary()
+    assert "status     optimal" in text and "theorem" in text
+
+
+def test_repr() -> None:
+    assert repr(granet.Scene.default()) == "Scene(name='shear-box')"
+    assert repr(granet.Scene.hex(3, 3)) == "Scene()"
+    assert repr(granet.Scene.hex(3, 3).solve()).startswith("Result(status='optimal'")
+
+
+def test_outputs_hypotheses_come_with_the_result() -> None:
+    r = granet.Scene.hex(5, 5, jitter=0.05, lift=0.01, outputs={"hypotheses": True}).solve()
+    assert r.hypotheses is not None and "a1_feasible" in r.hypotheses
+    assert "checks" in r.stages
+
+
+def test_check_returns_the_hypotheses() -> None:
+    report = granet.Scene.hex(5, 5, jitter=0.05, lift=0.01).check()
+    assert report["a1_feasible"]["holds"] is True
+    for entry in report.values():
+        assert set(entry) <= {"holds", "witness", "detail"}
+
+
+def test_solve_tolerance_overrides_the_scene() -> None:
+    r = granet.Scene.hex(5, 5, lift=0.01).solve(tolerance=1e-4)
+    assert r.solver["tolerance"] == 1e-4
+
+
+def test_solve_releases_the_gil() -> None:
+    scene = granet.Scene.hex(60, 60, jitter=0.05, shear=0.05, lift=0.05)
+    window: dict[str, float] = {}
+
+    def work() -> None:
+        window["start"] = time.perf_counter()
+        scene.solve()
+        window["end"] = time.perf_counter()
+
+    ticks = []
+    worker = threading.Thread(target=work)
+    worker.start()
+    while worker.is_alive():
+        ticks.append(time.perf_counter())
+    worker.join()
+    start, end = window["start"], window["end"]
+    assert end - start > 0.05, "the solve is too fast to tell"
+    # With the GIL held for the solve, this thread could not tick inside the window (beyond the
+    # interpreter's 5 ms switch interval at its ends).
+    inside = [t for t in ticks if start + 0.02 < t < end - 0.02]
+    assert len(inside) > 100
