@@ -241,7 +241,15 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
         None
     };
     let mut report = base_report(scene, &built, status_word(solution.status));
-    report.hypotheses = hypotheses;
+    report.hypotheses = hypotheses.map(|mut h| {
+        if solved {
+            h.insert(
+                "no_new_contacts".into(),
+                checks::no_new_contacts(&built, &displacements),
+            );
+        }
+        h
+    });
     if !solved {
         report.message = Some(match solution.status {
             Status::Infeasible => "no interior motion keeps every contact from shortening: the constraint set is empty".to_string(),

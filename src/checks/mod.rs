@@ -1,22 +1,95 @@
 //! The hypotheses of the paper, each decided with evidence (stage `checks`).
 //!
 //! Every entry is a [`Check`]: `holds` true with a certificate where one exists, false with a
-//! witness, or null with the reason it is undecided.
+//! witness naming vertices or edges, or null with the reason it is undecided. MODEL.md says
+//! what each hypothesis means and which reading of the paper is used.
+//!
+//! | name | module | decides | cost |
+//! | --- | --- | --- | --- |
+//! | `triangulation` | [`planar`] | Γ triangulates a convex polygon, boundary on its outer face | `O(E log Δ)` |
+//! | `delaunay` | [`planar`] | Γ is the Delaunay graph (exact in-circle tests) | `O(E)` |
+//! | `sequential_triangles` | [`regular`] | Def. 4.2(i) | `O(E)` |
+//! | `boundary_adjacency` | [`regular`] | Def. 4.2(ii) | `O(E)` |
+//! | `cell_connected` | [`regular`] | Def. 4.1, exact search, size-limited | exponential worst case, `O(E)` on packings |
+//! | `anchored` | [`regular`] | the greedy Γ_max of Prop. 4.3 | `O(E)` |
+//! | `full_rank` | [`rigidity`] | rank R = 2n, numerically and by the pebble game | sparse Cholesky; `O(E)` typical |
+//! | `a1_unconstrained_infeasible`, `a1_feasible` | [`a1`] | A1 | one least-squares solve, one QP |
+//! | `a3_gaps` | [`geometry`] | A3 | `O(E)` |
+//! | `generic_prestress` | [`geometry`] | eq. (5.16) | `O(E)` |
+//!
+//! After a solve, [`no_new_contacts`] checks the paper's standing assumption that no two disks
+//! that are not in contact come to overlap. [`construct::regular_scene`] builds scenes that
+//! satisfy every hypothesis by construction, and its documentation says which hypotheses the
+//! default scene and the hex generator satisfy.
+//!
+//! Witness lists are cut at [`LIST_LIMIT`] entries (with the full count alongside); certificates
+//! that are lists (orders of triangles or vertices) are given in full up to
+//! [`CERTIFICATE_LIMIT`] entries, and otherwise as counts (the algorithms are deterministic, so
+//! the order can be recomputed).
 
 use std::collections::BTreeMap;
 
-use serde_json::json;
+use serde::Serialize;
+use serde_json::Value;
 
 use crate::output::Check;
 use crate::pipeline::Built;
 use crate::problem::Problem;
 use crate::scene::{Effects, Scene};
-use crate::solve::{self, Status};
 
-/// Runs every check the scene's geometry allows and returns them by name.
+pub mod a1;
+pub mod construct;
+pub mod geometry;
+pub mod planar;
+pub mod predicates;
+pub mod regular;
+pub mod rigidity;
+
+pub use geometry::no_new_contacts;
+
+/// How many entries a witness list carries at most.
+pub const LIST_LIMIT: usize = 20;
+
+/// How many entries a list certificate carries at most.
+pub const CERTIFICATE_LIMIT: usize = 10_000;
+
+/// Runs every check and returns them by name.
+///
+/// # Examples
+/// ```
+/// let scene = granet::checks::construct::regular_scene(6, 5, 0.5, 0.05, 3, 1e4)?;
+/// let built = granet::Built::new(&scene)?;
+/// let report = granet::checks::hypotheses(&built, &scene);
+/// assert!(report.values().all(|c| c.holds == Some(true)), "{report:#?}");
+/// # Ok::<(), granet::Error>(())
+/// ```
+///
+/// # Runtime
+/// Linear in `E` for every check but `cell_connected` (exponential in the worst case,
+/// size- and budget-limited, linear on packings), `full_rank` (a sparse Cholesky factorization)
+/// and A1 (a sparse Cholesky factorization and a QP).
 pub fn hypotheses(built: &Built, scene: &Scene) -> BTreeMap<String, Check> {
     let mut out = BTreeMap::new();
-    // A1 is about the pre-stressed problem, whatever [effects] says for the run.
+    let emb = planar::Embedding::new(&built.packing.centres, &built.graph);
+    out.insert("triangulation".into(), planar::triangulation(built, &emb));
+    out.insert(
+        "delaunay".into(),
+        planar::delaunay(built, &emb, scene.contacts.tolerance),
+    );
+    out.insert(
+        "sequential_triangles".into(),
+        regular::sequential_triangles(built, &emb),
+    );
+    out.insert(
+        "boundary_adjacency".into(),
+        regular::boundary_adjacency(built),
+    );
+    out.insert(
+        "cell_connected".into(),
+        regular::cell_connected(built, &emb, regular::CELL_EXACT_LIMIT),
+    );
+    out.insert("anchored".into(), regular::anchored(built));
+    // A1 and the rank are about the pre-stressed problem, whatever [effects] says for the run.
     let effects = Effects {
         impenetrability: true,
         prestress: true,
@@ -29,84 +102,48 @@ pub fn hypotheses(built: &Built, scene: &Scene) -> BTreeMap<String, Check> {
         &scene.model,
         &effects,
     );
-    out.insert("a1_unconstrained_infeasible".into(), a1_unconstrained(&problem));
-    out.insert("a1_feasible".into(), a1_feasible(&problem, scene));
+    out.insert("full_rank".into(), rigidity::full_rank(built, &problem));
+    out.insert(
+        "a1_unconstrained_infeasible".into(),
+        a1::a1_unconstrained(&problem),
+    );
+    out.insert("a1_feasible".into(), a1::a1_feasible(&problem, scene));
+    out.insert("a3_gaps".into(), geometry::a3_gaps(built));
+    out.insert(
+        "generic_prestress".into(),
+        geometry::generic_prestress(built),
+    );
     out
 }
 
-/// A1, first half: the unconstrained minimizer shortens some edge.
-fn a1_unconstrained(problem: &Problem) -> Check {
-    let solution = solve::solve_unconstrained(problem);
-    if solution.status != Status::Optimal {
-        return Check {
-            holds: None,
-            witness: serde_json::Value::Null,
-            detail: format!("the unconstrained minimizer is not unique: {}", solution.detail),
-        };
-    }
-    let (row, min) = solution
-        .theta
-        .iter()
-        .enumerate()
-        .fold((usize::MAX, f64::INFINITY), |(r, m), (k, &t)| if t < m { (k, t) } else { (r, m) });
-    if row == usize::MAX {
-        return Check {
-            holds: Some(false),
-            witness: serde_json::Value::Null,
-            detail: "no edge has an interior end".into(),
-        };
-    }
-    let e = problem.rows[row].edge;
-    let theta = min * problem.scale;
+/// `holds: true` with a certificate.
+pub(crate) fn holds(certificate: Value, detail: String) -> Check {
     Check {
-        holds: Some(min < 0.0),
-        witness: json!({"edge": e, "elongation": theta}),
-        detail: format!(
-            "the unconstrained minimizer's most shortened edge is {e} with elongation {theta:.3e}{}",
-            if min < 0.0 { " < 0" } else { " >= 0: the constraints are inactive" }
-        ),
+        holds: Some(true),
+        witness: certificate,
+        detail,
     }
 }
 
-/// A1, second half: the constraint set `R z + a >= 0` is not empty.
-fn a1_feasible(problem: &Problem, scene: &Scene) -> Check {
-    let mut settings = scene.solve.clone();
-    settings.exact = false;
-    // Zero objective: a pure feasibility problem.
-    let feasibility = Problem {
-        kappa: 0.0,
-        delta_scaled: vec![0.0; problem.rows.len()],
-        ..problem.clone()
-    };
-    let solution = solve::solve_qp(&feasibility, &settings);
-    match solution.status {
-        Status::Optimal => Check {
-            holds: Some(true),
-            witness: serde_json::Value::Null,
-            detail: format!(
-                "a feasible point exists (clarabel {}, most negative elongation {:.1e} of the wall-motion scale)",
-                solution.detail, solution.kkt.primal
-            ),
-        },
-        Status::Infeasible => Check {
-            holds: Some(false),
-            witness: json!({"farkas_edges": farkas_support(problem, &solution.lambda)}),
-            detail: "clarabel found a certificate of infeasibility: y >= 0 with Rᵀy = 0, aᵀy < 0; \
-                     the witness lists the edges where y is largest"
-                .into(),
-        },
-        _ => Check {
-            holds: None,
-            witness: serde_json::Value::Null,
-            detail: format!("the feasibility solve did not finish: {}", solution.detail),
-        },
+/// `holds: false` with a witness.
+pub(crate) fn fails(witness: Value, detail: String) -> Check {
+    Check {
+        holds: Some(false),
+        witness,
+        detail,
     }
 }
 
-fn farkas_support(problem: &Problem, y: &[f64]) -> Vec<usize> {
-    let max = y.iter().copied().fold(0.0, f64::max);
-    let mut rows: Vec<usize> = (0..y.len()).filter(|&r| y[r] > 1e-6 * max).collect();
-    rows.sort_by(|&a, &b| y[b].total_cmp(&y[a]));
-    rows.truncate(20);
-    rows.into_iter().map(|r| problem.rows[r].edge).collect()
+/// `holds: null` with the reason.
+pub(crate) fn undecided(detail: String) -> Check {
+    Check {
+        holds: None,
+        witness: Value::Null,
+        detail,
+    }
+}
+
+/// The first `limit` items as JSON.
+pub(crate) fn list<T: Serialize>(items: &[T], limit: usize) -> Value {
+    serde_json::to_value(&items[..items.len().min(limit)]).unwrap_or(Value::Null)
 }

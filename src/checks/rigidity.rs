@@ -1,0 +1,750 @@
+//! `full_rank`: rank R = 2n, decided twice and independently — numerically at the actual
+//! positions (a sparse Cholesky factorization and inverse iteration) and generically by the
+//! (2,3) pebble game of Jacobs and Hendrickson, with its rigid components.
+
+use std::collections::VecDeque;
+
+use faer::linalg::solvers::Solve;
+use faer::sparse::{SparseColMat, Triplet};
+use faer::Side;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde_json::{json, Value};
+
+use super::{fails, holds, list, LIST_LIMIT};
+use crate::graph::ContactGraph;
+use crate::output::Check;
+use crate::pipeline::Built;
+use crate::problem::Problem;
+
+/// `R` counts as rank deficient when its smallest singular value is at most
+/// `RANK_TOLERANCE · σ_max`.
+pub const RANK_TOLERANCE: f64 = 1e-9;
+
+/// Iterations of inverse iteration at most.
+const MAX_INVERSE_ITERATIONS: usize = 60;
+
+/// The most search steps the rigid-component decomposition spends before it reports only the
+/// component of the walls.
+pub const COMPONENT_BUDGET: u64 = 100_000_000;
+
+/// The numerical rank decision for `R` at the actual positions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NumericRank {
+    /// Columns `2n`.
+    pub unknowns: usize,
+    /// Rows (edges with an interior end).
+    pub rows: usize,
+    /// The estimate of the smallest singular value: `|R x|` for the unit vector `x` that inverse
+    /// iteration converged to (an upper bound on `σ_min`).
+    pub sigma_min: f64,
+    /// The largest singular value, by power iteration.
+    pub sigma_max: f64,
+    /// Inverse iterations used.
+    pub iterations: usize,
+    /// Whether `σ_min > RANK_TOLERANCE · σ_max`.
+    pub full: bool,
+    /// The unit vector `x` (a near-mechanism when `full` is false), `2n` entries.
+    pub vector: Vec<f64>,
+}
+
+/// Decides numerically whether `R` (the interior columns of the rigidity matrix) has full
+/// column rank.
+///
+/// `σ_max` comes from 40 steps of power iteration on `RᵀR`. Then `M = RᵀR + μI` with
+/// `μ = 1e-10 σ_max²` (same eigenvectors, safely positive definite) is factored once by faer's
+/// sparse Cholesky, and inverse iteration `x ← M⁻¹x / |M⁻¹x|` from a fixed random start
+/// converges to the smallest right singular vector of `R`. `|R x|` is measured from `R` itself,
+/// not from the normal equations, so a tiny value is a reliable witness of a (near-)mechanism;
+/// it stops when `|R x|` falls below the tolerance or, after at least four steps, changes by less
+/// than 1% (two digits suffice to compare with a tolerance many decades away).
+///
+/// # Errors
+/// When the factorization fails (which a shift of `μ` should prevent).
+///
+/// # Examples
+/// ```
+/// let scene = granet::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
+/// let built = granet::Built::new(&scene)?;
+/// let problem = built.assemble(&scene);
+/// let rank = granet::checks::rigidity::numerical_rank(&problem).expect("factorizes");
+/// assert!(rank.full && rank.sigma_min > 1e-3 * rank.sigma_max);
+/// # Ok::<(), granet::Error>(())
+/// ```
+///
+/// # Runtime
+/// One sparse Cholesky factorization of a `2n × 2n` matrix with `O(E)` entries (nested
+/// dissection fill, `O(n^1.5)` flops for planar graphs) and up to 60 triangular solves.
+pub fn numerical_rank(problem: &Problem) -> Result<NumericRank, String> {
+    let nz = problem.unknowns();
+    let rows = problem.rows.len();
+    if nz == 0 {
+        return Ok(NumericRank {
+            unknowns: 0,
+            rows,
+            sigma_min: 0.0,
+            sigma_max: 0.0,
+            iterations: 0,
+            full: true,
+            vector: Vec::new(),
+        });
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(0x5eed);
+    let mut x: Vec<f64> = (0..nz).map(|_| rng.random::<f64>() - 0.5).collect();
+    normalize(&mut x);
+    let mut lambda_max = 0.0;
+    for _ in 0..40 {
+        let y = problem.rt_mul(&r_mul(problem, &x));
+        lambda_max = dot(&x, &y);
+        x = y;
+        if normalize(&mut x) == 0.0 {
+            break;
+        }
+    }
+    let sigma_max = lambda_max.max(0.0).sqrt();
+    if sigma_max == 0.0 {
+        return Ok(NumericRank {
+            unknowns: nz,
+            rows,
+            sigma_min: 0.0,
+            sigma_max,
+            iterations: 0,
+            full: false,
+            vector: x,
+        });
+    }
+    let shift = 1e-10 * lambda_max;
+    let mut triplets: Vec<Triplet<usize, usize, f64>> = problem
+        .normal_triplets(false)
+        .into_iter()
+        .map(|(i, j, v)| Triplet::new(i, j, v))
+        .collect();
+    triplets.extend((0..nz).map(|i| Triplet::new(i, i, shift)));
+    let m = SparseColMat::<usize, f64>::try_new_from_triplets(nz, nz, &triplets)
+        .map_err(|e| format!("cannot assemble RᵀR: {e:?}"))?;
+    let llt = m
+        .sp_cholesky(Side::Lower)
+        .map_err(|e| format!("the Cholesky factorization of RᵀR + μI failed: {e:?}"))?;
+    let mut x: Vec<f64> = (0..nz).map(|_| rng.random::<f64>() - 0.5).collect();
+    normalize(&mut x);
+    let mut sigma = f64::INFINITY;
+    let mut iterations = 0;
+    for k in 1..=MAX_INVERSE_ITERATIONS {
+        iterations = k;
+        let b = faer::Col::<f64>::from_fn(nz, |i| x[i]);
+        let y = llt.solve(&b);
+        let mut next: Vec<f64> = (0..nz).map(|i| y[i]).collect();
+        if !next.iter().all(|v| v.is_finite()) || normalize(&mut next) == 0.0 {
+            return Err("inverse iteration produced non-finite values".into());
+        }
+        x = next;
+        let s = norm(&r_mul(problem, &x));
+        // Two digits are plenty to compare with a tolerance many decades below.
+        let settled = k >= 4 && (sigma - s).abs() <= 1e-2 * s;
+        sigma = s;
+        if s <= RANK_TOLERANCE * sigma_max || settled {
+            break;
+        }
+    }
+    Ok(NumericRank {
+        unknowns: nz,
+        rows,
+        sigma_min: sigma,
+        sigma_max,
+        iterations,
+        full: sigma > RANK_TOLERANCE * sigma_max,
+        vector: x,
+    })
+}
+
+fn r_mul(problem: &Problem, z: &[f64]) -> Vec<f64> {
+    problem
+        .rows
+        .iter()
+        .map(|r| {
+            let mut t = 0.0;
+            if let Some(k) = r.to {
+                t += r.q.x * z[2 * k] + r.q.y * z[2 * k + 1];
+            }
+            if let Some(k) = r.from {
+                t -= r.q.x * z[2 * k] + r.q.y * z[2 * k + 1];
+            }
+            t
+        })
+        .collect()
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn norm(a: &[f64]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+fn normalize(a: &mut [f64]) -> f64 {
+    let n = norm(a);
+    if n > 0.0 && n.is_finite() {
+        a.iter_mut().for_each(|v| *v /= n);
+    }
+    n
+}
+
+/// What the (2,3) pebble game says about generic rigidity relative to the walls.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PebbleReport {
+    /// Columns `2n`.
+    pub unknowns: usize,
+    /// The generic rank of `R`: the edges the game accepted as independent (boundary-boundary
+    /// edges excluded; they are not rows of `R`).
+    pub generic_rank: usize,
+    /// The edges with an interior end that were redundant.
+    pub redundant: usize,
+    /// Interior vertices not in the rigid component of the walls (all of them when there are
+    /// fewer than two boundary vertices), ascending.
+    pub floppy: Vec<usize>,
+    /// The rigid components (maximal rigid subgraphs, walls included as one rigid body) as
+    /// vertex counts, largest first; `None` when the decomposition exceeded [`COMPONENT_BUDGET`].
+    pub components: Option<Vec<usize>>,
+    /// Search steps spent by the game and the component detection.
+    pub work: u64,
+}
+
+impl PebbleReport {
+    /// Whether `R` has full column rank for generic positions of the same graph.
+    pub fn generically_full(&self) -> bool {
+        self.generic_rank == self.unknowns
+    }
+}
+
+/// The (2,3) pebble game of Jacobs and Hendrickson on Γ with the walls made one rigid body.
+///
+/// `rank R` with the boundary vertices pinned equals `rank(Γ ∪ S) - (2b - 3)` for any minimally
+/// rigid scaffold `S` on the `b >= 2` boundary vertices (`rank(Γ)` for `b <= 1`), so the game
+/// runs on Γ plus the scaffold `b_0 b_1`, `b_k b_0`, `b_k b_1`, placed directly in its final
+/// pebble state. Every vertex holds two pebbles; an edge is independent when four pebbles can
+/// be gathered on its ends (depth-first searches along the pebble directions, reversing the
+/// path to a free pebble), and then takes one of them. Two shortcuts keep it linear on
+/// packings, both exact: an edge with an end that has at most one edge so far is independent
+/// (that end covers it with its own pebble, no search), and an edge inside a marked rigid region
+/// is redundant (no search). A failed search marks the set it explored as a rigid region, and
+/// so does attaching a vertex by two independent edges to a region (Henneberg). The edges are
+/// played in breadth-first order from the walls, so most vertices arrive by two edges into the
+/// walls' region and every further edge is decided by a shortcut.
+/// The rigid components are then found by Jacobs and Hendrickson's detection: with three
+/// pebbles held on an edge, the vertices from which no free pebble can be reached are rigid
+/// with it.
+///
+/// # Examples
+/// ```
+/// let scene = granet::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
+/// let built = granet::Built::new(&scene)?;
+/// let game = granet::checks::rigidity::pebble_game(&built);
+/// assert!(game.generically_full() && game.floppy.is_empty());
+/// # Ok::<(), granet::Error>(())
+/// ```
+///
+/// # Runtime
+/// `O(N · E)` in the worst case; `O(E)` in practice for packings (`benches/checks.rs`: a
+/// jittered hex packing of 10⁶ disks in about 0.4 s).
+pub fn pebble_game(built: &Built) -> PebbleReport {
+    let graph = &built.graph;
+    let b = &built.boundary;
+    let n = graph.vertex_count();
+    let mut game = Pebbles::new(n);
+    let ground: Vec<usize> = (0..n).filter(|&i| b.is_boundary(i)).collect();
+    // The scaffold in its final pebble state: b_k (k >= 2) covers b_k b_0 and b_k b_1.
+    if ground.len() >= 2 {
+        let (b0, b1) = (ground[0] as u32, ground[1] as u32);
+        game.cover(b0, b1);
+        game.link(b0, b1);
+        for &bk in &ground[2..] {
+            let bk = bk as u32;
+            game.cover(bk, b0);
+            game.cover(bk, b1);
+            game.link(bk, b0);
+            game.link(bk, b1);
+        }
+        let id = game.new_region();
+        for &g in &ground {
+            game.region[g] = id;
+        }
+    }
+    let (mut accepted, mut redundant) = (0usize, 0usize);
+    for [u, v] in bfs_edges(graph, &ground) {
+        if b.is_boundary(u) && b.is_boundary(v) {
+            continue;
+        }
+        if game.try_add(u as u32, v as u32) {
+            accepted += 1;
+        } else {
+            redundant += 1;
+        }
+    }
+    let unknowns = 2 * b.interior.len();
+    let (floppy, components) = if ground.len() >= 2 {
+        let c = game.component(ground[0] as u32, ground[1] as u32);
+        let floppy: Vec<usize> = b.interior.iter().copied().filter(|&i| !c[i]).collect();
+        let components = if floppy.is_empty() {
+            Some(vec![n - isolated(graph)])
+        } else {
+            game.all_components()
+        };
+        (floppy, components)
+    } else {
+        (b.interior.clone(), game.all_components())
+    };
+    PebbleReport {
+        unknowns,
+        generic_rank: accepted,
+        redundant,
+        floppy,
+        components,
+        work: game.work,
+    }
+}
+
+fn isolated(graph: &ContactGraph) -> usize {
+    (0..graph.vertex_count())
+        .filter(|&v| graph.incident(v).is_empty())
+        .count()
+}
+
+/// Γ's edges in breadth-first order from the walls (then from every unreached vertex): each
+/// vertex's edges to vertices reached before it, in the order vertices are reached.
+fn bfs_edges(graph: &ContactGraph, ground: &[usize]) -> Vec<[usize; 2]> {
+    let n = graph.vertex_count();
+    let mut rank = vec![usize::MAX; n];
+    let mut order = Vec::with_capacity(n);
+    let mut queue: VecDeque<usize> = VecDeque::new();
+    let mut visit = |v: usize, order: &mut Vec<usize>, queue: &mut VecDeque<usize>| {
+        if rank[v] == usize::MAX {
+            rank[v] = order.len();
+            order.push(v);
+            queue.push_back(v);
+        }
+    };
+    for &g in ground {
+        visit(g, &mut order, &mut queue);
+    }
+    for start in 0..n {
+        visit(start, &mut order, &mut queue);
+        while let Some(v) = queue.pop_front() {
+            for &(w, _) in graph.incident(v) {
+                visit(w, &mut order, &mut queue);
+            }
+        }
+    }
+    let mut pos = vec![0usize; n];
+    for (k, &v) in order.iter().enumerate() {
+        pos[v] = k;
+    }
+    let mut edges = Vec::with_capacity(graph.edge_count());
+    for &v in &order {
+        for &(w, _) in graph.incident(v) {
+            if pos[w] < pos[v] {
+                edges.push([w, v]);
+            }
+        }
+    }
+    edges
+}
+
+const NONE: u32 = u32::MAX;
+
+struct Pebbles {
+    free: Vec<u8>,
+    out: Vec<[u32; 2]>,
+    /// Undirected adjacency of accepted (and scaffold) edges.
+    adj: Vec<Vec<u32>>,
+    region: Vec<u32>,
+    regions: u32,
+    stamp: Vec<u32>,
+    generation: u32,
+    parent: Vec<u32>,
+    stack: Vec<u32>,
+    visited: Vec<u32>,
+    work: u64,
+}
+
+impl Pebbles {
+    fn new(n: usize) -> Self {
+        Pebbles {
+            free: vec![2; n],
+            out: vec![[NONE; 2]; n],
+            adj: vec![Vec::new(); n],
+            region: vec![NONE; n],
+            regions: 0,
+            stamp: vec![0; n],
+            generation: 0,
+            parent: vec![NONE; n],
+            stack: Vec::new(),
+            visited: Vec::new(),
+            work: 0,
+        }
+    }
+
+    fn new_region(&mut self) -> u32 {
+        self.regions += 1;
+        self.regions - 1
+    }
+
+    /// `v` covers the edge to `w` with one of its pebbles.
+    fn cover(&mut self, v: u32, w: u32) {
+        self.free[v as usize] -= 1;
+        self.add_out(v, w);
+    }
+
+    fn link(&mut self, v: u32, w: u32) {
+        self.adj[v as usize].push(w);
+        self.adj[w as usize].push(v);
+    }
+
+    fn add_out(&mut self, v: u32, w: u32) {
+        let o = &mut self.out[v as usize];
+        if o[0] == NONE {
+            o[0] = w;
+        } else {
+            debug_assert_eq!(o[1], NONE, "a vertex covers at most two edges");
+            o[1] = w;
+        }
+    }
+
+    fn remove_out(&mut self, v: u32, w: u32) {
+        let o = &mut self.out[v as usize];
+        if o[0] == w {
+            o[0] = o[1];
+        }
+        o[1] = NONE;
+    }
+
+    fn next_generation(&mut self) -> u32 {
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.generation = 1;
+        }
+        self.generation
+    }
+
+    /// Brings one more free pebble to `start` along a reversed path, never taking the pebbles
+    /// of `lock` (which it may pass through). Leaves the explored set in `visited`.
+    fn find_pebble(&mut self, start: u32, lock: u32) -> bool {
+        let g = self.next_generation();
+        self.visited.clear();
+        self.stack.clear();
+        self.stamp[start as usize] = g;
+        self.visited.push(start);
+        self.stack.push(start);
+        while let Some(v) = self.stack.pop() {
+            for w in self.out[v as usize] {
+                if w == NONE || self.stamp[w as usize] == g {
+                    continue;
+                }
+                self.work += 1;
+                self.stamp[w as usize] = g;
+                self.parent[w as usize] = v;
+                self.visited.push(w);
+                if w != lock && self.free[w as usize] > 0 {
+                    self.free[w as usize] -= 1;
+                    let mut c = w;
+                    while c != start {
+                        let p = self.parent[c as usize];
+                        self.remove_out(p, c);
+                        self.add_out(c, p);
+                        c = p;
+                    }
+                    self.free[start as usize] += 1;
+                    return true;
+                }
+                self.stack.push(w);
+            }
+        }
+        false
+    }
+
+    fn gather(&mut self, v: u32, want: u8, lock: u32) -> bool {
+        while self.free[v as usize] < want {
+            if !self.find_pebble(v, lock) {
+                return false;
+            }
+        }
+        true
+    }
+
+    fn try_add(&mut self, u: u32, v: u32) -> bool {
+        let (ru, rv) = (self.region[u as usize], self.region[v as usize]);
+        if ru != NONE && ru == rv {
+            return false;
+        }
+        // An end with at most one edge so far lies in no rigid set with the other end: the edge
+        // is independent (Henneberg), and that end covers it with its own pebble, no search.
+        let fresh = |x: u32| self.adj[x as usize].len() <= 1 && self.free[x as usize] >= 1;
+        let cover = if fresh(v) {
+            Some((v, u))
+        } else if fresh(u) {
+            Some((u, v))
+        } else if self.gather(u, 2, v) && self.gather(v, 2, u) {
+            Some((v, u))
+        } else {
+            None
+        };
+        if let Some((x, y)) = cover {
+            self.cover(x, y);
+            self.link(u, v);
+            for (x, y) in [(u, v), (v, u)] {
+                let r = self.region[y as usize];
+                if r == NONE || self.region[x as usize] == r {
+                    continue;
+                }
+                let twice = self.adj[x as usize]
+                    .iter()
+                    .any(|&z| z != y && self.region[z as usize] == r);
+                if twice {
+                    self.region[x as usize] = r;
+                }
+            }
+            return true;
+        }
+        // The last failed search explored a rigid region holding u and v.
+        let id = self.new_region();
+        for k in 0..self.visited.len() {
+            let x = self.visited[k];
+            self.region[x as usize] = id;
+        }
+        self.region[u as usize] = id;
+        self.region[v as usize] = id;
+        false
+    }
+
+    /// The rigid component of the (independent) edge `u v`: with three pebbles held on `u, v`,
+    /// the vertices from which no free pebble is reachable.
+    fn component(&mut self, u: u32, v: u32) -> Vec<bool> {
+        let n = self.free.len();
+        self.gather(u, 2, v);
+        self.gather(v, 1, u);
+        let mut inside = vec![false; n];
+        let mut floppy = vec![false; n];
+        inside[u as usize] = true;
+        inside[v as usize] = true;
+        let mut members = vec![u, v];
+        let mut k = 0;
+        while k < members.len() {
+            let x = members[k];
+            k += 1;
+            for idx in 0..self.adj[x as usize].len() {
+                let w = self.adj[x as usize][idx];
+                if inside[w as usize] || floppy[w as usize] {
+                    continue;
+                }
+                // Search from w for a free pebble, not entering the component.
+                let g = self.next_generation();
+                self.stack.clear();
+                self.visited.clear();
+                self.stack.push(w);
+                self.visited.push(w);
+                self.stamp[w as usize] = g;
+                let mut reaches = self.free[w as usize] > 0;
+                while !reaches {
+                    let Some(y) = self.stack.pop() else { break };
+                    for z in self.out[y as usize] {
+                        if z == NONE || inside[z as usize] || self.stamp[z as usize] == g {
+                            continue;
+                        }
+                        self.work += 1;
+                        if floppy[z as usize] || self.free[z as usize] > 0 {
+                            reaches = true;
+                            break;
+                        }
+                        self.stamp[z as usize] = g;
+                        self.visited.push(z);
+                        self.stack.push(z);
+                    }
+                }
+                for idx2 in 0..self.visited.len() {
+                    let y = self.visited[idx2] as usize;
+                    if reaches {
+                        floppy[y] = true;
+                    } else {
+                        inside[y] = true;
+                        members.push(y as u32);
+                    }
+                }
+            }
+        }
+        inside
+    }
+
+    /// Every rigid component, as vertex counts, largest first (`None` beyond the budget).
+    fn all_components(&mut self) -> Option<Vec<usize>> {
+        let n = self.free.len();
+        let mut covered: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let mut sizes = Vec::new();
+        for u in 0..n as u32 {
+            for idx in 0..self.adj[u as usize].len() {
+                let v = self.adj[u as usize][idx];
+                if v < u || covered[u as usize].contains(&v) {
+                    continue;
+                }
+                let c = self.component(u, v);
+                let members: Vec<u32> = (0..n as u32).filter(|&x| c[x as usize]).collect();
+                self.work += n as u64;
+                if self.work > COMPONENT_BUDGET {
+                    return None;
+                }
+                for &x in &members {
+                    for &y in &self.adj[x as usize] {
+                        if c[y as usize] && !covered[x as usize].contains(&y) {
+                            covered[x as usize].push(y);
+                            covered[y as usize].push(x);
+                        }
+                    }
+                }
+                sizes.push(members.len());
+            }
+        }
+        sizes.sort_unstable_by(|a, b| b.cmp(a));
+        Some(sizes)
+    }
+}
+
+/// `full_rank`: `rank R = 2n`, so that `z` is unique (Prop. 4.4).
+///
+/// Decided by [`numerical_rank`] at the actual positions (the verdict) and, independently, by
+/// the [`pebble_game`] for generic positions of the same graph; both are reported, and the
+/// detail says when they disagree. Numerically deficient but generically full means special
+/// positions (collinear edges, as in the paper's Fig. 3c); the converse would be an error of
+/// one of the methods and is flagged.
+///
+/// Certificate: `σ_min`, `σ_max`, their ratio and the tolerance, with the game's generic rank
+/// and rigid components. Witness: the vertices that move most in the near-mechanism, and the
+/// interior vertices the game finds floppy relative to the walls.
+///
+/// # Examples
+/// ```
+/// let scene = granet::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
+/// let built = granet::Built::new(&scene)?;
+/// let check = granet::checks::rigidity::full_rank(&built, &built.assemble(&scene));
+/// assert_eq!(check.holds, Some(true));
+/// # Ok::<(), granet::Error>(())
+/// ```
+///
+/// # Runtime
+/// That of [`numerical_rank`] (a sparse Cholesky factorization) plus that of [`pebble_game`].
+pub fn full_rank(built: &Built, problem: &Problem) -> Check {
+    let game = pebble_game(built);
+    let pebble = json!({
+        "generic_rank": game.generic_rank,
+        "unknowns": game.unknowns,
+        "redundant": game.redundant,
+        "generically_full": game.generically_full(),
+        "floppy": list(&game.floppy, LIST_LIMIT),
+        "floppy_count": game.floppy.len(),
+        "rigid_components": game.components.as_ref().map(|c| c.len()),
+        "largest_components": game.components.as_ref().map(|c| list(c, LIST_LIMIT)),
+        "work": game.work,
+    });
+    let generic = if game.generically_full() {
+        format!(
+            "the pebble game finds Γ generically rigid relative to the walls (generic rank {})",
+            game.generic_rank
+        )
+    } else {
+        format!(
+            "the pebble game finds generic rank {} < 2n = {}, with {} interior vertices floppy relative to the walls",
+            game.generic_rank,
+            game.unknowns,
+            game.floppy.len()
+        )
+    };
+    let numeric = match numerical_rank(problem) {
+        Ok(r) => r,
+        Err(e) => {
+            return Check {
+                holds: None,
+                witness: json!({"pebble": pebble}),
+                detail: format!("the numerical rank is undecided ({e}); {generic}"),
+            }
+        }
+    };
+    let ratio = if numeric.sigma_max > 0.0 {
+        numeric.sigma_min / numeric.sigma_max
+    } else {
+        0.0
+    };
+    let mut num = json!({
+        "full": numeric.full,
+        "sigma_min": numeric.sigma_min,
+        "sigma_max": numeric.sigma_max,
+        "ratio": ratio,
+        "tolerance": RANK_TOLERANCE,
+        "iterations": numeric.iterations,
+        "rows": numeric.rows,
+        "unknowns": numeric.unknowns,
+    });
+    if !numeric.full {
+        num["mechanism"] = mechanism(built, &numeric.vector);
+    }
+    let agree = numeric.full == game.generically_full();
+    let disagreement = match (numeric.full, game.generically_full()) {
+        (false, true) => {
+            "; they disagree: the graph is generically rigid but these positions are special (e.g. collinear edges), \
+             so R loses rank only here"
+        }
+        (true, false) => {
+            "; they disagree, which cannot happen in exact arithmetic (a specific rank never exceeds the generic \
+             one): the numerical estimate or the tolerance is suspect"
+        }
+        _ => "",
+    };
+    let witness = json!({"numeric": num, "pebble": pebble, "agree": agree});
+    let n_detail = if numeric.unknowns == 0 {
+        "no interior vertex: R has no columns".to_string()
+    } else {
+        format!(
+            "σ_min/σ_max = {ratio:.3e} ({} tolerance {RANK_TOLERANCE:e}; sparse Cholesky of RᵀR + μI, {} inverse iterations)",
+            if numeric.full { "above" } else { "at or below" },
+            numeric.iterations
+        )
+    };
+    let detail = format!(
+        "rank R {} 2n numerically: {n_detail}; {generic}{disagreement}",
+        if numeric.full { "=" } else { "<" }
+    );
+    if numeric.full {
+        holds(witness, detail)
+    } else {
+        fails(witness, detail)
+    }
+}
+
+/// The vertices that move most in the near-mechanism `x`.
+fn mechanism(built: &Built, x: &[f64]) -> Value {
+    let b = &built.boundary;
+    let mut moves: Vec<(usize, f64)> = b
+        .interior
+        .iter()
+        .enumerate()
+        .map(|(k, &i)| (i, (x[2 * k].powi(2) + x[2 * k + 1].powi(2)).sqrt()))
+        .collect();
+    moves.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    moves.truncate(LIST_LIMIT);
+    Value::Array(
+        moves
+            .into_iter()
+            .map(|(i, m)| json!({"vertex": i, "motion": m}))
+            .collect(),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn helpers() {
+        let mut v = vec![3.0, 4.0];
+        assert_eq!(normalize(&mut v), 5.0);
+        assert!((norm(&v) - 1.0).abs() < 1e-15);
+    }
+}
