@@ -44,6 +44,26 @@ enum Command {
     },
     /// Print the embedded default scene.
     DefaultScene,
+    /// Print a scene that satisfies every hypothesis of the paper by construction (a
+    /// parallelogram on a triangular lattice, see `granet::checks::construct`).
+    RegularScene {
+        /// Disks along the bottom side (>= 3).
+        nx: usize,
+        /// Rows (>= 3).
+        ny: usize,
+        /// Radius of the disks.
+        #[arg(long, default_value_t = 0.5)]
+        radius: f64,
+        /// Jitter of the interior disks as a fraction of the spacing (<= 0.1).
+        #[arg(long, default_value_t = 0.05)]
+        jitter: f64,
+        /// Seed of the jitter and of δ.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// The pre-stress scale d.
+        #[arg(long, default_value_t = 1e4)]
+        d: f64,
+    },
 }
 
 fn load(path: Option<&PathBuf>) -> Result<Scene, Error> {
@@ -109,6 +129,19 @@ fn main() -> ExitCode {
             print!("{}", granet::scene::DEFAULT_SCENE);
             Ok(true)
         }
+        Command::RegularScene {
+            nx,
+            ny,
+            radius,
+            jitter,
+            seed,
+            d,
+        } => granet::checks::construct::regular_scene(*nx, *ny, *radius, *jitter, *seed, *d).map(
+            |scene| {
+                print!("{}", scene.to_toml_string());
+                true
+            },
+        ),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,
