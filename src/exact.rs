@@ -74,7 +74,8 @@ struct Factorizer {
 impl Factorizer {
     fn factor(&mut self, problem: &Problem, weights: &[f64]) -> Result<Llt<usize, f64>, String> {
         let nz = problem.unknowns();
-        let triplets: Vec<Triplet<usize, usize, f64>> = weighted_normal_triplets(problem, weights)
+        let triplets: Vec<Triplet<usize, usize, f64>> = problem
+            .weighted_normal_triplets(weights, false)
             .into_iter()
             .map(|(i, j, v)| Triplet::new(i, j, v))
             .collect();
@@ -93,30 +94,6 @@ impl Factorizer {
         Llt::try_new_with_symbolic(symbolic, m.as_ref(), Side::Lower)
             .map_err(|_| "the normal matrix is not positive definite: rank R < 2n".to_string())
     }
-}
-
-/// Lower-triangle entries of `Σ_r w_r R_rᵀ R_r`.
-fn weighted_normal_triplets(problem: &Problem, weights: &[f64]) -> Vec<(usize, usize, f64)> {
-    let mut t = Vec::with_capacity(10 * problem.rows.len());
-    for (r, &w) in problem.rows.iter().zip(weights) {
-        let q = [r.q.x, r.q.y];
-        let ends = [(r.from, -1.0), (r.to, 1.0)];
-        for &(a, sa) in &ends {
-            let Some(a) = a else { continue };
-            for &(b, sb) in &ends {
-                let Some(b) = b else { continue };
-                for (p, qp) in q.iter().enumerate() {
-                    for (c, qc) in q.iter().enumerate() {
-                        let (row, col) = (2 * a + p, 2 * b + c);
-                        if row >= col {
-                            t.push((row, col, w * sa * sb * qp * qc));
-                        }
-                    }
-                }
-            }
-        }
-    }
-    t
 }
 
 fn solve_with(llt: &Llt<usize, f64>, rhs: &[f64]) -> Vec<f64> {

@@ -217,8 +217,18 @@ impl Problem {
 
     /// The entries of one triangle of `RᵀR` (`upper`: row <= column), duplicates not summed.
     pub fn normal_triplets(&self, upper: bool) -> Vec<(usize, usize, f64)> {
+        self.weighted_normal_triplets(&vec![1.0; self.rows.len()], upper)
+    }
+
+    /// The entries of one triangle of `Σ_r w_r R_rᵀR_r`, duplicates not summed: the same
+    /// pattern for every positive `w`.
+    pub fn weighted_normal_triplets(
+        &self,
+        weights: &[f64],
+        upper: bool,
+    ) -> Vec<(usize, usize, f64)> {
         let mut t = Vec::with_capacity(10 * self.rows.len());
-        for r in &self.rows {
+        for (r, &w) in self.rows.iter().zip(weights) {
             let q = [r.q.x, r.q.y];
             let ends = [(r.from, -1.0), (r.to, 1.0)];
             for &(a, sa) in &ends {
@@ -229,7 +239,7 @@ impl Problem {
                         for (c, qc) in q.iter().enumerate() {
                             let (row, col) = (2 * a + p, 2 * b + c);
                             if (upper && row <= col) || (!upper && row >= col) {
-                                t.push((row, col, sa * sb * qp * qc));
+                                t.push((row, col, w * sa * sb * qp * qc));
                             }
                         }
                     }
