@@ -4,9 +4,18 @@
 //! # Reduced or lifted form
 //! Both forms are built. The reduced form hands clarabel `P = κ RᵀR` (2n unknowns, `E` rows);
 //! the lifted form adds `θ̃` as unknowns with `θ̃ - R z̃ = ã`, `θ̃ >= 0` and a diagonal `P`, so
-//! that clarabel factors a KKT matrix as sparse as `R` itself. Measured with
-//! `cargo bench --bench pipeline -- form` (criterion, hex shear boxes, tolerance 1e-8, this
-//! 2-core machine), see README "Benchmarks": the lifted form is the default.
+//! that clarabel factors a KKT matrix as sparse as `R` itself. Measured on hex shear boxes at
+//! tolerance 1e-8 on this 2-core machine (`/usr/bin/time granet run` with `form = ...`, and
+//! `cargo bench --bench pipeline -- form`):
+//!
+//! | N | lifted | reduced |
+//! |---|---|---|
+//! | 256 | 0.021 s, 26 iterations | 0.032 s, 27 iterations |
+//! | 10⁴ (qdldl, refinement off) | 5.7–7.7 s, 61 iterations | 11.8 s, 68 iterations |
+//! | 10⁵ (faer, first 4 iterations) | 9.4 s | 39.1 s |
+//!
+//! The lifted form is the default; the reduced form is the fallback when the lifted one ends
+//! with reduced accuracy.
 
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
