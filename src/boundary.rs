@@ -57,6 +57,12 @@ impl Boundary {
         let mut groups = Vec::with_capacity(specs.len());
         for (k, spec) in specs.iter().enumerate() {
             let name = spec.label(k);
+            if let Some(first) = groups.iter().position(|g: &Group| g.name == name) {
+                return Err(Error::field(
+                    format!("groups[{k}].name"),
+                    format!("{name:?} is already the name of groups[{first}]"),
+                ));
+            }
             let mut members = match (&spec.particles, spec.side) {
                 (Some(ids), _) => ids.clone(),
                 (None, Some(side)) => match &packing.lattice {

@@ -186,6 +186,10 @@ pub struct Report {
     /// Per `k`, per particle (`null` where the ball holds no edge).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub order_parameter: Option<BTreeMap<String, Vec<Option<f64>>>>,
+    /// Whether the displacements are unique (rank R = 2n, Prop. 4.4); absent when nothing
+    /// was solved.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unique: Option<bool>,
 }
 
 impl Report {

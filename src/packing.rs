@@ -143,10 +143,12 @@ impl Packing {
             }
         }
         let mut order: Vec<usize> = (0..self.len()).collect();
+        // `+ 0.0` turns -0.0 into 0.0, so that equal centres sort next to each other.
         order.sort_by(|&a, &b| {
             let (p, q) = (self.centres[a], self.centres[b]);
-            p.x.total_cmp(&q.x)
-                .then(p.y.total_cmp(&q.y))
+            (p.x + 0.0)
+                .total_cmp(&(q.x + 0.0))
+                .then((p.y + 0.0).total_cmp(&(q.y + 0.0)))
                 .then(a.cmp(&b))
         });
         for w in order.windows(2) {

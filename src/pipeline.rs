@@ -129,6 +129,7 @@ fn base_report(scene: &Scene, built: &Built, status: &str) -> Report {
         theorem: None,
         hypotheses: None,
         order_parameter: None,
+        unique: None,
     }
 }
 
@@ -217,7 +218,8 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
             &displacements,
             &thresholds,
         );
-        if outputs.theorem {
+        // Theorem 5.1 is about the constrained problem.
+        if outputs.theorem && scene.effects.impenetrability {
             theorem = Some(analysis::theorem(
                 &problem,
                 &built.graph,
@@ -258,6 +260,18 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     }
     let elongations = problem.elongations(&solution.theta);
     if solved {
+        // Prop. 4.4: unique when rank R = 2n. Γ_max proves it in linear time; otherwise a
+        // Cholesky factorization of RᵀR decides.
+        let unique = checks::regular::anchored(&built).holds == Some(true)
+            || solve::normal_solve(&problem, &vec![0.0; problem.unknowns()]).is_ok();
+        report.unique = Some(unique);
+        if !unique {
+            report.message = Some(
+                "the displacements are not unique: rank R < 2n (some interior particles can \
+                 move without changing any contact), so this is one minimizer of many"
+                    .into(),
+            );
+        }
         report.displacements = Some(displacements.iter().map(|u| [u.x, u.y]).collect());
         report.energy = Some(problem.energy(&elongations));
     }
@@ -280,7 +294,11 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
             Some(c) => Certificate::from(c),
             None => Certificate {
                 verified: false,
-                detail: Some("interior-point output: no active set was verified".into()),
+                detail: Some(if scene.effects.impenetrability {
+                    "interior-point output: no active set was verified".into()
+                } else {
+                    "direct solve without constraints: no active set to verify".into()
+                }),
                 ..Certificate::default()
             },
         },

@@ -108,6 +108,9 @@ pub fn kkt_residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> Kkt {
 /// # Runtime
 /// One sparse LDLᵀ factorization per interior-point iteration (typically 20–90 here).
 pub fn solve_qp(problem: &Problem, settings: &SolveSettings) -> Solution {
+    if problem.rows.is_empty() {
+        return nothing_to_solve(problem, "clarabel");
+    }
     let first = solve_form(problem, settings, settings.form);
     if first.detail == "Solved" || first.status == Status::Infeasible {
         return first;
@@ -258,6 +261,9 @@ fn solve_form(problem: &Problem, settings: &SolveSettings, form: QpForm) -> Solu
 /// # Runtime
 /// One sparse Cholesky factorization of a `2n × 2n` matrix with `O(E)` entries.
 pub fn solve_unconstrained(problem: &Problem) -> Solution {
+    if problem.rows.is_empty() {
+        return nothing_to_solve(problem, "cholesky");
+    }
     let nz = problem.unknowns();
     let m = problem.rows.len();
     let rhs_rows: Vec<f64> = problem
@@ -288,6 +294,23 @@ pub fn solve_unconstrained(problem: &Problem) -> Solution {
         theta,
         lambda,
         kkt,
+        certificate: None,
+    }
+}
+
+/// The answer when no edge has an interior end: every displacement is prescribed or, for
+/// particles without contacts, zero (not unique; the pipeline says so).
+fn nothing_to_solve(problem: &Problem, solver: &'static str) -> Solution {
+    Solution {
+        status: Status::Optimal,
+        solver,
+        form: None,
+        detail: "nothing to solve: no contact has an interior end".into(),
+        iterations: 0,
+        z: vec![0.0; problem.unknowns()],
+        theta: Vec::new(),
+        lambda: Vec::new(),
+        kkt: Kkt::default(),
         certificate: None,
     }
 }
