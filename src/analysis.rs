@@ -245,7 +245,8 @@ pub fn theorem(
 
 /// The order parameter `ρ(i, k)` (Def. 6.2): solid edges over all edges among the vertices
 /// within `k` hops of `i` (an edge counts when both ends are in the ball); `None` when the ball
-/// holds no edge.
+/// holds no edge (always for `k = 0`). Undecided edges count in the denominator and not in the
+/// numerator, so with undecided contacts `ρ` is a lower bound (the exact mode decides them all).
 ///
 /// # Runtime
 /// `O(N · |ball| · degree)`: a breadth-first search per vertex.
