@@ -184,19 +184,15 @@ fn solve_on(
             }
         }
     }
-    let kt: Vec<f64> = theta.iter().map(|t| kappa * t).collect();
-    let w: Vec<f64> = (0..m)
-        .map(|r| kt[r] - problem.delta_scaled[r] - lambda[r])
-        .collect();
+    // Stationarity and the sign of λ, relative to the largest term (as for any solution).
+    let dual = kkt_residuals(problem, &theta, &lambda).dual;
     let term = 1.0f64
-        .max(inf(&kt))
+        .max(kappa * inf(&theta))
         .max(inf(&problem.delta_scaled))
         .max(inf(&lambda));
     let negative: Vec<usize> = (0..m)
         .filter(|&r| active[r] && lambda[r] < -VERIFY_TOLERANCE * term)
         .collect();
-    let most_negative = lambda.iter().fold(0.0f64, |a, &l| a.max(-l));
-    let dual = (inf(&problem.rt_mul(&w)) / term).max(most_negative / term);
     Ok(Attempt {
         z,
         theta,
