@@ -183,21 +183,19 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     };
     let problem = built.assemble(scene);
     timer.lap("assemble");
-    let solution = if scene.effects.impenetrability {
-        let (s, parts) = solve_constrained(&problem, &scene.solve);
-        timer.lap("solve");
-        for (name, seconds) in parts {
-            timer.record(name, seconds);
-        }
-        s
+    let (solution, parts) = if scene.effects.impenetrability {
+        solve_constrained(&problem, &scene.solve)
     } else {
-        let started = Instant::now();
-        let s = solve::solve_unconstrained(&problem);
-        let seconds = started.elapsed().as_secs_f64();
-        timer.lap("solve");
-        timer.record("solve.cholesky", seconds);
-        s
+        let mut parts = Vec::new();
+        let s = timed(&mut parts, "solve.cholesky", || {
+            solve::solve_unconstrained(&problem)
+        });
+        (s, parts)
     };
+    timer.lap("solve");
+    for (name, seconds) in parts {
+        timer.record(name, seconds);
+    }
     let displacements = problem.displacements(&built.boundary, &solution.z);
     let outputs = &scene.outputs;
     let solved = solution.status == Status::Optimal;
@@ -364,45 +362,39 @@ fn solve_constrained(
     settings: &crate::scene::SolveSettings,
 ) -> (Solution, Vec<(&'static str, f64)>) {
     let mut parts = Vec::new();
-    let mut timed = |name, f: &mut dyn FnMut() -> Solution| {
-        let started = Instant::now();
-        let s = f();
-        parts.push((name, started.elapsed().as_secs_f64()));
-        s
-    };
-    let seed = timed("solve.clarabel", &mut || solve::solve_qp(problem, settings));
+    let seed = timed(&mut parts, "solve.clarabel", || {
+        solve::solve_qp(problem, settings)
+    });
     if !settings.exact || seed.status != Status::Optimal {
         return (seed, parts);
     }
-    let mut refine = |seed: &Solution| {
-        let mut out = None;
-        let s = timed("solve.exact", &mut || {
-            let (s, c) = crate::exact::refine(problem, seed);
-            out = Some(c);
-            s
-        });
-        (s, out.expect("refine ran"))
-    };
-    let (mut solution, mut certificate) = refine(&seed);
+    let (mut solution, mut certificate) = timed(&mut parts, "solve.exact", || {
+        crate::exact::refine(problem, &seed)
+    });
     if !certificate.verified {
         let tighter = crate::scene::SolveSettings {
             tolerance: (settings.tolerance * 1e-2).max(1e-14),
             ..settings.clone()
         };
-        let started = Instant::now();
-        let seed = solve::solve_qp(problem, &tighter);
-        parts.push(("solve.clarabel", started.elapsed().as_secs_f64()));
+        let seed = timed(&mut parts, "solve.clarabel", || {
+            solve::solve_qp(problem, &tighter)
+        });
         if seed.status == Status::Optimal {
-            (solution, certificate) = {
-                let started = Instant::now();
-                let (s, c) = crate::exact::refine(problem, &seed);
-                parts.push(("solve.exact", started.elapsed().as_secs_f64()));
-                (s, c)
-            };
+            (solution, certificate) = timed(&mut parts, "solve.exact", || {
+                crate::exact::refine(problem, &seed)
+            });
         }
     }
     solution.certificate = Some(certificate);
     (solution, parts)
+}
+
+/// Runs `f`, recording its seconds under `name`.
+fn timed<T>(parts: &mut Vec<(&'static str, f64)>, name: &'static str, f: impl FnOnce() -> T) -> T {
+    let started = Instant::now();
+    let out = f();
+    parts.push((name, started.elapsed().as_secs_f64()));
+    out
 }
 
 fn status_word(status: Status) -> &'static str {
