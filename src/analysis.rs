@@ -98,6 +98,10 @@ impl Thresholds {
     }
 }
 
+/// `|q × q'|` (the sine of the angle between two unit contact directions) at or below this
+/// counts as collinear in the Theorem 5.1 check: angles down to about 1e-12 rad are resolved.
+pub const COLLINEARITY_TOLERANCE: f64 = 1e-12;
+
 /// `|θ̃|` below this (relative to the wall-motion scale) is zero when `θ̃` is exact data or the
 /// result of one direct solve.
 pub const ROUNDING: f64 = 1e-12;
@@ -205,7 +209,7 @@ pub fn theorem(
     boundary: &Boundary,
     states: &[ContactState],
 ) -> Theorem {
-    let tolerance = 1e-12;
+    let tolerance = COLLINEARITY_TOLERANCE;
     let mut violations = Vec::new();
     let mut undecided = Vec::new();
     for &i in &boundary.interior {
