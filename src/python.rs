@@ -235,6 +235,22 @@ impl PyScene {
         }
     }
 
+    /// A scene that satisfies every hypothesis of the paper by construction.
+    #[staticmethod]
+    #[pyo3(signature = (nx, ny, radius=0.5, jitter=0.05, seed=0, d=1e4))]
+    fn regular(
+        nx: usize,
+        ny: usize,
+        radius: f64,
+        jitter: f64,
+        seed: u64,
+        d: f64,
+    ) -> PyResult<Self> {
+        crate::checks::construct::regular_scene(nx, ny, radius, jitter, seed, d)
+            .map(|inner| Self { inner })
+            .map_err(to_py_err)
+    }
+
     /// The scene as TOML text (what ``from_toml`` reads).
     fn to_toml(&self) -> String {
         self.inner.to_toml_string()

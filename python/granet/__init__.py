@@ -219,6 +219,42 @@ class Scene:
         return cls(_core.Scene.default())
 
     @classmethod
+    def regular(
+        cls,
+        nx: int,
+        ny: int,
+        radius: float = 0.5,
+        jitter: float = 0.05,
+        seed: int = 0,
+        d: float = 1e4,
+    ) -> Scene:
+        """A scene that satisfies every hypothesis of the paper by construction.
+
+        A parallelogram of ``nx x ny`` disks on a triangular lattice whose sides are lattice
+        lines, interior disks jittered, walls moving outward (``granet regular-scene``).
+
+        Parameters
+        ----------
+        nx, ny : int
+            Disks along the bottom side and rows (each >= 3).
+        radius : float
+            Disk radius.
+        jitter : float
+            Jitter of the interior disks as a fraction of the spacing (<= 0.1).
+        seed : int
+            Seed of the jitter and of the pre-stress.
+        d : float
+            The pre-stress scale.
+
+        Examples
+        --------
+        >>> hypotheses = Scene.regular(6, 5).check()
+        >>> all(h["holds"] for h in hypotheses.values())
+        True
+        """
+        return cls(_core.Scene.regular(nx, ny, radius, jitter, seed, d))
+
+    @classmethod
     def from_arrays(
         cls,
         particles: ArrayLike,

@@ -5,6 +5,7 @@ Subcommands, flags, printed summary, JSON and exit status are those of the Rust 
     python -m granet run [SCENE] [--out RESULT.json] [--json] [--plot FILE]
     python -m granet check SCENE [--json]
     python -m granet default-scene
+    python -m granet regular-scene NX NY [--radius R] [--jitter J] [--seed S] [--d D]
 
 Exit status: 0 done; 1 done but the problem is infeasible or the solver failed (the JSON says
 why), or a computation failed; 2 bad input or usage (the core decides which errors are bad
@@ -47,6 +48,15 @@ def _parser() -> argparse.ArgumentParser:
         "--json", action="store_true", help="Print the result JSON to stdout instead of the summary"
     )
     commands.add_parser("default-scene", help="Print the embedded default scene")
+    regular = commands.add_parser(
+        "regular-scene", help="Print a scene that satisfies every hypothesis by construction"
+    )
+    regular.add_argument("nx", type=int, help="Disks along the bottom side (>= 3)")
+    regular.add_argument("ny", type=int, help="Rows (>= 3)")
+    regular.add_argument("--radius", type=float, default=0.5, help="Radius of the disks")
+    regular.add_argument("--jitter", type=float, default=0.05, help="Jitter of interior disks")
+    regular.add_argument("--seed", type=int, default=0, help="Seed of the jitter and of delta")
+    regular.add_argument("--d", type=float, default=1e4, help="The pre-stress scale d")
     return parser
 
 
@@ -113,6 +123,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             return _run(args)
         if args.command == "check":
             return _check(args)
+        if args.command == "regular-scene":
+            scene = granet.Scene.regular(
+                args.nx, args.ny, args.radius, args.jitter, args.seed, args.d
+            )
+            sys.stdout.write(scene.to_toml())
+            return 0
         sys.stdout.write(_core.DEFAULT_SCENE)
         return 0
     except (granet.GranetError, OSError) as e:

@@ -68,6 +68,14 @@ def test_default_scene_prints_the_embedded_scene() -> None:
     assert granet.Scene.from_toml(out.stdout) == granet.Scene.default()
 
 
+def test_regular_scene_satisfies_every_hypothesis() -> None:
+    out = granet_py("regular-scene", "6", "5", "--seed", "3")
+    assert out.returncode == 0, out.stderr
+    scene = granet.Scene.from_toml(out.stdout)
+    assert all(h["holds"] for h in scene.check().values())
+    assert granet_py("regular-scene", "2", "5").returncode == 2
+
+
 def test_bad_input_exits_2(tmp_path: Path) -> None:
     scene = tmp_path / "bad.toml"
     scene.write_text("[packing]\nparticles = [[0, 0, 1], [0, 0, 1]]\n")
