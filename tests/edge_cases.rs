@@ -112,3 +112,23 @@ fn no_theorem_without_impenetrability() {
     assert!(report.theorem.is_none());
     assert_eq!(report.solver.unwrap().name, "cholesky");
 }
+
+/// Every scene file committed under `examples/` parses, validates and builds (the benchmark
+/// scenes once carried duplicate group names and nothing noticed).
+#[test]
+fn every_committed_example_scene_builds() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&dir).expect("examples/scenes exists") {
+        let path = entry.expect("readable").path();
+        let ext = path.extension().and_then(|e| e.to_str());
+        if !matches!(ext, Some("toml") | Some("json")) {
+            continue;
+        }
+        let scene = granet::Scene::from_file(&path)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        granet::Built::new(&scene).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        seen += 1;
+    }
+    assert!(seen >= 2, "found {seen} scenes in {}", dir.display());
+}
