@@ -1,332 +1,646 @@
-//! The exact mode: identify the active set, solve on it to rounding, and verify a KKT
-//! certificate (`[solve] exact = true`).
+//! The exact mode: find the active set, solve on it to rounding, and verify a KKT certificate
+//! (`[solve] exact = true`).
 //!
-//! Starting from an interior-point solution `(θ̂, λ̂)`, a guess `A` of the active set is refined
-//! by a primal-dual active-set iteration. For a given `A` the equality-constrained problem
+//! # Method
+//! An augmented Lagrangian method whose subproblems are solved by a semismooth Newton method
+//! (the primal-dual active-set method in its globalized form). For the scaled problem
+//! `min f(z) = 1/2 κ |θ|² - δ·θ`, `θ = R z + a >= 0`, and multipliers `λ >= 0`, one outer
+//! iteration minimizes the piecewise quadratic
 //!
 //! ```text
-//! min 1/2 κ |θ̃|² - δ̃·θ̃   s.t.   θ̃ = R z̃ + ã,  θ̃_A = 0
+//! L_σ(z; λ) = f(z) + 1/(2σ) |max(0, λ - σθ(z))|²
 //! ```
 //!
-//! is solved by the method of multipliers: `(κRᵀR + ρR_AᵀR_A) z = Rᵀδ̃ - κRᵀã - R_Aᵀ(y + ρã_A)`,
-//! `y ← y + ρ(R_A z + ã_A)`, started at `y = -λ̂_A`. The active rows are usually dependent
-//! (rigid clusters give more active contacts than unknowns), so the multiplier is not unique;
-//! the method of multipliers converges to the one nearest `λ̂` (its updates lie in the range of
-//! `R_A`), which is non-negative whenever `λ̂` is close to a non-negative multiplier. The matrix
-//! has the pattern of `RᵀR` for every `A`, so the symbolic Cholesky factorization (faer) is
-//! done once per contact network and only the numeric one per active set.
+//! by Newton steps on its gradient `Rᵀ(κθ - δ - max(0, λ - σθ))`, with the generalized Hessian
+//! `κRᵀR + σ R_SᵀR_S` on the rows `S = {λ - σθ > 0}` (the current active-set guess) and an exact
+//! line search, then sets `λ ← max(0, λ - σθ)`. At a fixed point `λ > 0 ⇒ θ = 0` and
+//! `λ = 0 ⇒ θ >= 0`: the KKT conditions. Unlike an active-set method on the equality problem,
+//! nothing here needs the active rows to be independent: the rigid clusters of a packing give
+//! far more active contacts than unknowns, and the method picks one non-negative multiplier
+//! among many (the one the proximal-point iteration on the dual reaches from the start).
 //!
-//! The answer is *verified* when `|θ̃_A| <= ε`, `θ̃_I >= -ε`, `λ_A >= -ε` and the
-//! stationarity residual `|Rᵀ(κθ̃ - δ̃ - λ)|_∞ <= ε` (relative, `ε = 1e-12`), complementarity
-//! holding by construction. Otherwise `A` gains the violated inactive rows and loses the rows with
-//! negative multipliers; a repeated set (a cycle) or the iteration cap ends the attempt, and the
-//! caller falls back to a tighter interior-point solve.
+//! Every Hessian has the pattern of `RᵀR`: the symbolic Cholesky factorization (faer, AMD
+//! ordering) is done once per contact network and only the numeric one per distinct active-set
+//! guess; a guess seen at the previous step reuses its numeric factor.
+//!
+//! # Verification
+//! The answer is *verified* when, relative (`ε = 1e-12`), `|θ_r| <= ε` where `λ_r > 0`,
+//! `θ >= -ε`, `λ >= 0`, stationarity `|Rᵀ(κθ - δ - λ)|_∞ <= ε` (relative to its largest term) and
+//! complementarity `|θλ|_∞ <= ε`. The certificate carries the residuals, the active count and the
+//! rank of the active rows; an unverified answer says why.
+//!
+//! # Warm starts
+//! [`solve`] starts from any `(z, λ)`: the previous load step's answer or an interior-point
+//! solution. Cold, it starts from `z = 0` (interior particles at rest) and `λ = 0`.
 
-use std::collections::HashSet;
-
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
-use faer::sparse::{SparseColMat, Triplet};
-use faer::Side;
+use faer::sparse::linalg::solvers::Llt;
 use serde::{Deserialize, Serialize};
 
+use crate::normal::{preconditioned_cg, r_mul, refined_solve, Factorizer};
 use crate::problem::Problem;
-use crate::solve::{kkt_residuals, Solution};
+use crate::solve::{kkt_residuals, Kkt, Solution, Status};
 
 /// Relative tolerance of the verification.
 pub const VERIFY_TOLERANCE: f64 = 1e-12;
 
-/// Active-set iterations before giving up.
-pub const MAX_ACTIVE_SET_ITERATIONS: usize = 12;
+/// Newton steps (numeric factorizations at most) before the attempt gives up.
+pub const MAX_NEWTON_STEPS: usize = 60;
 
-/// Multiplier updates per active set.
-const MAX_MULTIPLIER_UPDATES: usize = 30;
+/// Outer (multiplier) iterations before the attempt gives up.
+pub const MAX_OUTER_ITERATIONS: usize = 60;
+
+/// Conjugate-gradient iterations with the previous factor as preconditioner before a new
+/// factorization is preferred.
+const CG_ITERATIONS: usize = 25;
+
+/// Rounds of the crossover before the augmented Lagrangian method takes over.
+const CROSSOVER_ROUNDS: usize = 4;
+
+/// A row joins the crossover's support guess when `λ_r >= SUPPORT_RATIO θ_r` at the interior
+/// point: rows whose θ and λ are both at the `√μ` level (degenerate, or open by less than that)
+/// stay out, and the round that follows tells which of them must come in.
+const SUPPORT_RATIO: f64 = 10.0;
+
+/// The augmented Lagrangian penalty grows at most this much over its start: beyond it the
+/// gradient's rounding (`σ` times that of `θ`) exceeds the verification tolerance.
+const SIGMA_GROWTH: f64 = 1e3;
+
+/// A multiplier on an open row that would drain within this many outer iterations is dropped
+/// at once.
+const DRAIN_OUTER_ITERATIONS: f64 = 10.0;
 
 /// The checked KKT certificate of an exact solve.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Certificate {
-    /// Whether every condition below holds within [`VERIFY_TOLERANCE`].
+    /// Whether every condition of the module doc holds within [`VERIFY_TOLERANCE`].
     pub verified: bool,
-    /// Number of active rows `|A|`.
+    /// What produced the answer: `crossover` or `augmented Lagrangian`.
+    pub method: String,
+    /// Number of active rows `|A|` (`λ > 0` or `θ = 0` within the tolerance).
     pub active: usize,
     /// Number of unknowns `2n` (so `active / unknowns` shows the degeneracy).
     pub unknowns: usize,
-    /// Active-set iterations.
+    /// Rank of the active rows `R_A` (numerical, from a Cholesky factorization of
+    /// `R_AᵀR_A`); `None` when not computed.
+    pub rank: Option<usize>,
+    /// Interior-point iterations before the crossover (0 from a warm start).
+    pub interior_point_iterations: usize,
+    /// Crossover rounds or Newton steps of the augmented Lagrangian method.
     pub iterations: usize,
+    /// Outer (multiplier) iterations.
+    pub outer: usize,
     /// Numeric Cholesky factorizations (the symbolic one is done once).
     pub factorizations: usize,
-    /// `max(|θ̃_A|_∞, max(-θ̃_I))`, relative to the wall-motion scale.
+    /// `max(|θ_A|_∞, max(-θ))`, relative to the wall-motion scale.
     pub primal: f64,
-    /// `max(|Rᵀ(κθ̃ - δ̃ - λ)|_∞, max(-λ_A))`, relative to the largest term.
+    /// `max(|Rᵀ(κθ - δ - λ)|_∞, max(-λ))`, relative to the largest term.
     pub dual: f64,
-    /// `max_e |θ̃_e λ_e|`, relative.
+    /// `max_e |θ_e λ_e|`, relative.
     pub complementarity: f64,
     /// How the attempt ended.
     pub detail: String,
 }
 
-/// A factorization of `κRᵀR + ρR_AᵀR_A` whose symbolic part is shared across active sets.
-struct Factorizer {
-    symbolic: Option<SymbolicLlt<usize>>,
-    count: usize,
-}
-
-impl Factorizer {
-    fn factor(&mut self, problem: &Problem, weights: &[f64]) -> Result<Llt<usize, f64>, String> {
-        let nz = problem.unknowns();
-        let triplets: Vec<Triplet<usize, usize, f64>> = problem
-            .weighted_normal_triplets(weights, false)
-            .into_iter()
-            .map(|(i, j, v)| Triplet::new(i, j, v))
-            .collect();
-        let m = SparseColMat::<usize, f64>::try_new_from_triplets(nz, nz, &triplets)
-            .map_err(|e| format!("cannot assemble the normal matrix: {e:?}"))?;
-        let symbolic = match &self.symbolic {
-            Some(s) => s.clone(),
-            None => {
-                let s = SymbolicLlt::try_new(m.symbolic(), Side::Lower)
-                    .map_err(|e| format!("symbolic Cholesky failed: {e:?}"))?;
-                self.symbolic = Some(s.clone());
-                s
-            }
-        };
-        self.count += 1;
-        Llt::try_new_with_symbolic(symbolic, m.as_ref(), Side::Lower)
-            .map_err(|_| "the normal matrix is not positive definite: rank R < 2n".to_string())
-    }
-}
-
-fn solve_with(llt: &Llt<usize, f64>, rhs: &[f64]) -> Vec<f64> {
-    let b = faer::Col::<f64>::from_fn(rhs.len(), |i| rhs[i]);
-    let x = llt.solve(&b);
-    (0..rhs.len()).map(|i| x[i]).collect()
+/// A starting point `(z, λ)` in scaled units.
+#[derive(Debug, Clone, Copy)]
+pub struct Start<'a> {
+    /// Interior displacements `z̃`.
+    pub z: &'a [f64],
+    /// Multipliers `λ̃` on the rows.
+    pub lambda: &'a [f64],
 }
 
 fn inf(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
 
-/// What one active set gives.
-struct Attempt {
-    z: Vec<f64>,
-    theta: Vec<f64>,
-    lambda: Vec<f64>,
-    primal: f64,
-    dual: f64,
-    negative: Vec<usize>,
-    violated: Vec<usize>,
+/// The state of one augmented Lagrangian subproblem.
+struct Subproblem<'a> {
+    problem: &'a Problem,
+    lambda: &'a [f64],
+    sigma: f64,
 }
 
-/// Solves the problem on active set `active` (a mask over the rows), multipliers seeded by
-/// `seed`.
-fn solve_on(
+impl Subproblem<'_> {
+    /// `max(0, λ - σθ)`: the multiplier estimate at `θ`.
+    fn multiplier(&self, theta: &[f64]) -> Vec<f64> {
+        theta
+            .iter()
+            .zip(self.lambda)
+            .map(|(&t, &l)| (l - self.sigma * t).max(0.0))
+            .collect()
+    }
+
+    /// `κθ - δ - max(0, λ - σθ)` on the rows; `Rᵀ` of it is the gradient.
+    fn row_gradient(&self, theta: &[f64], p: &[f64]) -> Vec<f64> {
+        (0..theta.len())
+            .map(|r| self.problem.kappa * theta[r] - self.problem.delta_scaled[r] - p[r])
+            .collect()
+    }
+
+    /// `d/dt L_σ(z + t dz)`.
+    fn slope(&self, theta: &[f64], dtheta: &[f64], t: f64) -> f64 {
+        let mut s = 0.0;
+        for r in 0..theta.len() {
+            let th = theta[r] + t * dtheta[r];
+            let p = (self.lambda[r] - self.sigma * th).max(0.0);
+            s += dtheta[r] * (self.problem.kappa * th - self.problem.delta_scaled[r] - p);
+        }
+        s
+    }
+
+    /// The exact minimizer of `t ↦ L_σ(z + t dz)` on `[0, 1]` (the slope is piecewise linear and
+    /// increasing), by regula falsi with the Illinois modification.
+    fn line_search(&self, theta: &[f64], dtheta: &[f64]) -> f64 {
+        let s0 = self.slope(theta, dtheta, 0.0);
+        let s1 = self.slope(theta, dtheta, 1.0);
+        if s1 <= 0.0 || s0 >= 0.0 {
+            return 1.0;
+        }
+        let (mut lo, mut hi, mut flo, mut fhi) = (0.0, 1.0, s0, s1);
+        let mut side = 0i8;
+        for _ in 0..100 {
+            let t = (lo * fhi - hi * flo) / (fhi - flo);
+            let ft = self.slope(theta, dtheta, t);
+            if ft.abs() <= 1e-15 * s0.abs() || hi - lo <= 1e-15 {
+                return t;
+            }
+            if ft < 0.0 {
+                lo = t;
+                flo = ft;
+                if side == -1 {
+                    fhi *= 0.5;
+                }
+                side = -1;
+            } else {
+                hi = t;
+                fhi = ft;
+                if side == 1 {
+                    flo *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+}
+
+/// The answer of an exact solve, in scaled units.
+pub struct Exact {
+    /// `z̃`.
+    pub z: Vec<f64>,
+    /// `θ̃`.
+    pub theta: Vec<f64>,
+    /// `λ̃ >= 0`.
+    pub lambda: Vec<f64>,
+    /// Residuals computed from `(θ̃, λ̃)`.
+    pub kkt: Kkt,
+    /// The certificate.
+    pub certificate: Certificate,
+}
+
+impl Exact {
+    /// The answer as a [`Solution`] (status optimal when verified).
+    pub fn into_solution(self) -> Solution {
+        let verified = self.certificate.verified;
+        Solution {
+            status: if verified {
+                Status::Optimal
+            } else {
+                Status::SolverFailed
+            },
+            solver: "exact",
+            form: None,
+            detail: self.certificate.detail.clone(),
+            iterations: u32::try_from(self.certificate.iterations).unwrap_or(u32::MAX),
+            z: self.z,
+            theta: self.theta,
+            lambda: self.lambda,
+            kkt: self.kkt,
+            certificate: Some(self.certificate),
+        }
+    }
+}
+
+/// Relative residuals of `(θ, λ)` as the certificate defines them: `(primal, dual,
+/// complementarity, active count)`.
+fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usize) {
+    let kkt = kkt_residuals(problem, theta, lambda);
+    let mut primal = kkt.primal;
+    let mut active = 0;
+    for (&t, &l) in theta.iter().zip(lambda) {
+        if l > 0.0 {
+            primal = primal.max(t.abs());
+        }
+        if l > 0.0 || t.abs() <= VERIFY_TOLERANCE {
+            active += 1;
+        }
+    }
+    (kkt, primal, active)
+}
+
+/// Solves the problem exactly and verifies the answer: from `start` when given (the previous
+/// load step, an interior-point solution), else cold.
+///
+/// Cold, the interior-point method on the normal equations ([`crate::ipm`]) runs to 1e-10 and
+/// the crossover tries its support; if that does not verify, the interior point is resumed to
+/// 1e-13 and the crossover tried again, and last the augmented Lagrangian method starts from
+/// it. Warm, the crossover and then the augmented Lagrangian method start from `start`, and the
+/// cold route follows if neither verifies.
+///
+/// # Examples
+/// ```
+/// use granet::{exact, Built, Scene};
+///
+/// let scene = Scene::default_scene();
+/// let built = Built::new(&scene)?;
+/// let problem = built.assemble(&scene);
+/// let answer = exact::solve(&problem, None);
+/// assert!(answer.certificate.verified, "{}", answer.certificate.detail);
+/// assert!(answer.kkt.dual <= exact::VERIFY_TOLERANCE);
+/// # Ok::<(), granet::Error>(())
+/// ```
+///
+/// # Runtime
+/// One symbolic factorization, then numeric sparse Cholesky factorizations of `2n × 2n`
+/// matrices with the pattern of `RᵀR`: one per interior-point iteration (20–120 on these
+/// degenerate problems), one per crossover round, and one per augmented Lagrangian step with a
+/// new active-set guess (a guess that changed in few rows reuses the previous factor as a
+/// conjugate-gradient preconditioner). `O(E)` per line-search evaluation.
+pub fn solve(problem: &Problem, start: Option<Start<'_>>) -> Exact {
+    let mut factorizer = Factorizer::new(problem);
+    solve_with_factorizer(problem, start, &mut factorizer)
+}
+
+/// As [`solve`], reusing the symbolic analysis held by `factorizer` (the same contact network
+/// across load steps).
+pub fn solve_with_factorizer(
     problem: &Problem,
+    start: Option<Start<'_>>,
     factorizer: &mut Factorizer,
-    active: &[bool],
-    seed: &[f64],
-) -> Result<Attempt, String> {
+) -> Exact {
+    let before = factorizer.count;
+    let mut notes = Vec::new();
+    if let Some(start) = start {
+        let answer = polish(problem, start, factorizer);
+        if answer.certificate.verified {
+            return answer;
+        }
+        notes.push(format!("from the start: {}", answer.certificate.detail));
+    }
+    let mut point = crate::ipm::Iterate::start(problem);
+    let mut interior = 0;
+    for tolerance in [1e-10, 1e-16] {
+        let run = crate::ipm::solve(problem, &mut point, tolerance, 300, factorizer);
+        interior += run.iterations as usize;
+        let from = Start {
+            z: &point.z,
+            lambda: &point.lambda,
+        };
+        if let Some(answer) = crossover_answer(problem, from, factorizer) {
+            return finish(answer, interior, factorizer.count - before, &notes);
+        }
+        if !run.converged {
+            notes.push(format!("interior point: {}", run.detail));
+            break;
+        }
+    }
+    let from = Start {
+        z: &point.z,
+        lambda: &point.lambda,
+    };
+    let answer = augmented_lagrangian(problem, Some(from), factorizer);
+    if !answer.certificate.verified {
+        notes.push(format!(
+            "crossover failed; augmented Lagrangian: {}",
+            answer.certificate.detail
+        ));
+    }
+    finish(answer, interior, factorizer.count - before, &notes)
+}
+
+/// From a point near the solution (an interior-point solution, the previous load step): the
+/// crossover, then the augmented Lagrangian method.
+pub fn polish(problem: &Problem, start: Start<'_>, factorizer: &mut Factorizer) -> Exact {
+    let before = factorizer.count;
+    if start.z.len() == problem.unknowns() && start.lambda.len() == problem.rows.len() {
+        if let Some(answer) = crossover_answer(problem, start, factorizer) {
+            return finish(answer, 0, factorizer.count - before, &[]);
+        }
+    }
+    let answer = augmented_lagrangian(problem, Some(start), factorizer);
+    finish(answer, 0, factorizer.count - before, &[])
+}
+
+/// Stamps the counts of the whole route on an answer.
+fn finish(mut answer: Exact, interior: usize, factorizations: usize, notes: &[String]) -> Exact {
+    answer.certificate.interior_point_iterations = interior;
+    answer.certificate.factorizations = factorizations;
+    if !answer.certificate.verified && !notes.is_empty() {
+        answer.certificate.detail = format!("not verified: {}", notes.join("; "));
+    }
+    answer
+}
+
+/// The crossover from an interior point: the rows with `λ_r >= SUPPORT_RATIO θ_r` form the
+/// support guess `B`; when `R_B` has full column rank the constraints `θ_B = 0` alone fix `z`
+/// (a least-squares correction of the start with `R_BᵀR_B`), and the multiplier nearest the
+/// start that satisfies stationarity is `λ_B + R_B (R_BᵀR_B)⁻¹ (Rᵀ(κθ - δ) - R_Bᵀλ_B)`, with the
+/// same factor. Rows that come out violated join `B`, rows with negative multipliers leave it,
+/// for a few rounds. Returns `(z, λ, rounds)` of the first verified round.
+fn crossover(
+    problem: &Problem,
+    start: Start<'_>,
+    factorizer: &mut Factorizer,
+) -> Option<(Vec<f64>, Vec<f64>, usize)> {
     let m = problem.rows.len();
-    let kappa = problem.kappa;
-    let rho = kappa.max(1.0);
-    let weights: Vec<f64> = active
-        .iter()
-        .map(|&a| if a { kappa + rho } else { kappa })
+    let theta0 = problem.theta(start.z);
+    let mut support: Vec<bool> = (0..m)
+        .map(|r| start.lambda[r] > 0.0 && start.lambda[r] >= SUPPORT_RATIO * theta0[r])
         .collect();
-    let llt = factorizer.factor(problem, &weights)?;
-    // y = -λ on the active rows.
-    let mut y: Vec<f64> = (0..m)
-        .map(|r| if active[r] { -seed[r].max(0.0) } else { 0.0 })
-        .collect();
-    let base: Vec<f64> = (0..m)
-        .map(|r| problem.delta_scaled[r] - kappa * problem.a_scaled[r])
-        .collect();
-    let mut z = vec![0.0; problem.unknowns()];
-    let mut theta = problem.a_scaled.clone();
-    let mut last = f64::INFINITY;
-    for _ in 0..MAX_MULTIPLIER_UPDATES {
-        let rows: Vec<f64> = (0..m)
+    for round in 1..=CROSSOVER_ROUNDS {
+        let weights: Vec<f64> = support.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect();
+        let (llt, shift) = factorizer.factor(&weights).ok()?;
+        if shift > 0.0 {
+            // R_B is rank-deficient: θ_B = 0 does not fix z.
+            return None;
+        }
+        // A correction of the start, so that the solve's relative error stays on the small
+        // correction (R_BᵀR_B is often ill-conditioned: near-collinear contacts).
+        let residual: Vec<f64> = (0..m)
+            .map(|r| if support[r] { -theta0[r] } else { 0.0 })
+            .collect();
+        let dz = refined_solve(problem, &llt, &weights, &problem.rt_mul(&residual), 5);
+        let z: Vec<f64> = start.z.iter().zip(&dz).map(|(a, b)| a + b).collect();
+        let theta = problem.theta(&z);
+        let w: Vec<f64> = (0..m)
             .map(|r| {
-                if active[r] {
-                    base[r] - y[r] - rho * problem.a_scaled[r]
+                let lb = if support[r] { start.lambda[r] } else { 0.0 };
+                problem.kappa * theta[r] - problem.delta_scaled[r] - lb
+            })
+            .collect();
+        let c = refined_solve(problem, &llt, &weights, &problem.rt_mul(&w), 5);
+        let rc = r_mul(problem, &c);
+        let lambda: Vec<f64> = (0..m)
+            .map(|r| {
+                if support[r] {
+                    start.lambda[r] + rc[r]
                 } else {
-                    base[r]
+                    0.0
                 }
             })
             .collect();
-        z = solve_with(&llt, &problem.rt_mul(&rows));
-        theta = problem.theta(&z);
-        let mut violation = 0.0f64;
-        for r in 0..m {
-            if active[r] {
-                y[r] += rho * theta[r];
-                violation = violation.max(theta[r].abs());
-            }
+        let (kkt, primal, _) = residuals(problem, &theta, &lambda);
+        let negative: Vec<usize> = (0..m).filter(|&r| lambda[r] < 0.0).collect();
+        let violated: Vec<usize> = (0..m)
+            .filter(|&r| !support[r] && theta[r] < -VERIFY_TOLERANCE)
+            .collect();
+        if negative.is_empty()
+            && primal <= VERIFY_TOLERANCE
+            && kkt.dual <= VERIFY_TOLERANCE
+            && kkt.complementarity <= VERIFY_TOLERANCE
+        {
+            return Some((z, lambda, round));
         }
-        // Converged, or no longer improving (an inconsistent active set).
-        if violation <= 0.1 * VERIFY_TOLERANCE || violation > 0.9 * last {
-            break;
+        if negative.is_empty() && violated.is_empty() {
+            return None;
         }
-        last = violation;
-    }
-    let lambda: Vec<f64> = (0..m)
-        .map(|r| if active[r] { -y[r] } else { 0.0 })
-        .collect();
-    // Residuals of the candidate.
-    let mut primal = 0.0f64;
-    let mut violated = Vec::new();
-    for r in 0..m {
-        if active[r] {
-            primal = primal.max(theta[r].abs());
-        } else if theta[r] < 0.0 {
-            primal = primal.max(-theta[r]);
-            if theta[r] < -VERIFY_TOLERANCE {
-                violated.push(r);
-            }
+        for r in negative {
+            support[r] = false;
+        }
+        for r in violated {
+            support[r] = true;
         }
     }
-    // Stationarity and the sign of λ, relative to the largest term (as for any solution).
-    let dual = kkt_residuals(problem, &theta, &lambda).dual;
-    let term = 1.0f64
-        .max(kappa * inf(&theta))
-        .max(inf(&problem.delta_scaled))
-        .max(inf(&lambda));
-    let negative: Vec<usize> = (0..m)
-        .filter(|&r| active[r] && lambda[r] < -VERIFY_TOLERANCE * term)
-        .collect();
-    Ok(Attempt {
+    None
+}
+
+/// The crossover's verified answer, if any.
+fn crossover_answer(
+    problem: &Problem,
+    start: Start<'_>,
+    factorizer: &mut Factorizer,
+) -> Option<Exact> {
+    let (z, lambda, rounds) = crossover(problem, start, factorizer)?;
+    let theta = problem.theta(&z);
+    let (kkt, primal, active) = residuals(problem, &theta, &lambda);
+    let certificate = Certificate {
+        verified: true,
+        method: "crossover".into(),
+        active,
+        unknowns: problem.unknowns(),
+        rank: Some(problem.unknowns()),
+        interior_point_iterations: 0,
+        iterations: rounds,
+        outer: 0,
+        factorizations: rounds,
+        primal,
+        dual: kkt.dual,
+        complementarity: kkt.complementarity,
+        detail: "verified".into(),
+    };
+    Some(Exact {
         z,
         theta,
         lambda,
-        primal,
-        dual,
-        negative,
-        violated,
+        kkt,
+        certificate,
     })
 }
 
-/// Refines an interior-point solution to a verified active-set solution. Returns the refined
-/// solution and its certificate; when verification fails the input solution is returned with
-/// an unverified certificate that says why.
-///
-/// # Runtime
-/// One symbolic and, per active-set iteration, one numeric sparse Cholesky factorization of a
-/// `2n × 2n` matrix with the pattern of `RᵀR`, and a few triangular solves.
-pub fn refine(problem: &Problem, seed: &Solution) -> (Solution, Certificate) {
+/// The augmented Lagrangian method with semismooth Newton subproblems (the module doc), from
+/// `start` or from `z = 0, λ = 0`.
+fn augmented_lagrangian(
+    problem: &Problem,
+    start: Option<Start<'_>>,
+    factorizer: &mut Factorizer,
+) -> Exact {
     let m = problem.rows.len();
-    let unknowns = problem.unknowns();
-    let degenerate = seed.kkt.complementarity.max(1e-16).sqrt();
-    // The seed's active set, generous: every row not clearly open (θ̂ within ten times its
-    // multiplier or the degenerate level). Rows that should open show negative multipliers
-    // and leave.
-    let mut active: Vec<bool> = (0..m)
-        .map(|r| seed.theta[r] <= 10.0 * seed.lambda[r].max(0.0).max(degenerate))
-        .collect();
-    let mut seen: HashSet<Vec<bool>> = HashSet::new();
-    let mut factorizer = Factorizer {
-        symbolic: None,
-        count: 0,
-    };
-    let mut multipliers = seed.lambda.clone();
-    let mut detail = String::from("iteration cap reached");
-    let mut best: Option<Attempt> = None;
-    let mut iterations = 0;
-    for _ in 0..MAX_ACTIVE_SET_ITERATIONS {
-        iterations += 1;
-        if !seen.insert(active.clone()) {
-            detail = "the active-set iteration cycled".into();
-            break;
+    let nz = problem.unknowns();
+    let kappa = problem.kappa;
+    let before = factorizer.count;
+    let (mut z, mut lambda) = match start {
+        Some(s) if s.z.len() == nz && s.lambda.len() == m => {
+            (s.z.to_vec(), s.lambda.iter().map(|l| l.max(0.0)).collect())
         }
-        let attempt = match solve_on(problem, &mut factorizer, &active, &multipliers) {
-            Ok(a) => a,
-            Err(e) => {
-                detail = e;
+        _ => (vec![0.0; nz], vec![0.0; m]),
+    };
+    let mut theta = problem.theta(&z);
+    // The penalty: large against the curvature κ of f (the dual's curvature is 1/κ, so the
+    // proximal-point ratio is 1/(1 + σ/κ)), O(1) against R's unit rows.
+    let sigma_start = (10.0 * kappa).max(1.0);
+    let mut sigma = sigma_start;
+    let mut steps = 0usize;
+    let mut outer = 0usize;
+    let mut cached: Option<(Vec<bool>, f64, Llt<usize, f64>)> = None;
+    let mut detail = String::from("iteration cap reached");
+    let mut verified = false;
+    let mut last_primal = f64::INFINITY;
+    let mut shifted = false;
+    'outer: while outer < MAX_OUTER_ITERATIONS {
+        outer += 1;
+        let sub = Subproblem {
+            problem,
+            lambda: &lambda,
+            sigma,
+        };
+        // Semismooth Newton on the subproblem.
+        let mut last_norm = f64::INFINITY;
+        let mut stagnant = 0;
+        loop {
+            let p = sub.multiplier(&theta);
+            let w = sub.row_gradient(&theta, &p);
+            let g = problem.rt_mul(&w);
+            let term = 1.0f64
+                .max(kappa * inf(&theta))
+                .max(inf(&problem.delta_scaled))
+                .max(inf(&p));
+            let norm = inf(&g);
+            // Converged, or at the rounding floor (the gradient no longer halves with a
+            // reused factor: every further step is noise).
+            if norm <= 0.05 * VERIFY_TOLERANCE * term
+                || (stagnant >= 2 && norm <= 10.0 * VERIFY_TOLERANCE * term)
+            {
                 break;
             }
-        };
-        if attempt.primal <= VERIFY_TOLERANCE && attempt.dual <= VERIFY_TOLERANCE {
-            best = Some(attempt);
+            if norm > 0.5 * last_norm {
+                stagnant += 1;
+            } else {
+                stagnant = 0;
+            }
+            last_norm = norm;
+            if steps >= MAX_NEWTON_STEPS {
+                detail = format!("{MAX_NEWTON_STEPS} Newton steps without convergence");
+                break 'outer;
+            }
+            steps += 1;
+            let set: Vec<bool> = (0..m).map(|r| lambda[r] - sigma * theta[r] > 0.0).collect();
+            let weights: Vec<f64> = set
+                .iter()
+                .map(|&a| if a { kappa + sigma } else { kappa })
+                .collect();
+            let minus_g: Vec<f64> = g.iter().map(|v| -v).collect();
+            // The previous factor serves as long as the guess changed in few rows: exact when
+            // unchanged, else as the preconditioner of a short conjugate-gradient solve.
+            let mut dz = None;
+            if let Some((s, sg, llt)) = &cached {
+                if *sg == sigma {
+                    dz = if *s == set {
+                        Some(refined_solve(problem, llt, &weights, &minus_g, 3))
+                    } else {
+                        preconditioned_cg(problem, llt, &weights, &minus_g, CG_ITERATIONS, 1e-13)
+                    };
+                }
+            }
+            let dz = match dz {
+                Some(dz) => dz,
+                None => match factorizer.factor(&weights) {
+                    Ok((llt, shift)) => {
+                        shifted |= shift > 0.0;
+                        let dz = refined_solve(problem, &llt, &weights, &minus_g, 3);
+                        cached = Some((set.clone(), sigma, llt));
+                        dz
+                    }
+                    Err(e) => {
+                        detail = e;
+                        break 'outer;
+                    }
+                },
+            };
+            let dtheta = r_mul(problem, &dz);
+            let t = sub.line_search(&theta, &dtheta);
+            if t == 0.0 || !dz.iter().all(|v| v.is_finite()) {
+                detail = "the Newton direction does not descend (rounding)".into();
+                break 'outer;
+            }
+            for k in 0..nz {
+                z[k] += t * dz[k];
+            }
+            // Recomputed from z rather than updated, so that rounding does not accumulate.
+            theta = problem.theta(&z);
+        }
+        let mut next = sub.multiplier(&theta);
+        let (kkt, primal, _) = residuals(problem, &theta, &next);
+        // A multiplier on an open row drains by σθ per outer iteration; one that would be gone
+        // within a few is dropped now (a wrong drop comes back: the row is violated next time).
+        for r in 0..m {
+            if next[r] > 0.0
+                && theta[r] > VERIFY_TOLERANCE
+                && next[r] < DRAIN_OUTER_ITERATIONS * sigma * theta[r]
+            {
+                next[r] = 0.0;
+            }
+        }
+        lambda = next;
+        if primal <= VERIFY_TOLERANCE
+            && kkt.dual <= VERIFY_TOLERANCE
+            && kkt.complementarity <= VERIFY_TOLERANCE
+        {
+            verified = true;
             detail = "verified".into();
             break;
         }
-        for &r in &attempt.violated {
-            active[r] = true;
+        // Slow multiplier progress: a larger penalty (the proximal ratio shrinks with it).
+        if primal > 0.1 * last_primal && sigma < SIGMA_GROWTH * sigma_start {
+            sigma *= 10.0;
         }
-        for &r in &attempt.negative {
-            active[r] = false;
-        }
-        multipliers = attempt.lambda.clone();
-        for &r in &attempt.violated {
-            multipliers[r] = seed.lambda[r].max(0.0);
-        }
-        if attempt.violated.is_empty() && attempt.negative.is_empty() {
-            // The multiplier updates stalled: no point satisfies θ_A = 0, so some active row
-            // must open. Continued, the updates would drive λ_r down at rate ρθ_r on the rows
-            // with θ_r > 0; open those that would reach zero first (smallest λ_r/θ_r).
-            let ratio = |r: usize| attempt.lambda[r].max(0.0) / attempt.theta[r];
-            let open: Vec<usize> = (0..m)
-                .filter(|&r| active[r] && attempt.theta[r] > VERIFY_TOLERANCE)
-                .collect();
-            let min = open.iter().map(|&r| ratio(r)).fold(f64::INFINITY, f64::min);
-            if open.is_empty() {
-                detail = format!(
-                    "stalled with nothing to change, residuals primal {:.1e}, dual {:.1e}",
-                    attempt.primal, attempt.dual
-                );
-                best = Some(attempt);
-                break;
-            }
-            for &r in &open {
-                if ratio(r) <= 4.0 * min {
-                    active[r] = false;
-                    multipliers[r] = 0.0;
-                }
-            }
-        }
-        best = Some(attempt);
+        last_primal = primal;
     }
-    let verified = detail == "verified";
-    match best {
-        Some(a) if verified => {
-            let kkt = kkt_residuals(problem, &a.theta, &a.lambda);
-            let certificate = Certificate {
-                verified: true,
-                active: active.iter().filter(|&&x| x).count(),
-                unknowns,
-                iterations,
-                factorizations: factorizer.count,
-                primal: a.primal,
-                dual: a.dual,
-                complementarity: kkt.complementarity,
-                detail,
-            };
-            let solution = Solution {
-                status: seed.status,
-                solver: seed.solver,
-                form: seed.form,
-                detail: format!("{}, refined", seed.detail),
-                iterations: seed.iterations,
-                z: a.z,
-                theta: a.theta,
-                lambda: a.lambda,
-                kkt,
-                certificate: None,
-            };
-            (solution, certificate)
-        }
-        other => {
-            let (primal, dual) = other.map_or((f64::NAN, f64::NAN), |a| (a.primal, a.dual));
-            let certificate = Certificate {
-                verified: false,
-                active: active.iter().filter(|&&x| x).count(),
-                unknowns,
-                iterations,
-                factorizations: factorizer.count,
-                primal,
-                dual,
-                complementarity: f64::NAN,
-                detail,
-            };
-            (seed.clone(), certificate)
-        }
+    let (kkt, primal, active) = residuals(problem, &theta, &lambda);
+    if shifted && verified {
+        detail = "verified (a diagonal shift regularized a singular Newton matrix)".into();
     }
+    let rank = if verified {
+        active_rank(problem, &theta, &lambda, factorizer)
+    } else {
+        None
+    };
+    let certificate = Certificate {
+        verified,
+        method: "augmented Lagrangian".into(),
+        interior_point_iterations: 0,
+        active,
+        unknowns: nz,
+        rank,
+        iterations: steps,
+        outer,
+        factorizations: factorizer.count - before,
+        primal,
+        dual: kkt.dual,
+        complementarity: kkt.complementarity,
+        detail,
+    };
+    Exact {
+        z,
+        theta,
+        lambda,
+        kkt,
+        certificate,
+    }
+}
+
+/// The rank of the active rows: `2n` when `R_AᵀR_A` factors without a shift, else `None`
+/// (deficient; an exact count would need a rank-revealing factorization). Not counted among
+/// the solve's factorizations.
+fn active_rank(
+    problem: &Problem,
+    theta: &[f64],
+    lambda: &[f64],
+    factorizer: &mut Factorizer,
+) -> Option<usize> {
+    let weights: Vec<f64> = theta
+        .iter()
+        .zip(lambda)
+        .map(|(&t, &l)| {
+            if l > 0.0 || t.abs() <= VERIFY_TOLERANCE {
+                1.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let saved = factorizer.count;
+    let full = matches!(factorizer.factor(&weights), Ok((_, shift)) if shift == 0.0);
+    factorizer.count = saved;
+    full.then_some(problem.unknowns())
 }

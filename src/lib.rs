@@ -60,6 +60,8 @@ pub mod checks;
 pub mod error;
 pub mod exact;
 pub mod graph;
+pub mod ipm;
+pub mod normal;
 pub mod output;
 pub mod packing;
 pub mod pipeline;

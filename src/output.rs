@@ -74,15 +74,27 @@ pub struct SolverReport {
 pub struct Certificate {
     /// Whether an active set was identified and its KKT conditions verified.
     pub verified: bool,
+    /// What produced the answer (`crossover`, `augmented Lagrangian`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub method: Option<String>,
+    /// Interior-point iterations before it (granet's own, on the normal equations).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interior_point_iterations: Option<usize>,
     /// Active rows.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub active: Option<usize>,
     /// Unknowns `2n`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub unknowns: Option<usize>,
-    /// Active-set iterations.
+    /// Rank of the active rows (`2n` when they determine every displacement).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rank: Option<usize>,
+    /// Newton steps.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub iterations: Option<usize>,
+    /// Outer (multiplier) iterations.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub outer: Option<usize>,
     /// Numeric Cholesky factorizations.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub factorizations: Option<usize>,
@@ -98,9 +110,13 @@ impl From<&crate::exact::Certificate> for Certificate {
     fn from(c: &crate::exact::Certificate) -> Self {
         Certificate {
             verified: c.verified,
+            method: Some(c.method.clone()),
+            interior_point_iterations: Some(c.interior_point_iterations),
             active: Some(c.active),
             unknowns: Some(c.unknowns),
+            rank: c.rank,
             iterations: Some(c.iterations),
+            outer: Some(c.outer),
             factorizations: Some(c.factorizations),
             kkt: Some(KktReport {
                 primal: c.primal,

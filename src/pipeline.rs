@@ -354,39 +354,58 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     })
 }
 
-/// clarabel, and in exact mode the active-set refinement, retried once from a clarabel solve
-/// at a hundredth of the tolerance when the first refinement cannot be verified. Returns the
-/// solution and the seconds of each sub-stage.
+/// clarabel; in exact mode the exact solver ([`crate::exact::solve`]), and when that cannot
+/// verify its answer, clarabel at a hundredth of the tolerance and the exact polish from
+/// clarabel's point.
+/// Returns the solution and the seconds of each sub-stage.
 fn solve_constrained(
     problem: &Problem,
     settings: &crate::scene::SolveSettings,
 ) -> (Solution, Vec<(&'static str, f64)>) {
     let mut parts = Vec::new();
-    let seed = timed(&mut parts, "solve.clarabel", || {
-        solve::solve_qp(problem, settings)
+    if !settings.exact {
+        let solution = timed(&mut parts, "solve.clarabel", || {
+            solve::solve_qp(problem, settings)
+        });
+        return (solution, parts);
+    }
+    let cold = timed(&mut parts, "solve.exact", || {
+        crate::exact::solve(problem, None)
     });
-    if !settings.exact || seed.status != Status::Optimal {
+    if cold.certificate.verified {
+        return (cold.into_solution(), parts);
+    }
+    let tighter = crate::scene::SolveSettings {
+        tolerance: (settings.tolerance * 1e-2).max(1e-14),
+        ..settings.clone()
+    };
+    let mut seed = timed(&mut parts, "solve.clarabel", || {
+        solve::solve_qp(problem, &tighter)
+    });
+    if seed.status != Status::Optimal {
+        seed.certificate = Some(cold.certificate);
         return (seed, parts);
     }
-    let (mut solution, mut certificate) = timed(&mut parts, "solve.exact", || {
-        crate::exact::refine(problem, &seed)
+    let warm = timed(&mut parts, "solve.exact", || {
+        crate::exact::polish(
+            problem,
+            crate::exact::Start {
+                z: &seed.z,
+                lambda: &seed.lambda,
+            },
+            &mut crate::normal::Factorizer::new(problem),
+        )
     });
-    if !certificate.verified {
-        let tighter = crate::scene::SolveSettings {
-            tolerance: (settings.tolerance * 1e-2).max(1e-14),
-            ..settings.clone()
-        };
-        let seed = timed(&mut parts, "solve.clarabel", || {
-            solve::solve_qp(problem, &tighter)
-        });
-        if seed.status == Status::Optimal {
-            (solution, certificate) = timed(&mut parts, "solve.exact", || {
-                crate::exact::refine(problem, &seed)
-            });
-        }
+    if warm.certificate.verified {
+        return (warm.into_solution(), parts);
     }
-    solution.certificate = Some(certificate);
-    (solution, parts)
+    let mut certificate = warm.certificate;
+    certificate.detail = format!(
+        "not verified: cold start: {}; from clarabel at tolerance {:.0e}: {}",
+        cold.certificate.detail, tighter.tolerance, certificate.detail
+    );
+    seed.certificate = Some(certificate);
+    (seed, parts)
 }
 
 /// Runs `f`, recording its seconds under `name`.

@@ -77,6 +77,14 @@ pub struct Solution {
 
 /// Computes the KKT residuals of `(θ̃, λ̃)`.
 pub fn kkt_residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> Kkt {
+    // `f64::max` drops NaN: a point with a non-finite entry must not read as a solution.
+    if !theta.iter().chain(lambda).all(|v| v.is_finite()) {
+        return Kkt {
+            primal: f64::INFINITY,
+            dual: f64::INFINITY,
+            complementarity: f64::INFINITY,
+        };
+    }
     let inf = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let primal = theta.iter().fold(0.0f64, |m, &t| m.max(-t));
     let kt: Vec<f64> = theta.iter().map(|t| problem.kappa * t).collect();

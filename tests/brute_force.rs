@@ -372,6 +372,9 @@ struct Tally {
     broken: usize,
     undecided: usize,
     strict_active: usize,
+    /// Exact mode: answers verified, and not.
+    verified: usize,
+    unverified: usize,
     /// The largest length error relative to the comparison scale, and where.
     worst: f64,
     worst_case: String,
@@ -478,6 +481,32 @@ fn compare(scene: &Scene, label: &str, tally: &mut Tally) -> Result<(), String> 
                 "{label}: contact {e} is {state} but has θ = {t:e}, clearly open"
             );
         }
+        if scene.solve.exact
+            && out
+                .report
+                .solver
+                .as_ref()
+                .is_some_and(|s| s.certificate.verified)
+        {
+            // A verified answer decides every contact, and exactly: the brute force's dense
+            // solves are good to ~1e-12 of the scale.
+            ensure!(
+                state == "solid" || state == "broken",
+                "{label}: contact {e} is {state} in a verified answer"
+            );
+            if t > 1e-9 * scale {
+                ensure!(
+                    state == "broken",
+                    "{label}: contact {e} is {state} in a verified answer, brute force θ = {t:e}"
+                );
+            }
+            if t.abs() <= 1e-13 * scale {
+                ensure!(
+                    state == "solid",
+                    "{label}: contact {e} is {state} in a verified answer, brute force θ = {t:e}"
+                );
+            }
+        }
         if let Some(lambda) = &bf.lambda {
             // The scaled multiplier λ̃ = λ / d is O(1) when the contact carries load.
             let lt = lambda[row] / d;
@@ -496,6 +525,12 @@ fn compare(scene: &Scene, label: &str, tally: &mut Tally) -> Result<(), String> 
             }
         }
     }
+    if scene.solve.exact {
+        match report.solver.as_ref().map(|s| s.certificate.verified) {
+            Some(true) => tally.verified += 1,
+            _ => tally.unverified += 1,
+        }
+    }
     Ok(())
 }
 
@@ -506,10 +541,15 @@ fn solve_any(scene: &Scene) -> Outcome {
 }
 
 fn campaign(seed: u64, d: f64, cases: usize) -> Tally {
+    campaign_in(seed, d, cases, false)
+}
+
+fn campaign_in(seed: u64, d: f64, cases: usize, exact: bool) -> Tally {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut tally = Tally::default();
     for k in 0..cases {
-        let scene = random_scene(&mut rng, d);
+        let mut scene = random_scene(&mut rng, d);
+        scene.solve.exact = exact;
         let label = format!("seed {seed}, d = {d}, case {k}");
         if let Err(message) = compare(&scene, &label, &mut tally) {
             let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
@@ -543,6 +583,17 @@ fn random_scenes_d_10() {
 fn random_scenes_d_1000() {
     let tally = campaign(14, 1e3, 40);
     assert!(tally.strict_active > 0, "{tally:?}");
+}
+
+/// The exact mode against the brute force: every feasible case verified, every contact decided
+/// and equal to the enumeration's (the same random scenes as the interior-point campaigns).
+#[test]
+fn exact_mode_matches_the_brute_force() {
+    for (seed, d) in [(11, 0.1), (12, 1.0), (13, 10.0), (14, 1e3)] {
+        let tally = campaign_in(seed, d, 40, true);
+        assert_eq!(tally.unverified, 0, "d = {d}: {tally:?}");
+        assert_eq!(tally.undecided, 0, "d = {d}: {tally:?}");
+    }
 }
 
 /// The brute force itself, on the hand-solved fixtures (tests/hand_solvable.rs): it must

@@ -125,8 +125,8 @@ fn every_committed_example_scene_builds() {
         if !matches!(ext, Some("toml") | Some("json")) {
             continue;
         }
-        let scene = granet::Scene::from_file(&path)
-            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let scene =
+            granet::Scene::from_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         granet::Built::new(&scene).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         seen += 1;
     }

@@ -1,6 +1,7 @@
-//! The exact mode: an active set identified from clarabel's output, solved on to rounding and
-//! verified. Cross-checked against the reference scenes (an independent route) and the KKT
-//! conditions recomputed here.
+//! The exact mode: granet's interior point on the normal equations, a crossover to the active
+//! set (or the augmented Lagrangian method), and a verified KKT certificate. Cross-checked
+//! against the reference scenes (an independent route), clarabel at a tight tolerance, the
+//! brute force (tests/brute_force.rs) and the KKT conditions recomputed here.
 
 mod common;
 
@@ -65,32 +66,85 @@ fn reference_scenes_are_verified_and_fully_decided() {
     }
 }
 
-/// The exact answer does not depend on the tolerance of the clarabel solve that seeds it.
+/// Hex shear boxes up to 16 x 16 across seeds and jitters are all verified, and agree with
+/// every contact that clarabel at tolerance 1e-12 decides (an independent solver).
 #[test]
-fn exact_answer_is_independent_of_the_seed_tolerance() {
-    let mut scene = small_box(8, 8);
-    scene.solve.exact = true;
-    let mut answers = Vec::new();
-    for tolerance in [1e-7, 1e-9, 1e-11] {
-        scene.solve.tolerance = tolerance;
-        let outcome = solve(&scene);
-        let certificate = &outcome.report.solver.as_ref().unwrap().certificate;
-        if certificate.verified {
-            answers.push((tolerance, u_of(&outcome.report), states_of(&outcome.report)));
+fn exact_mode_verifies_small_boxes_and_agrees_with_clarabel() {
+    for n in [4, 6, 8, 12, 16] {
+        for seed in 0..3 {
+            for jitter in [0.0, 0.05, 0.15] {
+                let mut scene = small_box(n, n);
+                if let Some(granet::scene::Generator::Hex {
+                    jitter: j, seed: s, ..
+                }) = &mut scene.packing.generator
+                {
+                    *j = jitter;
+                    *s = seed;
+                }
+                scene.solve.exact = true;
+                let exact = solve(&scene);
+                let label = format!("{n}x{n}, seed {seed}, jitter {jitter}");
+                let certificate = &exact.report.solver.as_ref().unwrap().certificate;
+                assert!(certificate.verified, "{label}: {certificate:?}");
+                assert_kkt(&exact, 1e-9);
+                let ours = states_of(&exact.report);
+                assert!(
+                    ours.iter().all(|s| s == "solid" || s == "broken"),
+                    "{label}"
+                );
+                scene.solve.exact = false;
+                scene.solve.tolerance = 1e-12;
+                let clarabel = solve(&scene);
+                assert_states_compatible(&ours, &states_of(&clarabel.report), &label);
+                let du =
+                    max_diff2(&u_of(&exact.report), &u_of(&clarabel.report)) / wall_scale(&exact);
+                assert!(du <= 1e-6, "{label}: displacements differ by {du:e}");
+            }
         }
     }
-    assert!(!answers.is_empty(), "no tolerance gave a verified answer");
-    let w = wall_scale(&solve(&scene));
-    for pair in answers.windows(2) {
-        let du = max_diff2(&pair[0].1, &pair[1].1) / w;
-        assert!(
-            du <= 1e-10,
-            "tolerances {:e} and {:e}: du = {du:e}",
-            pair[0].0,
-            pair[1].0
-        );
-        assert_eq!(pair[0].2, pair[1].2);
-    }
+}
+
+/// Started from its own verified answer, the exact solve verifies again at once: one crossover
+/// round, no interior-point iteration (the warm start of load steps).
+#[test]
+fn a_verified_answer_is_a_fixed_point() {
+    let scene = granet::Scene::default_scene();
+    let built = granet::Built::new(&scene).unwrap();
+    let problem = built.assemble(&scene);
+    let cold = granet::exact::solve(&problem, None);
+    assert!(cold.certificate.verified, "{:?}", cold.certificate);
+    let warm = granet::exact::solve(
+        &problem,
+        Some(granet::exact::Start {
+            z: &cold.z,
+            lambda: &cold.lambda,
+        }),
+    );
+    assert!(warm.certificate.verified, "{:?}", warm.certificate);
+    assert_eq!(warm.certificate.interior_point_iterations, 0);
+    assert!(
+        warm.certificate.factorizations <= 2,
+        "{:?}",
+        warm.certificate
+    );
+    let dz = warm
+        .z
+        .iter()
+        .zip(&cold.z)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(dz <= 1e-12, "{dz:e}");
+}
+
+/// An empty constraint set in exact mode is reported infeasible (clarabel's certificate), with
+/// no displacements and no claim of a verified answer.
+#[test]
+fn exact_mode_reports_infeasible_scenes() {
+    let mut scene = squeeze_scene(0.01);
+    scene.solve.exact = true;
+    let report = granet::run(&scene).expect("runs");
+    assert_eq!(report.status, "infeasible");
+    assert!(report.displacements.is_none());
+    assert!(!report.solver.as_ref().unwrap().certificate.verified);
 }
 
 /// An unverified attempt says so: it never claims a certificate it did not check.

@@ -1,0 +1,227 @@
+//! A primal-dual interior-point method on the normal equations of the reduced problem: the
+//! starting point of the exact mode.
+//!
+//! For `min 1/2 κ|θ|² - δ·θ`, `θ = R z + a`, the slacks `s = θ > 0` and multipliers `λ > 0`
+//! follow Mehrotra's predictor-corrector. Eliminating `s` and `λ` leaves one system per solve,
+//!
+//! ```text
+//! Rᵀ diag(κ + λ/s) R · dz = -r_d - Rᵀ((r_c + λ r_p) / s),
+//! ```
+//!
+//! with `r_d = Rᵀ(κθ - δ - λ)`, `r_p = R z + a - s`, `r_c` the complementarity target. The matrix
+//! has the pattern of `RᵀR` at every iteration, so faer's symbolic analysis is done once and each
+//! iteration costs one numeric Cholesky factorization of a `2n × 2n` matrix — against clarabel's
+//! quasi-definite `LDLᵀ` of the `(2n + 2E)`-row KKT matrix of the lifted form. Near the end the
+//! weights `λ/s` span many decades; a factorization that fails is retried with a small diagonal
+//! shift (see [`crate::normal::Factorizer::factor`]), which only changes the step, not the
+//! residuals that decide convergence.
+
+use crate::normal::{r_mul, solve_with, Factorizer};
+use crate::problem::Problem;
+
+/// The iterate of the interior-point method; [`solve`] continues from it, so a run to a loose
+/// tolerance can be resumed to a tighter one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Iterate {
+    /// `z̃`.
+    pub z: Vec<f64>,
+    /// Slacks `s > 0` (`= θ̃` at convergence).
+    pub s: Vec<f64>,
+    /// `λ̃ > 0`.
+    pub lambda: Vec<f64>,
+}
+
+impl Iterate {
+    /// The default start, in the interior at the scale of the data: `z = 0`,
+    /// `s = max(θ(0), 0) + 1` (θ ~ 1 in wall units), `λ = 1` (λ ~ δ ~ 1).
+    pub fn start(problem: &Problem) -> Self {
+        let z = vec![0.0; problem.unknowns()];
+        let s = problem
+            .theta(&z)
+            .iter()
+            .map(|&t| t.max(0.0) + 1.0)
+            .collect();
+        Iterate {
+            z,
+            s,
+            lambda: vec![1.0; problem.rows.len()],
+        }
+    }
+}
+
+/// How the interior-point method ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IpmOutcome {
+    /// Residuals below the tolerance.
+    pub converged: bool,
+    /// Iterations of this call (one numeric factorization each).
+    pub iterations: u32,
+    /// Why it stopped.
+    pub detail: String,
+}
+
+/// The fraction of the step to the boundary of the positive orthant that is taken (0.9–0.999
+/// measured alike on the 10⁴ shear box: 42–44 iterations to 1e-8).
+const STEP_FRACTION: f64 = 0.99;
+
+/// Primal and dual residuals are not asked below this (their rounding floor on these
+/// problems is 1e-13 to 1e-12 relative).
+const RESIDUAL_FLOOR: f64 = 1e-12;
+
+/// Iterations without halving the complementarity gap before the method gives up (the gap,
+/// not the residuals at their floor, separates active from open rows for the crossover).
+const STALL_ITERATIONS: u32 = 15;
+
+/// Iterates beyond this (scaled units, where the data are O(1)) count as diverging.
+const DIVERGED: f64 = 1e12;
+
+fn inf(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// The largest `α <= 1` keeping `v + α dv >= 0`, times `fraction`.
+fn step_to_boundary(v: &[f64], dv: &[f64], fraction: f64) -> f64 {
+    let mut alpha = 1.0f64;
+    for (&x, &d) in v.iter().zip(dv) {
+        if d < 0.0 {
+            alpha = alpha.min(-fraction * x / d);
+        }
+    }
+    alpha.clamp(0.0, 1.0)
+}
+
+/// Runs the interior-point method to relative residuals `tolerance` (primal against the wall
+/// scale, stationarity against its largest term, the mean complementarity against the scale of
+/// `θ·λ`).
+///
+/// # Examples
+/// ```
+/// use granet::{ipm, normal::Factorizer, Built, Scene};
+///
+/// let scene = Scene::default_scene();
+/// let built = Built::new(&scene)?;
+/// let problem = built.assemble(&scene);
+/// let mut point = ipm::Iterate::start(&problem);
+/// let out = ipm::solve(&problem, &mut point, 1e-10, 200, &mut Factorizer::new(&problem));
+/// assert!(out.converged, "{}", out.detail);
+/// # Ok::<(), granet::Error>(())
+/// ```
+///
+/// # Runtime
+/// One numeric sparse Cholesky factorization of a matrix with the pattern of `RᵀR` and a few
+/// triangular solves per iteration; typically 20–40 iterations on these degenerate problems.
+pub fn solve(
+    problem: &Problem,
+    point: &mut Iterate,
+    tolerance: f64,
+    max_iterations: u32,
+    factorizer: &mut Factorizer,
+) -> IpmOutcome {
+    let m = problem.rows.len();
+    let nz = problem.unknowns();
+    let kappa = problem.kappa;
+    let delta = &problem.delta_scaled;
+    let Iterate { z, s, lambda } = point;
+    let mut detail = String::from("iteration cap reached");
+    let mut best_merit = f64::INFINITY;
+    let mut since_best = 0;
+    let mut converged = false;
+    let mut iterations = 0;
+    while iterations < max_iterations {
+        let theta = problem.theta(z);
+        let rd_rows: Vec<f64> = (0..m)
+            .map(|r| kappa * theta[r] - delta[r] - lambda[r])
+            .collect();
+        let rd = problem.rt_mul(&rd_rows);
+        let rp: Vec<f64> = (0..m).map(|r| theta[r] - s[r]).collect();
+        let mu = s.iter().zip(lambda.iter()).map(|(a, b)| a * b).sum::<f64>() / m.max(1) as f64;
+        let term = 1.0f64
+            .max(kappa * inf(&theta))
+            .max(inf(delta))
+            .max(inf(lambda));
+        let primal = inf(&rp) / 1.0f64.max(inf(&theta));
+        let dual = inf(&rd) / term;
+        let gap = mu / (1.0f64.max(inf(s)) * 1.0f64.max(inf(lambda)));
+        // The gap goes to the tolerance; the residuals stop at their rounding floor.
+        let floor = tolerance.max(RESIDUAL_FLOOR);
+        if primal <= floor && dual <= floor && gap <= tolerance {
+            converged = true;
+            detail = "converged".into();
+            break;
+        }
+        let merit = gap;
+        if merit < 0.5 * best_merit {
+            best_merit = merit;
+            since_best = 0;
+        } else {
+            since_best += 1;
+            if since_best >= STALL_ITERATIONS {
+                detail = format!(
+                    "stalled at primal {primal:.1e}, dual {dual:.1e}, gap {gap:.1e} (rounding)"
+                );
+                break;
+            }
+        }
+        // λ or s without bound: no interior point converges (an empty or unbounded feasible
+        // set); the caller's fallback decides which.
+        if !(inf(lambda) < DIVERGED && inf(s) < DIVERGED) {
+            detail = "the iterates diverge (the constraint set may be empty)".into();
+            break;
+        }
+        iterations += 1;
+        let weights: Vec<f64> = (0..m).map(|r| kappa + lambda[r] / s[r]).collect();
+        let llt = match factorizer.factor(&weights) {
+            Ok((llt, _)) => llt,
+            Err(e) => {
+                detail = e;
+                break;
+            }
+        };
+        // One Newton direction for the complementarity target r_c.
+        let direction = |rc: &[f64]| -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+            let rows: Vec<f64> = (0..m).map(|r| (rc[r] + lambda[r] * rp[r]) / s[r]).collect();
+            let rt = problem.rt_mul(&rows);
+            let rhs: Vec<f64> = (0..nz).map(|k| -rd[k] - rt[k]).collect();
+            let dz = solve_with(&llt, &rhs);
+            let rdz = r_mul(problem, &dz);
+            let ds: Vec<f64> = (0..m).map(|r| rdz[r] + rp[r]).collect();
+            let dl: Vec<f64> = (0..m)
+                .map(|r| -(rc[r] + lambda[r] * ds[r]) / s[r])
+                .collect();
+            (dz, ds, dl)
+        };
+        let rc_aff: Vec<f64> = (0..m).map(|r| s[r] * lambda[r]).collect();
+        let (_, ds_a, dl_a) = direction(&rc_aff);
+        let alpha_aff = step_to_boundary(s, &ds_a, 1.0).min(step_to_boundary(lambda, &dl_a, 1.0));
+        let mu_aff = (0..m)
+            .map(|r| (s[r] + alpha_aff * ds_a[r]) * (lambda[r] + alpha_aff * dl_a[r]))
+            .sum::<f64>()
+            / m.max(1) as f64;
+        let centring = (mu_aff / mu).clamp(0.0, 1.0).powi(3);
+        let rc: Vec<f64> = (0..m)
+            .map(|r| s[r] * lambda[r] + ds_a[r] * dl_a[r] - centring * mu)
+            .collect();
+        let (dz, ds, dl) = direction(&rc);
+        let alpha = step_to_boundary(s, &ds, STEP_FRACTION).min(step_to_boundary(
+            lambda,
+            &dl,
+            STEP_FRACTION,
+        ));
+        if alpha.is_nan() || alpha <= 0.0 || !dz.iter().all(|v| v.is_finite()) {
+            detail = "the step length fell to zero".into();
+            break;
+        }
+        for k in 0..nz {
+            z[k] += alpha * dz[k];
+        }
+        for r in 0..m {
+            s[r] = (s[r] + alpha * ds[r]).max(f64::MIN_POSITIVE);
+            lambda[r] = (lambda[r] + alpha * dl[r]).max(f64::MIN_POSITIVE);
+        }
+    }
+    IpmOutcome {
+        converged,
+        iterations,
+        detail,
+    }
+}
