@@ -128,6 +128,32 @@ impl From<&crate::exact::Certificate> for Certificate {
     }
 }
 
+/// One load step (`[effects] steps`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LoadStep {
+    /// 1-based step number.
+    pub step: usize,
+    /// Fraction of the wall motion applied.
+    pub fraction: f64,
+    /// Seconds of this step's solve.
+    pub seconds: f64,
+    /// The solver that answered the step.
+    pub solver: String,
+    /// Its iterations.
+    pub iterations: u32,
+    /// Numeric factorizations (exact mode).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub factorizations: Option<usize>,
+    /// Whether the step's answer was verified (exact mode).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub verified: Option<bool>,
+    /// Active rows (`θ = 0` or `λ > 0`) at the end of the step (exact mode).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub active: Option<usize>,
+    /// The solve's status word.
+    pub status: String,
+}
+
 /// Counts of contact states.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct StateCounts {
@@ -206,6 +232,9 @@ pub struct Report {
     /// was solved.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unique: Option<bool>,
+    /// The load steps, when `[effects] steps > 1`; the answer above is the last step's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps: Option<Vec<LoadStep>>,
 }
 
 impl Report {

@@ -130,6 +130,7 @@ fn base_report(scene: &Scene, built: &Built, status: &str) -> Report {
         hypotheses: None,
         order_parameter: None,
         unique: None,
+        steps: None,
     }
 }
 
@@ -144,6 +145,7 @@ fn base_report(scene: &Scene, built: &Built, status: &str) -> Report {
 /// # Ok::<(), granet::Error>(())
 /// ```
 pub fn check(scene: &Scene) -> Result<Report> {
+    scene.validate()?;
     let mut timer = Timer::new();
     let built = Built::new(scene)?;
     timer.lap("build");
@@ -170,7 +172,7 @@ pub fn run(scene: &Scene) -> Result<Report> {
 
 /// Like [`run`], keeping every intermediate result.
 pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
-    scene.solve.validate()?;
+    scene.validate()?;
     let mut timer = Timer::new();
     let built = Built::new(scene)?;
     timer.lap("build");
@@ -183,7 +185,12 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     };
     let problem = built.assemble(scene);
     timer.lap("assemble");
-    let (solution, parts) = if scene.effects.impenetrability {
+    let mut load_steps = None;
+    let (solution, parts) = if scene.effects.impenetrability && scene.effects.steps > 1 {
+        let (solution, parts, steps) = solve_in_steps(&problem, &scene.solve, scene.effects.steps);
+        load_steps = Some(steps);
+        (solution, parts)
+    } else if scene.effects.impenetrability {
         solve_constrained(&problem, &scene.solve)
     } else {
         let mut parts = Vec::new();
@@ -241,6 +248,7 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
         None
     };
     let mut report = base_report(scene, &built, status_word(solution.status));
+    report.steps = load_steps;
     report.hypotheses = hypotheses.map(|mut h| {
         if solved {
             h.insert(
@@ -364,9 +372,14 @@ fn solve_constrained(
 ) -> (Solution, Vec<(&'static str, f64)>) {
     let mut parts = Vec::new();
     if !settings.exact {
-        let solution = timed(&mut parts, "solve.clarabel", || {
-            solve::solve_qp(problem, settings)
-        });
+        let solution = match settings.solver {
+            crate::scene::Solver::Clarabel => timed(&mut parts, "solve.clarabel", || {
+                solve::solve_qp(problem, settings)
+            }),
+            crate::scene::Solver::Ipm => timed(&mut parts, "solve.ipm", || {
+                solve::solve_ipm(problem, settings)
+            }),
+        };
         return (solution, parts);
     }
     let cold = timed(&mut parts, "solve.exact", || {
@@ -406,6 +419,82 @@ fn solve_constrained(
     );
     seed.certificate = Some(certificate);
     (seed, parts)
+}
+
+/// The wall motion in `steps` equal increments, each solve started from the previous answer
+/// (exact mode: the crossover or the augmented Lagrangian method from its extrapolation, the symbolic
+/// factorization shared by every step; clarabel and the interior point have no warm start and
+/// solve each step cold). Returns the last step's solution, the sub-stage seconds summed over
+/// the steps, and one record per step.
+fn solve_in_steps(
+    problem: &Problem,
+    settings: &crate::scene::SolveSettings,
+    steps: usize,
+) -> (
+    Solution,
+    Vec<(&'static str, f64)>,
+    Vec<crate::output::LoadStep>,
+) {
+    let mut totals: Vec<(&'static str, f64)> = Vec::new();
+    let mut records = Vec::with_capacity(steps);
+    let mut factorizer = crate::normal::Factorizer::new(problem);
+    let mut last: Option<Solution> = None;
+    for k in 1..=steps {
+        let fraction = k as f64 / steps as f64;
+        let step = problem.with_motion_fraction(fraction);
+        let started = Instant::now();
+        let mut parts = Vec::new();
+        let warm = last.as_ref().filter(|s| s.status == Status::Optimal);
+        let solution = match (settings.exact, warm) {
+            (true, Some(previous)) => {
+                // θ = R z + f a: with the active set unchanged z grows in proportion to the
+                // motion, so the previous z is extrapolated (λ ≈ δ does not scale).
+                let ratio = k as f64 / (k - 1) as f64;
+                let z: Vec<f64> = previous.z.iter().map(|v| v * ratio).collect();
+                let answer = timed(&mut parts, "solve.exact", || {
+                    crate::exact::solve_with_factorizer(
+                        &step,
+                        Some(crate::exact::Start {
+                            z: &z,
+                            lambda: &previous.lambda,
+                        }),
+                        &mut factorizer,
+                    )
+                });
+                if answer.certificate.verified {
+                    answer.into_solution()
+                } else {
+                    let (s, p) = solve_constrained(&step, settings);
+                    parts.extend(p);
+                    s
+                }
+            }
+            _ => {
+                let (s, p) = solve_constrained(&step, settings);
+                parts.extend(p);
+                s
+            }
+        };
+        for (name, seconds) in parts {
+            match totals.iter_mut().find(|(n, _)| *n == name) {
+                Some(entry) => entry.1 += seconds,
+                None => totals.push((name, seconds)),
+            }
+        }
+        records.push(crate::output::LoadStep {
+            step: k,
+            fraction,
+            seconds: started.elapsed().as_secs_f64(),
+            solver: solution.solver.to_string(),
+            iterations: solution.iterations,
+            factorizations: solution.certificate.as_ref().map(|c| c.factorizations),
+            verified: solution.certificate.as_ref().map(|c| c.verified),
+            active: solution.certificate.as_ref().map(|c| c.active),
+            status: status_word(solution.status).to_string(),
+        });
+        last = Some(solution);
+    }
+    (last.expect("steps >= 1"), totals, records)
 }
 
 /// Runs `f`, recording its seconds under `name`.

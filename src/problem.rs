@@ -160,6 +160,16 @@ impl Problem {
         }
     }
 
+    /// The same problem with the wall motion multiplied by `fraction` (a load step). The length
+    /// scale stays that of the full motion, so that the answers of successive steps are
+    /// comparable and warm-start one another.
+    pub fn with_motion_fraction(&self, fraction: f64) -> Self {
+        let mut p = self.clone();
+        p.a.iter_mut().for_each(|v| *v *= fraction);
+        p.a_scaled.iter_mut().for_each(|v| *v *= fraction);
+        p
+    }
+
     /// Number of unknowns `2n`.
     pub fn unknowns(&self) -> usize {
         2 * self.interior

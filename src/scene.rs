@@ -279,6 +279,19 @@ pub struct Effects {
     /// Pre-stress `d_e = d delta_e`; without it `d_e = 0`.
     #[serde(default = "yes")]
     pub prestress: bool,
+    /// Apply the wall motion in this many equal increments, each solve started from the last
+    /// (the linearized model is path-independent: the final answer is the one-step answer; the
+    /// steps show how the contact network evolves and what warm starts save). In `[1, 10000]`.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub steps: usize,
+}
+
+fn one() -> usize {
+    1
+}
+
+fn is_one(v: &usize) -> bool {
+    *v == 1
 }
 
 fn yes() -> bool {
@@ -290,6 +303,7 @@ impl Default for Effects {
         Self {
             impenetrability: true,
             prestress: true,
+            steps: 1,
         }
     }
 }
@@ -303,6 +317,18 @@ pub enum QpForm {
     /// Variables `(z, theta)`: `theta - R z = a` and `theta >= 0`; `P` diagonal.
     #[default]
     Lifted,
+}
+
+/// Which interior-point solver answers a non-exact solve.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Solver {
+    /// clarabel-rs on the lifted or reduced form (the default).
+    #[default]
+    Clarabel,
+    /// granet's own primal-dual interior point on the normal equations `Rᵀ W R`
+    /// ([`crate::ipm`]): one `2n × 2n` Cholesky per iteration with the symbolic part done once.
+    Ipm,
 }
 
 /// `[solve]`: solver settings, with [`Default`] and [`SolveSettings::validate`].
@@ -322,6 +348,9 @@ pub struct SolveSettings {
     /// Clarabel's iteration cap.
     #[serde(default = "default_max_iter")]
     pub max_iter: u32,
+    /// The interior-point solver of a non-exact solve.
+    #[serde(default)]
+    pub solver: Solver,
 }
 
 fn default_tolerance() -> f64 {
@@ -339,6 +368,7 @@ impl Default for SolveSettings {
             exact: false,
             form: QpForm::default(),
             max_iter: default_max_iter(),
+            solver: Solver::default(),
         }
     }
 }
@@ -454,6 +484,12 @@ impl Scene {
     /// Checks every value that does not need the geometry: finite numbers, ranges, the shape of
     /// each section. Ids are checked against the packing when it is built.
     pub fn validate(&self) -> Result<()> {
+        if !(1..=10_000).contains(&self.effects.steps) {
+            return Err(Error::field(
+                "effects.steps",
+                format!("{} is outside [1, 10000]", self.effects.steps),
+            ));
+        }
         match (&self.packing.particles, &self.packing.generator) {
             (Some(_), Some(_)) => {
                 return Err(Error::field(

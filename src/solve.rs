@@ -108,6 +108,45 @@ pub fn kkt_residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> Kkt {
     }
 }
 
+/// Solves the QP with granet's interior point on the normal equations ([`crate::ipm`]) to the
+/// tolerance of `settings` (primal, dual and gap, relative), iteration cap `max_iter`.
+///
+/// # Runtime
+/// One numeric Cholesky factorization of a `2n × 2n` matrix with the pattern of `RᵀR` per
+/// iteration, the symbolic one once.
+pub fn solve_ipm(problem: &Problem, settings: &SolveSettings) -> Solution {
+    let mut factorizer = crate::normal::Factorizer::new(problem);
+    let mut point = crate::ipm::Iterate::start(problem);
+    let out = crate::ipm::solve(
+        problem,
+        &mut point,
+        settings.tolerance,
+        settings.max_iter,
+        &mut factorizer,
+    );
+    let theta = problem.theta(&point.z);
+    let kkt = kkt_residuals(problem, &theta, &point.lambda);
+    // Diverging iterates suggest an empty constraint set but certify nothing: clarabel's
+    // infeasibility certificate is the one that says `infeasible`.
+    let status = if out.converged {
+        Status::Optimal
+    } else {
+        Status::SolverFailed
+    };
+    Solution {
+        status,
+        solver: "ipm",
+        form: None,
+        detail: out.detail,
+        iterations: out.iterations,
+        z: point.z,
+        theta,
+        lambda: point.lambda,
+        kkt,
+        certificate: None,
+    }
+}
+
 /// Solves the QP with clarabel in the form of `settings`; when clarabel ends with reduced
 /// accuracy (`AlmostSolved`) or fails, the other form is tried and the better answer kept (seen:
 /// the lifted form at tolerance 1e-12 stopping `AlmostSolved` with an elongation off by 5e-2

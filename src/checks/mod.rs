@@ -90,10 +90,7 @@ pub fn hypotheses(built: &Built, scene: &Scene) -> BTreeMap<String, Check> {
     );
     out.insert("anchored".into(), regular::anchored(built));
     // A1 and the rank are about the pre-stressed problem, whatever [effects] says for the run.
-    let effects = Effects {
-        impenetrability: true,
-        prestress: true,
-    };
+    let effects = Effects::default();
     let problem = Problem::assemble(
         &built.packing,
         &built.graph,
