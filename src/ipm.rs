@@ -91,8 +91,8 @@ fn step_to_boundary(v: &[f64], dv: &[f64], fraction: f64) -> f64 {
 }
 
 /// Runs the interior-point method to relative residuals `tolerance` (primal against the wall
-/// scale, stationarity against its largest term, the mean complementarity against the scale of
-/// `θ·λ`).
+/// scale, stationarity against its largest term, the duality gap `sᵀλ` against the objective,
+/// as clarabel measures them).
 ///
 /// # Examples
 /// ```
@@ -141,7 +141,12 @@ pub fn solve(
             .max(inf(lambda));
         let primal = inf(&rp) / 1.0f64.max(inf(&theta));
         let dual = inf(&rd) / term;
-        let gap = mu / (1.0f64.max(inf(s)) * 1.0f64.max(inf(lambda)));
+        // The duality gap sᵀλ relative to the objective, as clarabel measures it, so that one
+        // tolerance means the same for both solvers.
+        let objective: f64 = (0..m)
+            .map(|r| 0.5 * kappa * theta[r] * theta[r] - delta[r] * theta[r])
+            .sum();
+        let gap = mu * m as f64 / 1.0f64.max(objective.abs());
         // The gap goes to the tolerance; the residuals stop at their rounding floor.
         let floor = tolerance.max(RESIDUAL_FLOOR);
         if primal <= floor && dual <= floor && gap <= tolerance {

@@ -128,6 +128,15 @@ impl From<&crate::exact::Certificate> for Certificate {
     }
 }
 
+/// The peak resident memory of this process so far, in bytes (`VmHWM` of `/proc/self/status`;
+/// `None` where that does not exist).
+pub fn peak_memory_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
 /// One load step (`[effects] steps`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LoadStep {
@@ -232,6 +241,9 @@ pub struct Report {
     /// was solved.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unique: Option<bool>,
+    /// The process's peak resident memory at the end of the run, in bytes (Linux: `VmHWM`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_memory_bytes: Option<u64>,
     /// The load steps, when `[effects] steps > 1`; the answer above is the last step's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub steps: Option<Vec<LoadStep>>,

@@ -130,6 +130,7 @@ fn base_report(scene: &Scene, built: &Built, status: &str) -> Report {
         hypotheses: None,
         order_parameter: None,
         unique: None,
+        peak_memory_bytes: None,
         steps: None,
     }
 }
@@ -352,6 +353,7 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     }
     timer.lap("output");
     report.stages = timer.stages;
+    report.peak_memory_bytes = crate::output::peak_memory_bytes();
     Ok(Outcome {
         built,
         problem: Some(problem),

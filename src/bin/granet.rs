@@ -7,6 +7,9 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use granet::{Error, Scene};
 
+#[path = "granet/bench.rs"]
+mod bench;
+
 #[derive(Parser)]
 #[command(
     name = "granet",
@@ -42,6 +45,11 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Benchmarks (`granet bench accuracy`).
+    Bench {
+        #[command(subcommand)]
+        which: BenchCommand,
+    },
     /// Print the embedded default scene.
     DefaultScene,
     /// Print a scene that satisfies every hypothesis of the paper by construction (a
@@ -64,6 +72,64 @@ enum Command {
         #[arg(long, default_value_t = 1e4)]
         d: f64,
     },
+}
+
+#[derive(Subcommand)]
+enum BenchCommand {
+    /// What accuracy costs in time: clarabel and granet's interior point at tolerances 1e-2 to
+    /// 1e-12 and the exact mode, on hex and disordered shear boxes, each run in its own process.
+    Accuracy {
+        /// Print the table as JSON (`{"rows": [...]}`).
+        #[arg(long)]
+        json: bool,
+        /// Particle counts (comma-separated).
+        #[arg(long, value_delimiter = ',', default_value = "1000,10000")]
+        sizes: Vec<usize>,
+        /// Methods (comma-separated): clarabel, ipm, exact.
+        #[arg(long, value_delimiter = ',', default_value = "clarabel,ipm,exact")]
+        methods: Vec<String>,
+        /// Also draw seconds against elongation error into this .svg file.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
+}
+
+fn bench_accuracy(
+    json: bool,
+    sizes: &[usize],
+    methods: &[String],
+    plot: Option<&PathBuf>,
+) -> Result<bool, Error> {
+    for m in methods {
+        if !["clarabel", "ipm", "exact"].contains(&m.as_str()) {
+            return Err(Error::Field {
+                field: "--methods".into(),
+                message: format!("unknown method {m:?}: use clarabel, ipm or exact"),
+            });
+        }
+    }
+    if sizes.iter().any(|&n| n < 16) {
+        return Err(Error::Field {
+            field: "--sizes".into(),
+            message: "each size must be at least 16".into(),
+        });
+    }
+    let table = bench::accuracy(sizes, methods)?;
+    if let Some(path) = plot {
+        std::fs::write(path, bench::plot_svg(&table)).map_err(|e| Error::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+    }
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&table).expect("the table serializes")
+        );
+    } else {
+        print!("{}", bench::format_table(&table));
+    }
+    Ok(true)
 }
 
 fn load(path: Option<&PathBuf>) -> Result<Scene, Error> {
@@ -125,6 +191,15 @@ fn main() -> ExitCode {
             emit(&report, *json, None)?;
             Ok(true)
         }),
+        Command::Bench {
+            which:
+                BenchCommand::Accuracy {
+                    json,
+                    sizes,
+                    methods,
+                    plot,
+                },
+        } => bench_accuracy(*json, sizes, methods, plot.as_ref()),
         Command::DefaultScene => {
             print!("{}", granet::scene::DEFAULT_SCENE);
             Ok(true)
