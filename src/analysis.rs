@@ -107,7 +107,8 @@ pub const COLLINEARITY_TOLERANCE: f64 = 1e-12;
 pub const ROUNDING: f64 = 1e-12;
 
 /// Classifies every edge. Edges joining two boundary particles have exact data: solid when
-/// `|a_e|` is zero within the tolerance, broken otherwise.
+/// `|a_e|` is within the boundary-feasibility tolerance ([`Problem::a_tolerance`]), broken
+/// otherwise.
 pub fn contact_states(
     problem: &Problem,
     graph: &ContactGraph,
@@ -120,12 +121,17 @@ pub fn contact_states(
         .iter()
         .enumerate()
         .map(|(e, &[i, j])| {
-            let (theta, lambda) = match problem.row_of_edge[e] {
-                Some(r) => (solution.theta[r], solution.lambda[r].max(0.0)),
-                None => (problem.a[e] / problem.scale, 0.0),
+            let (state, margin) = match problem.row_of_edge[e] {
+                Some(r) => decide(
+                    solution.theta[r],
+                    solution.lambda[r].max(0.0),
+                    false,
+                    thresholds,
+                ),
+                // Data fixed by the walls: zero within the boundary-feasibility tolerance, the
+                // same one that accepted the input.
+                None => decide_data(problem.a[e], problem.a_tolerance[e]),
             };
-            let exact = problem.row_of_edge[e].is_none();
-            let (state, margin) = decide(theta, lambda, exact, thresholds);
             let rel = displacements[j] - displacements[i];
             let q = problem.directions[e];
             let tangential = rel.dot(&Vector2::new(-q.y, q.x));
@@ -146,20 +152,26 @@ pub fn contact_states(
         .collect()
 }
 
+/// The decision on an elongation that is exact data up to `tolerance` (same units): solid when
+/// `|θ| <= tolerance`, broken above, overlap below; the margin is `log10(|θ| / tolerance)`.
+pub fn decide_data(theta: f64, tolerance: f64) -> (State, f64) {
+    let margin = (theta.abs().max(f64::MIN_POSITIVE) / tolerance).log10();
+    if theta.abs() <= tolerance {
+        (State::Solid, margin)
+    } else if theta > 0.0 {
+        (State::Broken, margin)
+    } else {
+        (State::Overlap, margin)
+    }
+}
+
 /// The decision rule of the module docs, on the scaled pair `(θ̃, λ̃)`. `exact`: `θ̃` is data
 /// (a boundary-boundary edge), decided up to rounding.
 pub fn decide(theta: f64, lambda: f64, exact: bool, t: &Thresholds) -> (State, f64) {
     if exact || t.exact {
-        let margin = (theta.abs().max(1e-300) / ROUNDING).log10();
-        return if theta.abs() <= ROUNDING {
-            (State::Solid, margin)
-        } else if theta > 0.0 {
-            (State::Broken, margin)
-        } else {
-            (State::Overlap, margin)
-        };
+        return decide_data(theta, ROUNDING);
     }
-    let theta_pos = theta.max(1e-300);
+    let theta_pos = theta.max(f64::MIN_POSITIVE);
     let reference = lambda.max(t.degenerate);
     let margin = (theta_pos / reference).log10();
     let state = if margin <= -t.decades {

@@ -1,6 +1,7 @@
 //! Boundary groups and their prescribed rigid motions `u = c + alpha K (x - x*)`.
 
 use nalgebra::{Point2, Vector2};
+use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::graph::ContactGraph;
@@ -10,6 +11,29 @@ use crate::scene::GroupSpec;
 /// `K v` with `K = [[0, 1], [-1, 0]]`: a clockwise quarter turn.
 pub fn quarter_turn(v: Vector2<f64>) -> Vector2<f64> {
     Vector2::new(v.y, -v.x)
+}
+
+/// Relative boundary-feasibility tolerance: the walls may shorten an edge between two boundary
+/// particles by at most this times the wall-motion scale (and the size of the motion's terms),
+/// times `1 + |x| / L_e` for the rounding of the direction `q_e`, before the input is rejected as
+/// interpenetrating; see [`Boundary::feasibility_tolerance`]. About 4500 ulps: a shortening this
+/// small is rounding of a rigid motion (`a_e = 0` in exact arithmetic), not a wall motion.
+pub const FEASIBILITY_TOLERANCE: f64 = 1e-12;
+
+/// A boundary edge that the walls shorten by no more than the feasibility tolerance: accepted,
+/// taken as zero, and reported.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RoundedShortening {
+    /// The edge id.
+    pub edge: usize,
+    /// Smaller end.
+    pub i: usize,
+    /// Larger end.
+    pub j: usize,
+    /// `a_e < 0`, physical length.
+    pub elongation: f64,
+    /// The edge's tolerance ([`Boundary::feasibility_tolerance`]).
+    pub tolerance: f64,
 }
 
 /// One boundary group with its rigid motion.
@@ -182,8 +206,141 @@ impl Boundary {
             .collect()
     }
 
+    /// The size of the terms that make up the prescribed displacement of boundary particle `i`:
+    /// `|c| + |α| (|x_i| + |x*|)`. Rounding in `c + α K (x_i - x*)` is a few ulps of this.
+    pub fn motion_terms(&self, i: usize, x: &Point2<f64>) -> f64 {
+        match self.group_of[i] {
+            Some(g) => {
+                let group = &self.groups[g];
+                group.translate.norm()
+                    + group.rotate.abs() * (x.coords.norm() + group.about.coords.norm())
+            }
+            None => 0.0,
+        }
+    }
+
+    /// The boundary-feasibility tolerance of edge `e = (i, j)` joining two boundary particles:
+    /// a wall-imposed elongation `a_e` with `|a_e|` at most this is zero (see
+    /// [`FEASIBILITY_TOLERANCE`]):
+    ///
+    /// ```text
+    /// tol_e = FEASIBILITY_TOLERANCE · max(s, m_i, m_j) · (1 + max(|x_i|, |x_j|) / L_e)
+    /// ```
+    ///
+    /// `s = scale` the wall-motion scale ([`Boundary::motion_scale`]), `m_i` the size of the terms of
+    /// the rigid motion ([`Boundary::motion_terms`]), `L_e = |x_j - x_i|` the edge length: the
+    /// first factor bounds the rounding of `g_j - g_i`, the second that of `q_e`, whose
+    /// components carry an error of a few ulps of `max |x| / L_e`.
+    pub fn feasibility_tolerance(
+        &self,
+        centres: &[Point2<f64>],
+        i: usize,
+        j: usize,
+        scale: f64,
+    ) -> f64 {
+        let scale = scale
+            .max(self.motion_terms(i, &centres[i]))
+            .max(self.motion_terms(j, &centres[j]));
+        let length = (centres[j] - centres[i]).norm();
+        let far = centres[i].coords.norm().max(centres[j].coords.norm());
+        FEASIBILITY_TOLERANCE * scale * (1.0 + far / length)
+    }
+
+    /// Classifies the wall-imposed elongations of the boundary-boundary edges against
+    /// [`Boundary::feasibility_tolerance`]: fails with [`Error::Interpenetration`] (the most
+    /// shortened edges first) when some `a_e < -tol_e`, and otherwise returns the edges the
+    /// tolerance accepted although the walls shorten them (`-tol_e <= a_e < 0`), so that the
+    /// result can say the tolerance was applied.
+    ///
+    /// # Examples
+    /// ```
+    /// let mut scene = granet::Scene::from_toml_str(r#"
+    ///     [packing]
+    ///     particles = [[0, 0, 0.5], [1, 0, 0.5], [0.5, 1, 0.5]]
+    ///     [[groups]]
+    ///     particles = [0]
+    ///     [[groups]]
+    ///     particles = [1]
+    ///     translate = [-1e-15, 1.0]
+    /// "#)?;
+    /// let built = granet::Built::new(&scene)?;
+    /// let directions = built.graph.directions(&built.packing.centres);
+    /// let accepted = built.boundary.check_feasibility(&built.packing, &built.graph, &directions)?;
+    /// assert_eq!((accepted[0].i, accepted[0].j), (0, 1));
+    /// scene.groups[1].translate = [-1e-9, 1.0];
+    /// assert!(granet::Built::new(&scene).is_err());
+    /// # Ok::<(), granet::Error>(())
+    /// ```
+    ///
+    /// # Runtime
+    /// `O(E)`.
+    pub fn check_feasibility(
+        &self,
+        packing: &Packing,
+        graph: &ContactGraph,
+        directions: &[Vector2<f64>],
+    ) -> Result<Vec<RoundedShortening>> {
+        let scale = self.motion_scale(packing.mean_radius());
+        let mut bad = Vec::new();
+        let mut accepted = Vec::new();
+        for (e, a) in self.boundary_elongations(graph, directions) {
+            if a >= 0.0 {
+                continue;
+            }
+            let [i, j] = graph.edges()[e];
+            let tolerance = self.feasibility_tolerance(&packing.centres, i, j, scale);
+            if a < -tolerance {
+                bad.push((i, j, a));
+            } else {
+                accepted.push(RoundedShortening {
+                    edge: e,
+                    i,
+                    j,
+                    elongation: a,
+                    tolerance,
+                });
+            }
+        }
+        if bad.is_empty() {
+            return Ok(accepted);
+        }
+        bad.sort_by(|x, y| x.2.total_cmp(&y.2));
+        bad.truncate(20);
+        Err(Error::Interpenetration { edges: bad })
+    }
+
+    /// The notes for the result when [`Boundary::check_feasibility`] accepts shortened edges as
+    /// zero: one line naming them (at most five) with their shortening and tolerance, or none.
+    pub fn feasibility_warnings(&self, packing: &Packing, graph: &ContactGraph) -> Vec<String> {
+        let directions = graph.directions(&packing.centres);
+        let accepted = self
+            .check_feasibility(packing, graph, &directions)
+            .unwrap_or_default();
+        if accepted.is_empty() {
+            return Vec::new();
+        }
+        let listed: Vec<String> = accepted
+            .iter()
+            .take(5)
+            .map(|r| {
+                format!(
+                    "({}, {}) by {:.3e} (tolerance {:.3e})",
+                    r.i, r.j, -r.elongation, r.tolerance
+                )
+            })
+            .collect();
+        vec![format!(
+            "boundary feasibility tolerance applied: the wall motions shorten {} boundary edge(s) \
+             by no more than rounding, taken as zero: {}{}",
+            accepted.len(),
+            listed.join(", "),
+            if accepted.len() > 5 { ", ..." } else { "" }
+        )]
+    }
+
     /// Fails with [`Error::Interpenetration`] when the walls shorten a boundary-boundary edge by
-    /// more than `tolerance` (absolute, a length).
+    /// more than `tolerance` (absolute, a length). [`Boundary::check_feasibility`] is the
+    /// check the pipeline applies, with a tolerance per edge.
     pub fn check_interpenetration(
         &self,
         graph: &ContactGraph,

@@ -62,6 +62,19 @@ pub enum Error {
         /// The shared centre.
         y: f64,
     },
+    /// A contact joins two centres so close, relative to their distance from the origin, that
+    /// the direction `q_e` is rounding noise (see `graph::DEGENERATE_EDGE_TOLERANCE`).
+    #[error("contact ({i}, {j}): the centres are {length:e} apart at distance {position:e} from the origin, too close for the contact direction to be known (relative 1e-10)")]
+    DegenerateEdge {
+        /// Smaller end.
+        i: usize,
+        /// Larger end.
+        j: usize,
+        /// `|x_j - x_i|`.
+        length: f64,
+        /// `max(|x_i|, |x_j|)`.
+        position: f64,
+    },
     /// A particle id is not in `0..particles`.
     #[error("{field}: particle id {id} is out of range (the packing has {count} particles)")]
     ParticleOutOfRange {

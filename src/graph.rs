@@ -8,6 +8,10 @@ use crate::error::{Error, Result};
 use crate::packing::Packing;
 use crate::scene::{ContactRule, ContactsSpec};
 
+/// An edge no longer than this times the distance of its ends from the origin has a direction
+/// that rounding of the centres decides (relative error above 1e-6): bad input.
+pub const DEGENERATE_EDGE_TOLERANCE: f64 = 1e-10;
+
 /// A contact graph in canonical edge order, with adjacency lists.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContactGraph {
@@ -58,15 +62,41 @@ impl ContactGraph {
         }
     }
 
-    /// Builds the contact graph of a scene's `[contacts]` section.
+    /// Builds the contact graph of a scene's `[contacts]` section, and rejects edges too short
+    /// for their direction to be known ([`ContactGraph::check_directions`]).
     pub fn from_spec(packing: &Packing, spec: &ContactsSpec) -> Result<Self> {
-        match spec.rule {
-            ContactRule::Delaunay => Ok(delaunay(&packing.centres)),
-            ContactRule::Touching => Ok(touching(packing, spec.tolerance)),
+        let graph = match spec.rule {
+            ContactRule::Delaunay => delaunay(&packing.centres),
+            ContactRule::Touching => touching(packing, spec.tolerance),
             ContactRule::Explicit => {
-                explicit(&packing.centres, spec.edges.as_deref().unwrap_or_default())
+                explicit(&packing.centres, spec.edges.as_deref().unwrap_or_default())?
+            }
+        };
+        graph.check_directions(&packing.centres)?;
+        Ok(graph)
+    }
+
+    /// Fails with [`Error::DegenerateEdge`] when an edge is at most
+    /// [`DEGENERATE_EDGE_TOLERANCE`] times the distance of its farther end from the origin:
+    /// `q_e` is then known only to `eps · |x| / L_e > 1e-6` (centres that are equal as numbers
+    /// are rejected earlier, by [`Packing::sanity_check`]).
+    ///
+    /// # Runtime
+    /// `O(E)`.
+    pub fn check_directions(&self, centres: &[Point2<f64>]) -> Result<()> {
+        for &[i, j] in &self.edges {
+            let length = (centres[j] - centres[i]).norm();
+            let far = centres[i].coords.norm().max(centres[j].coords.norm());
+            if length <= DEGENERATE_EDGE_TOLERANCE * far {
+                return Err(Error::DegenerateEdge {
+                    i,
+                    j,
+                    length,
+                    position: far,
+                });
             }
         }
+        Ok(())
     }
 
     /// The edges `[i, j]`, `i < j`, in canonical order.

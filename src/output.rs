@@ -190,6 +190,10 @@ pub struct Report {
     /// was solved.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unique: Option<bool>,
+    /// Notes on tolerances that decided something about the input (for example the boundary
+    /// feasibility tolerance accepting a wall motion that shortens a boundary edge by rounding).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 impl Report {
@@ -274,6 +278,9 @@ impl Report {
                 .map(|(k, c)| format!("{k} {}", fmt(c.holds)))
                 .collect();
             out += &format!("hypotheses {}\n", list.join(", "));
+        }
+        for w in &self.warnings {
+            out += &format!("warning    {w}\n");
         }
         let stages: Vec<String> = self
             .stages

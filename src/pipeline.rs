@@ -18,10 +18,6 @@ use crate::problem::{resolve_delta, Problem};
 use crate::scene::{QpForm, Scene};
 use crate::solve::{self, Solution, Status};
 
-/// Relative tolerance below which a wall motion that shortens a boundary-boundary edge counts
-/// as rounding (relative to the wall-motion scale).
-pub const INTERPENETRATION_TOLERANCE: f64 = 1e-12;
-
 /// The geometry of a scene: validated particles, contact graph, boundary, per-edge `δ`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Built {
@@ -44,8 +40,7 @@ impl Built {
         let graph = ContactGraph::from_spec(&packing, &scene.contacts)?;
         let delta = resolve_delta(&scene.model.delta, graph.edge_count())?;
         let directions = graph.directions(&packing.centres);
-        let scale = boundary.motion_scale(packing.mean_radius());
-        boundary.check_interpenetration(&graph, &directions, INTERPENETRATION_TOLERANCE * scale)?;
+        boundary.check_feasibility(&packing, &graph, &directions)?;
         Ok(Built {
             packing,
             graph,
@@ -130,6 +125,9 @@ fn base_report(scene: &Scene, built: &Built, status: &str) -> Report {
         hypotheses: None,
         order_parameter: None,
         unique: None,
+        warnings: built
+            .boundary
+            .feasibility_warnings(&built.packing, &built.graph),
     }
 }
 

@@ -81,6 +81,10 @@ pub struct Problem {
     pub row_of_edge: Vec<Option<usize>>,
     /// `a_e` for every edge, physical units.
     pub a: Vec<f64>,
+    /// For edges joining two boundary particles, the boundary-feasibility tolerance of `a_e`
+    /// ([`Boundary::feasibility_tolerance`], physical units): `|a_e|` at most this is zero. Zero
+    /// for edges with a row.
+    pub a_tolerance: Vec<f64>,
     /// `d_e = d δ_e` for every edge (zero without pre-stress), physical units.
     pub target: Vec<f64>,
     /// `ã` on the rows.
@@ -115,11 +119,14 @@ impl Problem {
         let mut rows = Vec::with_capacity(graph.edge_count());
         let mut row_of_edge = vec![None; graph.edge_count()];
         let mut a = Vec::with_capacity(graph.edge_count());
+        let mut a_tolerance = vec![0.0; graph.edge_count()];
         for (e, &[i, j]) in graph.edges().iter().enumerate() {
             let q = directions[e];
             a.push((boundary.prescribed[j] - boundary.prescribed[i]).dot(&q));
             let (from, to) = (boundary.column[i], boundary.column[j]);
-            if from.is_some() || to.is_some() {
+            if from.is_none() && to.is_none() {
+                a_tolerance[e] = boundary.feasibility_tolerance(&packing.centres, i, j, scale);
+            } else {
                 row_of_edge[e] = Some(rows.len());
                 rows.push(Row {
                     edge: e,
@@ -150,6 +157,7 @@ impl Problem {
             rows,
             row_of_edge,
             a,
+            a_tolerance,
             target,
             a_scaled,
             delta_scaled,

@@ -42,7 +42,8 @@ pub enum Status {
 /// KKT residuals of a returned point, in the scaled units (relative to the data's scale).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct Kkt {
-    /// The most negative elongation, relative to the wall-motion scale (0 when all are >= 0).
+    /// The most negative elongation, relative to the larger of the wall-motion scale and
+    /// `|θ|_∞` (0 when all are >= 0).
     pub primal: f64,
     /// `|Rᵀ(κθ̃ - δ̃ - λ̃)|_∞` and the most negative multiplier, relative to the largest term.
     pub dual: f64,
@@ -94,7 +95,9 @@ pub fn kkt_residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> Kkt {
         .zip(lambda)
         .fold(0.0f64, |m, (t, l)| m.max((t * l).abs()));
     Kkt {
-        primal,
+        // Relative to the size of the elongations themselves (θ = Rz + a is computed from z of
+        // that size; a near-mechanism can make |θ̃|_∞ ≫ 1), like complementarity.
+        primal: primal / 1.0f64.max(inf(theta)),
         dual: (stationarity / term).max(negative / term),
         complementarity: comp / (1.0f64.max(inf(theta)) * 1.0f64.max(inf(lambda))),
     }

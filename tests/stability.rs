@@ -1,0 +1,778 @@
+//! Hard cases stay numerically stable (issue #7): scales, degeneracies and sizes.
+//!
+//! Every case goes through [`check_case`], which asserts
+//! - the status (`optimal`, or the right error for bad input);
+//! - the KKT residuals, both granet's own (`solver.kkt`) and the ones recomputed in
+//!   `tests/common` from the reported displacements and reactions alone;
+//! - that a perturbation of every input (centres, radii, wall motions, centres of rotation, `d`,
+//!   `δ`) by 1e-12 relative changes no contact state, except contacts that one of the two runs
+//!   reports `undecided` (the margins of those are printed);
+//! - that the exact mode, where it verifies its certificate, never contradicts a decided
+//!   interior-point state;
+//! - the invariances of the core issue: a rigid motion plus a change of unit (every length and
+//!   `d` times `k`) multiplies `u` and `θ` by `k` (after rotating back) and keeps the states.
+//!
+//! The slow cases (N = 10⁵, the full d × length-scale sweep) are `#[ignore]`d:
+//! `cargo test --release --all-features --test stability -- --ignored` (docs/stability.md has
+//! the running time).
+
+mod common;
+
+use common::*;
+use granet::scene::{ContactRule, Delta, Generator};
+use granet::{Error, Outcome, Scene};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Relative size of the input perturbation.
+const PERTURBATION: f64 = 1e-12;
+
+/// Agreement asked of `u` and `θ` between transformed runs, in wall-motion scales.
+const AGREE: f64 = 1e-6;
+
+/// What a case is expected to give.
+#[derive(Clone, Copy)]
+struct Expect {
+    /// The bound on every KKT residual (granet's and the recomputed ones).
+    kkt: f64,
+    /// Run the exact mode as a referee.
+    referee: bool,
+    /// Check the rigid-motion-and-unit invariance.
+    invariance: bool,
+    /// The exact mode must verify its certificate (false where it is known not to).
+    verifies: bool,
+}
+
+impl Default for Expect {
+    fn default() -> Self {
+        Expect {
+            kkt: 1e-7,
+            referee: true,
+            invariance: true,
+            verifies: true,
+        }
+    }
+}
+
+/// The default shear box, `nx` by `ny`, made explicit (particle list, explicit edges, δ list)
+/// so that perturbed and transformed copies keep the contact graph; solver tolerance 1e-10.
+fn explicit_box(nx: usize, ny: usize) -> Scene {
+    let mut scene = to_explicit(&small_box(nx, ny));
+    scene.solve.tolerance = 1e-10;
+    scene
+}
+
+/// A hex box with the given generator parameters and the default walls, made explicit.
+fn hex_box(nx: usize, ny: usize, jitter: f64, polydispersity: f64, seed: u64) -> Scene {
+    let mut scene = small_box(nx, ny);
+    if let Some(Generator::Hex {
+        jitter: j,
+        polydispersity: p,
+        seed: s,
+        ..
+    }) = &mut scene.packing.generator
+    {
+        *j = jitter;
+        *p = polydispersity;
+        *s = seed;
+    }
+    scene.validate().expect("a valid box");
+    explicit_box_of(&scene)
+}
+
+fn explicit_box_of(scene: &Scene) -> Scene {
+    let mut s = to_explicit(scene);
+    s.solve.tolerance = 1e-10;
+    s
+}
+
+fn particles_mut(scene: &mut Scene) -> &mut Vec<[f64; 3]> {
+    scene
+        .packing
+        .particles
+        .as_mut()
+        .expect("explicit particles")
+}
+
+/// Every input multiplied by `1 + rel ξ`, `ξ` uniform in [-1, 1] (δ clamped to [1/2, 1]).
+fn perturb(scene: &Scene, rel: f64, seed: u64) -> Scene {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut f = move || 1.0 + rel * (2.0 * rng.random::<f64>() - 1.0);
+    let mut s = scene.clone();
+    for p in particles_mut(&mut s) {
+        for x in p.iter_mut() {
+            *x *= f();
+        }
+    }
+    for g in &mut s.groups {
+        g.translate = [g.translate[0] * f(), g.translate[1] * f()];
+        g.rotate *= f();
+        if let Some(a) = g.about {
+            g.about = Some([a[0] * f(), a[1] * f()]);
+        }
+    }
+    s.model.d *= f();
+    if let Delta::List(list) = &mut s.model.delta {
+        for x in list.iter_mut() {
+            *x = (*x * f()).clamp(0.5, 1.0);
+        }
+    }
+    s
+}
+
+fn rot(phi: f64, v: [f64; 2]) -> [f64; 2] {
+    let (c, s) = (phi.cos(), phi.sin());
+    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
+}
+
+/// Rotates by `phi`, then translates by `v` times the mean radius (so in units of the scene),
+/// then multiplies every length and `d` by `k`.
+fn transform(scene: &Scene, phi: f64, v: [f64; 2], k: f64) -> Scene {
+    let mut s = scene.clone();
+    let list = scene
+        .packing
+        .particles
+        .as_ref()
+        .expect("explicit particles");
+    let unit = list.iter().map(|p| p[2]).sum::<f64>() / list.len() as f64;
+    let v = [v[0] * unit, v[1] * unit];
+    let map = |p: [f64; 2]| {
+        let [x, y] = rot(phi, p);
+        [(x + v[0]) * k, (y + v[1]) * k]
+    };
+    for p in particles_mut(&mut s) {
+        let [x, y] = map([p[0], p[1]]);
+        *p = [x, y, p[2] * k];
+    }
+    for g in &mut s.groups {
+        g.about = Some(map(g.about.expect("explicit about")));
+        let [x, y] = rot(phi, g.translate);
+        g.translate = [x * k, y * k];
+    }
+    s.model.d *= k;
+    s
+}
+
+fn contacts(out: &Outcome) -> &[granet::output::Contact] {
+    out.report.contacts.as_deref().expect("contacts")
+}
+
+/// Asserts that no contact changed between solid and broken; a change involving `undecided`
+/// is allowed and printed with both margins. Returns the number of changed contacts.
+fn assert_stable(base: &Outcome, other: &Outcome, what: &str) -> usize {
+    let (a, b) = (contacts(base), contacts(other));
+    assert_eq!(a.len(), b.len(), "{what}: contact counts differ");
+    let mut changed = 0;
+    for (e, (x, y)) in a.iter().zip(b).enumerate() {
+        if x.state != y.state {
+            changed += 1;
+            assert!(
+                x.state == "undecided" || y.state == "undecided",
+                "{what}: contact {e} ({}, {}) is {} (margin {:.2}) and {} (margin {:.2}) \
+                 without either run calling it undecided",
+                x.i,
+                x.j,
+                x.state,
+                x.margin,
+                y.state,
+                y.margin
+            );
+            // An undecided contact has a margin inside (-1, 1) decades, or a gap below 10√τ.
+            let und = if x.state == "undecided" { x } else { y };
+            assert!(
+                und.margin.abs() < 1.0 + 1e-9 || und.elongation >= 0.0,
+                "{what}: contact {e} undecided with margin {}",
+                und.margin
+            );
+            eprintln!(
+                "{what}: contact {e} ({}, {}) {} (margin {:.2}) -> {} (margin {:.2})",
+                x.i, x.j, x.state, x.margin, y.state, y.margin
+            );
+        }
+    }
+    changed
+}
+
+/// Runs the exact mode; when its certificate verifies, asserts that every decided state of the
+/// interior-point run agrees with it. Returns whether it verified.
+fn referee(scene: &Scene, base: &Outcome, what: &str) -> bool {
+    let mut exact = scene.clone();
+    exact.solve.exact = true;
+    let out = solve(&exact);
+    if out.report.status != "optimal" {
+        return false;
+    }
+    let certificate = &out.report.solver.as_ref().unwrap().certificate;
+    if !certificate.verified {
+        eprintln!(
+            "{what}: exact mode did not verify: {:?}",
+            certificate.detail
+        );
+        return false;
+    }
+    assert_kkt(&out, 1e-9);
+    for (e, (x, y)) in contacts(base).iter().zip(contacts(&out)).enumerate() {
+        assert!(
+            y.state == "solid" || y.state == "broken",
+            "{what}: verified exact mode left contact {e} {}",
+            y.state
+        );
+        assert!(
+            x.state == "undecided" || x.state == y.state,
+            "{what}: contact {e} ({}, {}) is {} (margin {:.2}) but the verified exact mode says {}",
+            x.i,
+            x.j,
+            x.state,
+            x.margin,
+            y.state
+        );
+    }
+    true
+}
+
+/// `u`, `θ` and the states of `other` (the scene transformed by `(phi, v, k)`) against `base`.
+fn assert_transformed(base: &Outcome, other: &Outcome, phi: f64, k: f64, what: &str) {
+    // Relative to the wall-motion scale, or to u itself where a near-mechanism makes it larger.
+    let s = u_of(&base.report)
+        .iter()
+        .fold(wall_scale(base), |m, u| m.max(u[0].abs()).max(u[1].abs()));
+    let back: Vec<[f64; 2]> = u_of(&other.report)
+        .into_iter()
+        .map(|u| rot(-phi, [u[0] / k, u[1] / k]))
+        .collect();
+    let du = max_diff2(&u_of(&base.report), &back);
+    eprintln!("{what}: u agrees to {:.1e} of the wall scale", du / s);
+    assert!(du <= AGREE * s, "{what}: u differs by {du:e} (scale {s:e})");
+    let t0: Vec<f64> = contacts(base).iter().map(|c| c.elongation).collect();
+    let t1: Vec<f64> = contacts(other).iter().map(|c| c.elongation / k).collect();
+    let dt = max_diff(&t0, &t1);
+    assert!(dt <= AGREE * s, "{what}: θ differs by {dt:e} (scale {s:e})");
+    assert_stable(base, other, what);
+}
+
+/// The checks every case goes through; returns the base run.
+fn check_case(what: &str, scene: &Scene, expect: Expect) -> Outcome {
+    if let Ok(dir) = std::env::var("GRANET_STABILITY_DUMP") {
+        let name: String = what
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+            .collect();
+        std::fs::write(format!("{dir}/{name}.toml"), scene.to_toml_string()).expect("dump");
+    }
+    let base = solve(scene);
+    eprintln!(
+        "{what}: solver {}",
+        base.report.solver.as_ref().unwrap().status
+    );
+    assert_kkt(&base, expect.kkt);
+    let states = base.report.states.unwrap();
+    eprintln!(
+        "{what}: {} solid, {} broken, {} undecided of {}; kkt {:?}",
+        states.solid,
+        states.broken,
+        states.undecided,
+        base.report.edges,
+        base.report.solver.as_ref().unwrap().kkt
+    );
+    for seed in [1, 2] {
+        let other = solve(&perturb(scene, PERTURBATION, seed));
+        eprintln!(
+            "{what}, perturbed (seed {seed}): {} {:?}",
+            other.report.solver.as_ref().unwrap().status,
+            other.report.solver.as_ref().unwrap().kkt
+        );
+        assert_kkt(&other, expect.kkt);
+        assert_stable(&base, &other, &format!("{what}, perturbed (seed {seed})"));
+    }
+    if expect.referee {
+        let verified = referee(scene, &base, what);
+        assert!(
+            verified || !expect.verifies,
+            "{what}: the exact mode did not verify"
+        );
+    }
+    if expect.invariance {
+        for (phi, v, k) in [(0.7, [3.0, -2.0], 1e3), (-2.1, [-0.25, 40.0], 1e-3)] {
+            let other = solve(&transform(scene, phi, v, k));
+            eprintln!(
+                "{what}, transformed ({phi}, {k:e}): {} {:?}",
+                other.report.solver.as_ref().unwrap().status,
+                other.report.solver.as_ref().unwrap().kkt
+            );
+            assert_kkt(&other, expect.kkt);
+            assert_transformed(
+                &base,
+                &other,
+                phi,
+                k,
+                &format!("{what}, rotated by {phi}, translated, scaled by {k:e}"),
+            );
+        }
+    }
+    base
+}
+
+/// Multiplies every wall translation by `k`.
+fn scale_walls(scene: &Scene, k: f64) -> Scene {
+    let mut s = scene.clone();
+    for g in &mut s.groups {
+        g.translate = [g.translate[0] * k, g.translate[1] * k];
+        g.rotate *= k;
+    }
+    s
+}
+
+#[test]
+fn d_from_1e_minus_3_to_1e12() {
+    let scene = explicit_box(8, 8);
+    for d in [1e-3, 1.0, 1e4, 1e8, 1e12] {
+        let mut s = scene.clone();
+        s.model.d = d;
+        // At d = 1e-3 (κ = s/d ≈ 70) the exact mode's active-set iteration cycles
+        // (docs/stability.md); the interior-point answer is still checked in full.
+        let expect = Expect {
+            verifies: d > 1e-3,
+            ..Expect::default()
+        };
+        check_case(&format!("d = {d:e}"), &s, expect);
+    }
+}
+
+/// Every length (x, r, c, x*, and d with them) times 1e-9 and 1e9: u and θ scale, the states
+/// are equal.
+#[test]
+fn every_length_times_1e_minus_9_and_1e9() {
+    let scene = explicit_box(8, 8);
+    let base = solve(&scene);
+    for k in [1e-9, 1e9] {
+        let scaled = transform(&scene, 0.0, [0.0, 0.0], k);
+        let what = format!("lengths times {k:e}");
+        let out = check_case(&what, &scaled, Expect::default());
+        assert_transformed(&base, &out, 0.0, k, &what);
+        assert_eq!(states_of(&base.report), states_of(&out.report), "{what}");
+    }
+}
+
+/// Wall motions of 1e-10 of a spacing. With `d` scaled alike the answer is the default one
+/// times the factor (the model is linear in (walls, d) jointly).
+#[test]
+fn wall_motions_of_1e_minus_10_of_a_spacing() {
+    let scene = explicit_box(8, 8);
+    // The top wall of the default box moves by (0.05, 0.05); the spacing is 1.
+    let k = 1e-10 / 0.05;
+    let tiny = scale_walls(&scene, k);
+    check_case(
+        "walls at 1e-10 of a spacing, d = 1e4",
+        &tiny,
+        Expect::default(),
+    );
+    let mut joint = tiny.clone();
+    joint.model.d *= k;
+    let out = check_case("walls at 1e-10, d scaled alike", &joint, Expect::default());
+    let base = solve(&scene);
+    let s = wall_scale(&base);
+    let du = max_diff2(
+        &u_of(&base.report),
+        &u_of(&out.report)
+            .into_iter()
+            .map(|u| [u[0] / k, u[1] / k])
+            .collect::<Vec<_>>(),
+    );
+    assert!(
+        du <= AGREE * s,
+        "walls and d times {k:e}: u differs by {du:e}"
+    );
+    assert_stable(&base, &out, "walls and d scaled");
+}
+
+/// Zero wall motion, exactly: no interior motion keeps every contact from shortening except
+/// none, so u = 0 and every contact is solid (stuck).
+#[test]
+fn zero_wall_motion() {
+    let scene = scale_walls(&explicit_box(8, 8), 0.0);
+    let out = check_case(
+        "zero wall motion",
+        &scene,
+        Expect {
+            // u = 0 is a fixed point of every rigid motion and every unit.
+            invariance: true,
+            ..Expect::default()
+        },
+    );
+    let r = out.built.packing.mean_radius();
+    for (i, u) in u_of(&out.report).iter().enumerate() {
+        assert!(
+            u[0].abs().max(u[1].abs()) <= 1e-8 * r,
+            "particle {i}: u = {u:?}"
+        );
+    }
+    for c in contacts(&out) {
+        assert_eq!(c.state, "solid", "contact ({}, {})", c.i, c.j);
+        assert_eq!(c.motion.as_deref(), Some("stuck"));
+    }
+    assert_eq!(out.report.solver.as_ref().unwrap().length_scale, r);
+}
+
+/// Every group translated by the same c: u = c everywhere, every contact solid and stuck.
+#[test]
+fn every_group_translated_by_the_same_c() {
+    let mut scene = explicit_box(8, 8);
+    let c = [0.031, -0.017];
+    for g in &mut scene.groups {
+        g.translate = c;
+        g.rotate = 0.0;
+    }
+    let out = check_case("u = c everywhere", &scene, Expect::default());
+    let norm = c[0].hypot(c[1]);
+    for (i, u) in u_of(&out.report).iter().enumerate() {
+        let err = (u[0] - c[0]).abs().max((u[1] - c[1]).abs());
+        assert!(err <= 1e-8 * norm, "particle {i}: u = {u:?}, c = {c:?}");
+    }
+    for cnt in contacts(&out) {
+        assert_eq!(cnt.state, "solid", "contact ({}, {})", cnt.i, cnt.j);
+        assert_eq!(cnt.motion.as_deref(), Some("stuck"));
+    }
+}
+
+/// Uniform δ on a perfect lattice: `v_i = 0` at every interior vertex, so the generic
+/// pre-stress hypothesis of Theorem 5.1 is reported false; the solve is still fine.
+#[test]
+fn uniform_delta_on_a_perfect_lattice() {
+    let mut scene = hex_box(8, 8, 0.0, 0.0, 0);
+    scene.model.delta = Delta::Constant(0.75);
+    scene.outputs.hypotheses = true;
+    let out = check_case("uniform δ, perfect lattice", &scene, Expect::default());
+    let h = out.report.hypotheses.as_ref().unwrap();
+    assert_eq!(
+        h["generic_prestress"].holds,
+        Some(false),
+        "{}",
+        h["generic_prestress"].detail
+    );
+    let theorem = out.report.theorem.as_ref().unwrap();
+    eprintln!(
+        "perfect lattice: theorem holds {:?}, {} violations, {} undecided",
+        theorem.holds,
+        theorem.violations.len(),
+        theorem.undecided.len()
+    );
+    // Without its generic-pre-stress hypothesis the conclusion fails here: interior disks
+    // left with collinear solid contacts only (along the lattice rows).
+    assert_eq!(theorem.holds, Some(false));
+    assert!(!theorem.violations.is_empty());
+}
+
+/// Moves interior particle `p` onto the line through two of its neighbours `l` and `r`, offset
+/// by `offset` times their distance to one side: the contacts p–l and p–r become nearly
+/// collinear (the angle between the lines is about `4 offset` for p at the midpoint).
+fn squeeze_onto_line(scene: &mut Scene, p: usize, l: usize, r: usize, offset: f64) -> f64 {
+    let pts = particles_mut(scene);
+    let (a, b) = ([pts[l][0], pts[l][1]], [pts[r][0], pts[r][1]]);
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len = dx.hypot(dy);
+    let n = [-dy / len, dx / len];
+    let mid = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
+    pts[p][0] = mid[0] + offset * len * n[0];
+    pts[p][1] = mid[1] + offset * len * n[1];
+    // The angle between the directions p→l and r→p.
+    let (u, v) = (
+        [pts[p][0] - a[0], pts[p][1] - a[1]],
+        [b[0] - pts[p][0], b[1] - pts[p][1]],
+    );
+    let cross = u[0] * v[1] - u[1] * v[0];
+    (cross / (u[0].hypot(u[1]) * v[0].hypot(v[1]))).asin().abs()
+}
+
+/// Near-collinear contacts: an interior disk of the 8 × 8 box on the line of its left and right
+/// neighbours (the same row, not adjacent to each other), the angle down to 1e-8 rad.
+#[test]
+fn near_collinear_contacts() {
+    let base = hex_box(8, 8, 0.05, 0.0, 0);
+    // Row 3, column 3: neighbours 26 and 28 in the same row (ids row * 8 + column).
+    let (p, l, r) = (27, 26, 28);
+    for offset in [1e-3, 1e-5, 1e-7, 1e-9 / 4.0] {
+        let mut scene = base.clone();
+        let angle = squeeze_onto_line(&mut scene, p, l, r, offset);
+        let edges = scene.contacts.edges.clone().unwrap();
+        assert!(edges.contains(&[l, p]) && edges.contains(&[p, r]));
+        let out = check_case(
+            &format!("near-collinear, angle {angle:.1e} rad"),
+            &scene,
+            Expect::default(),
+        );
+        let theorem = out.report.theorem.as_ref().unwrap();
+        assert!(
+            !theorem.violations.contains(&p),
+            "angle {angle:e}: particle {p} reported violating although its contacts are \
+             not collinear at the tolerance {}",
+            theorem.collinearity_tolerance
+        );
+    }
+}
+
+/// Sliver triangles: an interior disk moved to within `h` of the edge joining two adjacent
+/// neighbours (a triangle of height `h` on a unit base), `h` down to 1e-7.
+#[test]
+fn sliver_triangles() {
+    let base = hex_box(8, 8, 0.05, 0.0, 0);
+    // Particle 27 (row 3, column 3) and its neighbours 35, 36 in row 4 (odd rows shifted
+    // right), adjacent to each other.
+    let (p, l, r) = (27, 36, 35);
+    for h in [1e-2, 1e-4, 1e-7] {
+        let mut scene = base.clone();
+        let edges = scene.contacts.edges.clone().unwrap();
+        assert!(edges.contains(&[p, l]) && edges.contains(&[p, r]) && edges.contains(&[r, l]));
+        squeeze_onto_line(&mut scene, p, l, r, h);
+        // At h = 1e-7 the sliver disk has a near-mechanism (u ≈ 8e4 wall scales) and the exact
+        // mode's active-set iteration reaches its cap (docs/stability.md).
+        check_case(
+            &format!("sliver, height {h:e}"),
+            &scene,
+            Expect {
+                verifies: h > 1e-6,
+                ..Expect::default()
+            },
+        );
+    }
+}
+
+/// Radius ratios 1:1000: radii only enter the scale fallback, A3, the touching rule and the
+/// new-contact check, all of which must stay finite and consistent.
+#[test]
+fn radius_ratios_1_to_1000() {
+    // Log-uniform radii over three decades, the extremes included.
+    let mut scene = hex_box(8, 8, 0.05, 0.0, 4);
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    for (i, p) in particles_mut(&mut scene).iter_mut().enumerate() {
+        p[2] = 0.5
+            * match i {
+                0 => 1.0,
+                1 => 1e-3,
+                _ => 10f64.powf(-3.0 * rng.random::<f64>()),
+            };
+    }
+    scene.outputs.hypotheses = true;
+    let radii: Vec<f64> = scene
+        .packing
+        .particles
+        .as_ref()
+        .unwrap()
+        .iter()
+        .map(|p| p[2])
+        .collect();
+    let ratio = radii.iter().copied().fold(0.0, f64::max)
+        / radii.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!((ratio - 1000.0).abs() < 1e-6, "ratio {ratio}");
+    check_case(
+        &format!("radius ratio {ratio:.0}"),
+        &scene,
+        Expect::default(),
+    );
+    // Alternating radii 1 and 1e-3, at rest: the length scale is the mean radius.
+    let mut alternating = hex_box(8, 8, 0.05, 0.0, 4);
+    for (i, p) in particles_mut(&mut alternating).iter_mut().enumerate() {
+        p[2] = if i % 2 == 0 { 1.0 } else { 1e-3 };
+    }
+    alternating.outputs.hypotheses = true;
+    check_case("radii 1 and 1e-3", &alternating, Expect::default());
+    let at_rest = scale_walls(&alternating, 0.0);
+    let out = check_case("radii 1 and 1e-3, at rest", &at_rest, Expect::default());
+    assert!((out.report.solver.as_ref().unwrap().length_scale - 0.5005).abs() < 1e-12);
+}
+
+/// Jitter up to 0.2 of a spacing, Delaunay contacts.
+#[test]
+fn jitter_up_to_a_fifth_of_a_spacing() {
+    for (jitter, seed) in [(0.1, 1), (0.2, 2), (0.2, 3), (0.2, 5)] {
+        let mut generated = small_box(8, 8);
+        if let Some(Generator::Hex {
+            jitter: j,
+            seed: s,
+            polydispersity: p,
+            ..
+        }) = &mut generated.packing.generator
+        {
+            (*j, *s, *p) = (jitter, seed, 0.1);
+        }
+        // With this much jitter the rigid walls of the default box can shorten a corner
+        // contact between two walls: the right answer is then the error naming it.
+        if let Err(e) = granet::Built::new(&generated) {
+            let Error::Interpenetration { edges } = &e else {
+                panic!("jitter {jitter}, seed {seed}: {e}");
+            };
+            for &(i, j, a) in edges {
+                assert!(a < -1e-6, "({i}, {j}) shortened by only {a:e}");
+                assert!(e.to_string().contains(&format!("({i}, {j})")), "{e}");
+            }
+            eprintln!("jitter {jitter}, seed {seed}: {e}");
+            continue;
+        }
+        let scene = explicit_box_of(&generated);
+        check_case(
+            &format!("jitter {jitter}, seed {seed}"),
+            &scene,
+            Expect::default(),
+        );
+    }
+}
+
+/// The hex ring (disk 0 inside six wall disks, one group each), with ring disk 2 moved so that
+/// the walls shorten ring edge (1, 2) by `shortening` times the wall-motion scale, and ring
+/// disk 5 moved away by the full scale.
+fn ring_shortened(shortening: f64) -> Scene {
+    let p = hex_ring_particles();
+    let q = {
+        let (dx, dy) = (p[2][0] - p[1][0], p[2][1] - p[1][1]);
+        let l = dx.hypot(dy);
+        [dx / l, dy / l]
+    };
+    // -q⊥ keeps edge (2, 3) long; -shortening q shortens (1, 2).
+    let g2 = [q[1] - shortening * q[0], -q[0] - shortening * q[1]];
+    let mut groups = Vec::new();
+    for i in 1..=6 {
+        let c = match i {
+            2 => g2,
+            _ => [0.0, 0.0],
+        };
+        groups.push(translated(&format!("b{i}"), vec![i], c));
+    }
+    explicit_scene(p, hex_ring_edges(), groups, 1.0, Delta::Constant(0.75))
+}
+
+/// Walls that shorten a boundary edge by 1e-15 relative: the boundary-feasibility tolerance
+/// accepts it as zero and the result says so; 1e-9 relative is rejected, naming the edge.
+#[test]
+fn walls_shortening_a_boundary_edge_by_1e_minus_15() {
+    let scene = ring_shortened(1e-15);
+    let out = check_case("ring edge shortened by 1e-15", &scene, Expect::default());
+    let warnings = &out.report.warnings;
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(
+        warnings[0].contains("boundary feasibility tolerance") && warnings[0].contains("(1, 2)"),
+        "{warnings:?}"
+    );
+    let json = out.report.to_json();
+    assert!(json.contains("\"warnings\""));
+    let edge = contacts(&out)
+        .iter()
+        .find(|c| (c.i, c.j) == (1, 2))
+        .unwrap();
+    assert!(
+        edge.elongation < 0.0 && edge.elongation > -1e-14,
+        "{edge:?}"
+    );
+    assert_eq!(edge.state, "solid", "{edge:?}");
+    assert!(edge.margin < 0.0);
+    // Exactly at rest on that edge: no warning.
+    let clean = solve(&ring_shortened(0.0));
+    assert!(
+        clean.report.warnings.is_empty(),
+        "{:?}",
+        clean.report.warnings
+    );
+    // 1e-9 of the wall motion is no rounding: bad input naming the edge.
+    for rel in [1e-9, 1e-6] {
+        match granet::run(&ring_shortened(rel)) {
+            Err(e @ Error::Interpenetration { .. }) => {
+                let message = e.to_string();
+                assert!(message.contains("(1, 2)"), "{message}");
+                assert!(e.is_bad_input());
+            }
+            other => {
+                panic!("shortening {rel:e}: expected an interpenetration error, got {other:?}")
+            }
+        }
+    }
+    // The same decision after a change of unit and a rigid motion of the plane.
+    for (phi, v, k) in [(0.3, [2.0, -2.0], 1e9), (2.0, [0.5, 0.5], 1e-9)] {
+        // Rounding of the moved scene decides the sign of a 1e-15 shortening, and so whether
+        // there is a warning; never whether the scene is accepted or the edge is solid.
+        let moved = solve(&transform(&scene, phi, v, k));
+        assert!(moved.report.warnings.len() <= 1);
+        let edge = contacts(&moved)
+            .iter()
+            .find(|c| (c.i, c.j) == (1, 2))
+            .unwrap();
+        assert_eq!(edge.state, "solid", "{edge:?}");
+        assert!(granet::run(&transform(&ring_shortened(1e-9), phi, v, k)).is_err());
+    }
+    // A million edge lengths from the origin, 1e-12 relative of a centre is 1e-6 of an edge
+    // length, and the direction of the edge only that precise: a 1e-9 shortening is then within
+    // what the inputs determine, accepted as zero and reported.
+    let far = transform(&ring_shortened(1e-9), 0.0, [2e6, 0.0], 1.0);
+    let out = solve(&far);
+    assert_eq!(out.report.warnings.len(), 1, "{:?}", out.report.warnings);
+    assert!(granet::run(&transform(&ring_shortened(1e-4), 0.0, [2e6, 0.0], 1.0)).is_err());
+}
+
+/// Centres so close that the direction of their contact is rounding: bad input naming the
+/// contact, never a panic or a meaningless state.
+#[test]
+fn nearly_coincident_centres_are_rejected() {
+    let p = vec![
+        [1e6, 0.0, 0.5],
+        [1e6 + 1e-6, 0.0, 0.5],
+        [1e6, 1.0, 0.5],
+        [1e6 + 1.0, 1.0, 0.5],
+    ];
+    let scene = explicit_scene(
+        p,
+        vec![[0, 1], [0, 2], [1, 3], [2, 3], [1, 2]],
+        vec![translated("wall", vec![2, 3], [0.0, 0.1])],
+        1.0,
+        Delta::Constant(0.75),
+    );
+    match granet::run(&scene) {
+        Err(e @ Error::DegenerateEdge { .. }) => {
+            assert!(e.to_string().contains("contact (0, 1)"), "{e}");
+            assert!(e.is_bad_input());
+        }
+        other => panic!("expected a degenerate-edge error, got {other:?}"),
+    }
+}
+
+/// N = 10⁵: the default shear box at 316 × 316.
+#[test]
+#[ignore = "slow: cargo test --release --all-features --test stability -- --ignored"]
+fn n_1e5() {
+    let mut scene = small_box(316, 316);
+    scene.solve.tolerance = 1e-8;
+    scene.contacts.rule = ContactRule::Delaunay;
+    let out = solve(&scene);
+    assert_kkt(&out, 1e-6);
+    let states = out.report.states.unwrap();
+    eprintln!(
+        "N = 1e5: {} solid, {} broken, {} undecided of {}, kkt {:?}, stages {:?}",
+        states.solid,
+        states.broken,
+        states.undecided,
+        out.report.edges,
+        out.report.solver.as_ref().unwrap().kkt,
+        out.report.stages
+    );
+    let explicit = explicit_box_of(&scene);
+    let mut perturbed = perturb(&explicit, PERTURBATION, 1);
+    perturbed.solve.tolerance = 1e-8;
+    let other = solve(&perturbed);
+    assert_kkt(&other, 1e-6);
+    let changed = assert_stable(&out, &other, "N = 1e5, perturbed");
+    eprintln!("N = 1e5: {changed} contacts changed state under the perturbation, all undecided");
+}
+
+/// The full sweep: every d against every unit of length on a 12 × 12 box.
+#[test]
+#[ignore = "slow: cargo test --release --all-features --test stability -- --ignored"]
+fn sweep_d_and_length_scale() {
+    let scene = explicit_box(12, 12);
+    for d in [1e-3, 1.0, 1e4, 1e8, 1e12] {
+        for k in [1e-9, 1e-3, 1.0, 1e3, 1e9] {
+            let mut s = transform(&scene, 0.0, [0.0, 0.0], k);
+            s.model.d = d * k;
+            check_case(
+                &format!("d = {d:e}, lengths times {k:e}"),
+                &s,
+                Expect::default(),
+            );
+        }
+    }
+}
