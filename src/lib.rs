@@ -44,7 +44,8 @@
 //!
 //! The stages are also public, one module each, in the order data flows:
 //! [`scene`] → [`packing`], [`graph`], [`boundary`] → [`checks`] → [`problem`] → [`solve`] →
-//! [`analysis`] → [`output`]; [`pipeline`] runs them.
+//! [`analysis`] → [`output`]; [`pipeline`] runs them. [`stress`] runs random scenes through
+//! the pipeline and counts what went wrong.
 //!
 //! ## Cargo features
 //! - `cli`: the `granet` command line (`cargo build --release --features cli`), with clap.
@@ -69,6 +70,7 @@ pub mod problem;
 mod python;
 pub mod scene;
 pub mod solve;
+pub mod stress;
 
 pub use error::{Error, Result};
 pub use output::Report;

@@ -776,3 +776,51 @@ fn sweep_d_and_length_scale() {
         }
     }
 }
+
+/// `granet stress`: the table, the JSON with the same counts, and a case's scene that
+/// `granet run` replays.
+#[cfg(feature = "cli")]
+#[test]
+fn stress_command_counts_and_replays() {
+    use std::process::Command;
+    let granet = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_granet"))
+            .args(args)
+            .output()
+            .expect("the granet binary runs")
+    };
+    let out = granet(&["stress", "--cases", "8", "--seed", "5", "--json"]);
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let counted = json["crashes"].as_u64().unwrap()
+        + json["errors"]
+            .as_object()
+            .unwrap()
+            .values()
+            .map(|v| v.as_u64().unwrap())
+            .sum::<u64>()
+        + json["statuses"]
+            .as_object()
+            .unwrap()
+            .values()
+            .map(|v| v.as_u64().unwrap())
+            .sum::<u64>();
+    assert_eq!(counted, 8, "{json}");
+    assert_eq!(json["crashes"], 0);
+    let table = granet(&["stress", "--cases", "8", "--seed", "5"]);
+    let text = String::from_utf8_lossy(&table.stdout);
+    assert!(
+        text.contains("crashes (panics)") && text.contains("undecided contacts"),
+        "{text}"
+    );
+    assert!(text.contains(&format!(
+        "undecided contacts                 {} of",
+        json["undecided_total"]
+    )));
+    let scene = granet(&["stress", "--seed", "5", "--scene", "3"]);
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let path = dir.join("stress-5-3.toml");
+    std::fs::write(&path, &scene.stdout).unwrap();
+    let run = granet(&["run", path.to_str().unwrap(), "--json"]);
+    let report: serde_json::Value = serde_json::from_slice(&run.stdout).expect("result JSON");
+    assert_eq!(report["name"], "stress-5-3");
+}

@@ -64,6 +64,51 @@ enum Command {
         #[arg(long, default_value_t = 1e4)]
         d: f64,
     },
+    /// Run random scenes across length scales, d, jitter and solver modes, and count crashes,
+    /// errors, statuses, KKT failures, uncertified exact results and undecided contacts.
+    Stress {
+        /// Number of random scenes.
+        #[arg(long, default_value_t = 1000)]
+        cases: usize,
+        /// The campaign's seed (case k is generated from the seed and k).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Print the counts as JSON instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Print the scene of this case (TOML, for `granet run`) instead of running the campaign.
+        #[arg(long)]
+        scene: Option<usize>,
+    },
+}
+
+/// `granet stress`: succeeds (exit 0) when no case crashed, failed the KKT check or stayed
+/// uncertified in exact mode.
+fn stress_command(
+    cases: usize,
+    seed: u64,
+    json: bool,
+    scene: Option<usize>,
+) -> Result<bool, Error> {
+    let settings = granet::stress::StressSettings {
+        cases,
+        seed,
+        ..Default::default()
+    };
+    if let Some(index) = scene {
+        let (scene, _) =
+            granet::stress::random_scene(seed, index, settings.max_side, settings.exact_fraction);
+        print!("{}", scene.to_toml_string());
+        return Ok(true);
+    }
+    let report = granet::stress::stress(&settings)?;
+    if json {
+        let text = serde_json::to_string_pretty(&report).expect("stress reports serialize");
+        println!("{text}");
+    } else {
+        print!("{}", report.table());
+    }
+    Ok(report.crashes == 0 && report.kkt_failures == 0 && report.uncertified == 0)
 }
 
 fn load(path: Option<&PathBuf>) -> Result<Scene, Error> {
@@ -125,6 +170,12 @@ fn main() -> ExitCode {
             emit(&report, *json, None)?;
             Ok(true)
         }),
+        Command::Stress {
+            cases,
+            seed,
+            json,
+            scene,
+        } => stress_command(*cases, *seed, *json, *scene),
         Command::DefaultScene => {
             print!("{}", granet::scene::DEFAULT_SCENE);
             Ok(true)
