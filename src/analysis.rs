@@ -77,6 +77,10 @@ pub struct Thresholds {
     pub stuck: f64,
 }
 
+/// Decades of margin an interior-point state needs: solid when `m_e <= -DECISION_DECADES`,
+/// broken when `m_e >= DECISION_DECADES` and `θ̃_e >= 10^DECISION_DECADES √τ`.
+pub const DECISION_DECADES: f64 = 1.0;
+
 impl Thresholds {
     /// The thresholds for an interior-point solve at tolerance `tolerance`.
     pub fn for_tolerance(tolerance: f64) -> Self {
@@ -84,7 +88,7 @@ impl Thresholds {
             exact: false,
             tolerance,
             degenerate: tolerance.sqrt(),
-            decades: 1.0,
+            decades: DECISION_DECADES,
             stuck: tolerance.sqrt(),
         }
     }
@@ -176,7 +180,7 @@ pub fn decide(theta: f64, lambda: f64, exact: bool, t: &Thresholds) -> (State, f
     let margin = (theta_pos / reference).log10();
     let state = if margin <= -t.decades {
         State::Solid
-    } else if margin >= t.decades && theta >= 10.0 * t.degenerate {
+    } else if margin >= t.decades && theta >= 10f64.powf(t.decades) * t.degenerate {
         State::Broken
     } else {
         State::Undecided

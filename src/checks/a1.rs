@@ -95,9 +95,15 @@ pub fn a1_feasible(problem: &Problem, scene: &Scene) -> Check {
     }
 }
 
+/// The witness of an infeasible A1 lists the edges whose Farkas multiplier `y_e` exceeds this
+/// fraction of the largest (the rest is interior-point residue).
+pub const FARKAS_SUPPORT: f64 = 1e-6;
+
 fn farkas_support(problem: &Problem, y: &[f64]) -> Vec<usize> {
     let max = y.iter().copied().fold(0.0, f64::max);
-    let mut rows: Vec<usize> = (0..y.len()).filter(|&r| y[r] > 1e-6 * max).collect();
+    let mut rows: Vec<usize> = (0..y.len())
+        .filter(|&r| y[r] > FARKAS_SUPPORT * max)
+        .collect();
     rows.sort_by(|&a, &b| y[b].total_cmp(&y[a]));
     rows.truncate(20);
     rows.into_iter().map(|r| problem.rows[r].edge).collect()

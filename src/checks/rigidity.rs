@@ -21,6 +21,11 @@ use crate::problem::Problem;
 /// `RANK_TOLERANCE · σ_max`.
 pub const RANK_TOLERANCE: f64 = 1e-9;
 
+/// The shift `μ = RANK_SHIFT · σ_max²` of the inverse iteration on `RᵀR + μI`: it keeps the
+/// Cholesky factorization of a singular `RᵀR` positive definite, and does not bias the result,
+/// which is `|R x|` measured on the iterate (compared with `RANK_TOLERANCE · σ_max`).
+const RANK_SHIFT: f64 = 1e-10;
+
 /// Iterations of inverse iteration at most.
 const MAX_INVERSE_ITERATIONS: usize = 60;
 
@@ -113,7 +118,7 @@ pub fn numerical_rank(problem: &Problem) -> Result<NumericRank, String> {
             vector: x,
         });
     }
-    let shift = 1e-10 * lambda_max;
+    let shift = RANK_SHIFT * lambda_max;
     let mut triplets: Vec<Triplet<usize, usize, f64>> = problem
         .normal_triplets(false)
         .into_iter()
