@@ -197,13 +197,19 @@ impl Boundary {
             .iter()
             .enumerate()
             .filter(|(_, &[i, j])| self.is_boundary(i) && self.is_boundary(j))
-            .map(|(e, &[i, j])| {
-                (
-                    e,
-                    (self.prescribed[j] - self.prescribed[i]).dot(&directions[e]),
-                )
-            })
+            .map(|(e, &[i, j])| (e, self.imposed_elongation(i, j, &directions[e])))
             .collect()
+    }
+
+    /// `a_e = (g_j - g_i) · q_e` for an edge `(i, j)` with direction `q`. Exactly zero when both
+    /// ends are in one group: a rigid motion keeps every distance to first order (`K` is
+    /// antisymmetric), and computing it would only give rounding (seen: -1e-19 on every edge
+    /// of a rotating wall).
+    pub fn imposed_elongation(&self, i: usize, j: usize, q: &Vector2<f64>) -> f64 {
+        match (self.group_of[i], self.group_of[j]) {
+            (Some(a), Some(b)) if a == b => 0.0,
+            _ => (self.prescribed[j] - self.prescribed[i]).dot(q),
+        }
     }
 
     /// The size of the terms that make up the prescribed displacement of boundary particle `i`:

@@ -122,7 +122,7 @@ impl Problem {
         let mut a_tolerance = vec![0.0; graph.edge_count()];
         for (e, &[i, j]) in graph.edges().iter().enumerate() {
             let q = directions[e];
-            a.push((boundary.prescribed[j] - boundary.prescribed[i]).dot(&q));
+            a.push(boundary.imposed_elongation(i, j, &q));
             let (from, to) = (boundary.column[i], boundary.column[j]);
             if from.is_none() && to.is_none() {
                 a_tolerance[e] = boundary.feasibility_tolerance(&packing.centres, i, j, scale);

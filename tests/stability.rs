@@ -434,6 +434,48 @@ fn every_group_translated_by_the_same_c() {
     }
 }
 
+/// Every group turned by the same infinitesimal rotation about the same point: u is that rigid
+/// motion everywhere, every contact solid and sheared. Edges inside one group have `a_e = 0`
+/// exactly; edges between groups shortened by rounding only are accepted (and reported).
+#[test]
+fn every_group_rotated_alike() {
+    for (alpha, about) in [(1e-3, [3.0, 2.0]), (1e-6, [1e5, -1e5])] {
+        let mut scene = explicit_box(8, 8);
+        for g in &mut scene.groups {
+            g.translate = [0.0, 0.0];
+            g.rotate = alpha;
+            g.about = Some(about);
+        }
+        let what = format!("rigid rotation {alpha:e} about {about:?}");
+        let out = check_case(&what, &scene, Expect::default());
+        for c in contacts(&out) {
+            assert_eq!(c.state, "solid", "{what}: contact ({}, {})", c.i, c.j);
+        }
+        let centres = &out.built.packing.centres;
+        for (i, u) in u_of(&out.report).iter().enumerate() {
+            // u = α K (x - x*), K = [[0, 1], [-1, 0]].
+            let want = [
+                alpha * (centres[i].y - about[1]),
+                -alpha * (centres[i].x - about[0]),
+            ];
+            let err = (u[0] - want[0]).abs().max((u[1] - want[1]).abs());
+            assert!(
+                err <= 1e-8 * wall_scale(&out),
+                "{what}: particle {i}: {u:?} vs {want:?}"
+            );
+        }
+        // No warning names an edge inside one group.
+        let b = &out.built.boundary;
+        for &[i, j] in out.built.graph.edges() {
+            if b.group_of[i].is_some() && b.group_of[i] == b.group_of[j] {
+                for w in &out.report.warnings {
+                    assert!(!w.contains(&format!("({i}, {j}) by")), "{what}: {w}");
+                }
+            }
+        }
+    }
+}
+
 /// Uniform δ on a perfect lattice: `v_i = 0` at every interior vertex, so the generic
 /// pre-stress hypothesis of Theorem 5.1 is reported false; the solve is still fine.
 #[test]
