@@ -222,7 +222,9 @@ pub fn touching(packing: &Packing, tolerance: f64) -> ContactGraph {
         let (cx, cy) = key(p);
         for dx in -1..=1 {
             for dy in -1..=1 {
-                for &(_, _, j) in find(cx + dx, cy + dy) {
+                // Keys saturate beyond 2⁶³ cells; the distance test below stays exact, and
+                // a pair seen twice through a saturated key is merged by `from_edges`.
+                for &(_, _, j) in find(cx.saturating_add(dx), cy.saturating_add(dy)) {
                     if j <= i {
                         continue;
                     }

@@ -866,3 +866,24 @@ fn stress_command_counts_and_replays() {
     let report: serde_json::Value = serde_json::from_slice(&run.stdout).expect("result JSON");
     assert_eq!(report["name"], "stress-5-3");
 }
+
+/// The touching rule over a range of coordinates that its grid cannot index (extent / cell
+/// beyond 2⁶³, here a lone disk far away): the right contacts, no overflow.
+#[test]
+fn touching_rule_with_extreme_extent() {
+    let scene = granet::Scene::from_toml_str(
+        r#"
+        [packing]
+        particles = [[0, 0, 1e-3], [2e-3, 0, 1e-3], [1e-3, 1.7e-3, 1e-3], [1e20, 0, 1e-3], [-1e20, 1e20, 1e-3]]
+        [contacts]
+        rule = "touching"
+        tolerance = 1e-6
+        [[groups]]
+        particles = [0, 1, 3]
+        translate = [0.0, 1e-4]
+        "#,
+    )
+    .expect("a valid scene");
+    let built = granet::Built::new(&scene).expect("the graph builds");
+    assert_eq!(built.graph.edges(), &[[0, 1], [0, 2], [1, 2]]);
+}
