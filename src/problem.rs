@@ -8,8 +8,11 @@
 //! min  1/2 κ |θ̃|² - δ̃ · θ̃     s.t.  θ̃ = R z̃ + ã >= 0,     θ = s θ̃,  z = s z̃,  a = s ã,
 //! ```
 //!
-//! with `κ = s / d`, `δ̃ = δ` (with pre-stress) or `κ = 1`, `δ̃ = 0` (without). All
-//! coefficients are O(1) or smaller for any `d` and any unit of length. Only rows with an
+//! with `κ = s / d`, `δ̃ = δ` (with pre-stress, when `s <= d`) or `κ = 1`, `δ̃ = 0` (without).
+//! When the walls move more than `d` (`s > d`) the objective is divided by `s / d` once more:
+//! `κ = 1`, `δ̃ = δ d / s` (seen: at `d = 1e-30` the undivided form, `κ = 7e28`, was declared
+//! primal infeasible, and `d = 1e-8` took 218 iterations). Every coefficient is then at most 1
+//! for any `d` and any unit of length, and the minimizer is the same. Only rows with an
 //! interior end enter; rows joining two boundary particles are constants (`θ_e = a_e`).
 
 use nalgebra::Vector2;
@@ -91,7 +94,7 @@ pub struct Problem {
     pub a_scaled: Vec<f64>,
     /// `δ̃` on the rows.
     pub delta_scaled: Vec<f64>,
-    /// `κ`.
+    /// `κ = min(s/d, 1)` with pre-stress, 1 without.
     pub kappa: f64,
     /// The length scale `s`.
     pub scale: f64,
@@ -142,9 +145,12 @@ impl Problem {
             vec![0.0; graph.edge_count()]
         };
         let (kappa, delta_scaled) = if effects.prestress {
+            let ratio = scale / model.d;
+            // Divide by max(1, s/d): κ = min(s/d, 1), δ̃ = δ min(1, d/s).
+            let shrink = ratio.max(1.0);
             (
-                scale / model.d,
-                rows.iter().map(|r| delta[r.edge]).collect(),
+                ratio / shrink,
+                rows.iter().map(|r| delta[r.edge] / shrink).collect(),
             )
         } else {
             (1.0, vec![0.0; rows.len()])
@@ -290,10 +296,11 @@ impl Problem {
         0.5 * sum / self.d.powi(3)
     }
 
-    /// The factor from the scaled multipliers `λ̃` to the reaction `μ = d⁻³ λ` (energy units).
+    /// The factor from the scaled multipliers `λ̃` to the reaction `μ = d⁻³ λ` (energy units):
+    /// `(s/d) / (κ d²)`, i.e. `1/d²` when `κ = s/d` and `s/d³` when `κ = 1`.
     pub fn reaction_factor(&self) -> f64 {
         if self.prestress {
-            1.0 / (self.d * self.d)
+            (self.scale / self.d) / (self.kappa * self.d * self.d)
         } else {
             self.scale / self.d.powi(3)
         }

@@ -338,6 +338,63 @@ fn d_from_1e_minus_3_to_1e12() {
     }
 }
 
+/// d far outside the physical range: as d → 0 the answer tends to the one without pre-stress,
+/// as d → ∞ to the LP limit; both ends must solve, in few iterations (d = 1e-30 was declared
+/// infeasible before the objective was divided by max(1, s/d)).
+#[test]
+fn d_at_the_extremes() {
+    let scene = explicit_box(8, 8);
+    let run_d = |d: f64| {
+        let mut s = scene.clone();
+        s.model.d = d;
+        let out = solve(&s);
+        assert_kkt(&out, 1e-7);
+        let solver = out.report.solver.as_ref().unwrap();
+        assert!(
+            solver.iterations <= 100,
+            "d = {d:e}: {} iterations",
+            solver.iterations
+        );
+        out
+    };
+    let mut without = scene.clone();
+    without.effects.prestress = false;
+    let without = solve(&without);
+    assert_kkt(&without, 1e-7);
+    for d in [1e-30, 1e-15] {
+        let out = run_d(d);
+        assert_transformed(
+            &without,
+            &out,
+            0.0,
+            1.0,
+            &format!("d = {d:e} against no pre-stress"),
+        );
+    }
+    let big = run_d(1e20);
+    for d in [1e50, 1e300] {
+        assert_transformed(
+            &big,
+            &run_d(d),
+            0.0,
+            1.0,
+            &format!("d = {d:e} against 1e20"),
+        );
+    }
+    check_case(
+        "d = 1e-30",
+        &{
+            let mut s = scene.clone();
+            s.model.d = 1e-30;
+            s
+        },
+        Expect {
+            verifies: false,
+            ..Expect::default()
+        },
+    );
+}
+
 /// Every length (x, r, c, x*, and d with them) times 1e-9 and 1e9: u and θ scale, the states
 /// are equal.
 #[test]
