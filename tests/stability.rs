@@ -177,11 +177,18 @@ fn assert_stable(base: &Outcome, other: &Outcome, what: &str) -> usize {
                 y.state,
                 y.margin
             );
-            // An undecided contact has a margin inside (-1, 1) decades, or a gap below 10√τ.
-            let und = if x.state == "undecided" { x } else { y };
+            // The report's undecided contact must be one its own rule leaves open: a margin
+            // inside (-1, 1) decades, or a gap below 10√τ wall scales.
+            let (und, run) = if x.state == "undecided" {
+                (x, base)
+            } else {
+                (y, other)
+            };
+            let solver = run.report.solver.as_ref().unwrap();
+            let gap = und.elongation / solver.length_scale;
             assert!(
-                und.margin.abs() < 1.0 + 1e-9 || und.elongation >= 0.0,
-                "{what}: contact {e} undecided with margin {}",
+                und.margin.abs() < 1.0 || gap < 10.0 * solver.tolerance.sqrt(),
+                "{what}: contact {e} undecided with margin {} and gap {gap:e}",
                 und.margin
             );
             eprintln!(
