@@ -18,6 +18,10 @@ use crate::problem::{resolve_delta, Problem};
 use crate::scene::{QpForm, Scene};
 use crate::solve::{self, Solution, Status};
 
+/// The boundary-feasibility tolerance under its former name; the check is now per edge
+/// ([`Boundary::feasibility_tolerance`]).
+pub use crate::boundary::FEASIBILITY_TOLERANCE as INTERPENETRATION_TOLERANCE;
+
 /// The geometry of a scene: validated particles, contact graph, boundary, per-edge `δ`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Built {

@@ -153,6 +153,77 @@ fn transform(scene: &Scene, phi: f64, v: [f64; 2], k: f64) -> Scene {
     s
 }
 
+/// Relabels particle `i` as `n - 1 - i`: particles, groups, edges (given in scrambled order)
+/// and the δ list (in the new canonical order).
+fn reverse_labels(scene: &Scene) -> Scene {
+    let mut s = scene.clone();
+    let old = scene
+        .packing
+        .particles
+        .as_ref()
+        .expect("explicit particles");
+    let n = old.len();
+    let perm = |i: usize| n - 1 - i;
+    s.packing.particles = Some(old.iter().rev().copied().collect());
+    for g in &mut s.groups {
+        for id in g.particles.as_mut().expect("explicit groups") {
+            *id = perm(*id);
+        }
+    }
+    let edges = scene.contacts.edges.clone().expect("explicit edges");
+    // A constant δ needs no reordering; a list follows its edges.
+    let delta: Vec<f64> = match &scene.model.delta {
+        Delta::List(list) => list.clone(),
+        Delta::Constant(v) => vec![*v; edges.len()],
+        other => panic!("relabelling needs a δ list or a constant, not {other:?}"),
+    };
+    let mut mapped: Vec<([usize; 2], f64)> = edges
+        .iter()
+        .zip(&delta)
+        .map(|(&[i, j], &x)| ([perm(i).min(perm(j)), perm(i).max(perm(j))], x))
+        .collect();
+    s.contacts.edges = Some(mapped.iter().map(|m| [m.0[1], m.0[0]]).collect());
+    mapped.sort_by_key(|m| m.0);
+    if let Delta::List(_) = scene.model.delta {
+        s.model.delta = Delta::List(mapped.iter().map(|m| m.1).collect());
+    }
+    s
+}
+
+/// The relabelled run against the base: `u` and every contact's elongation and state, matched
+/// by the pair it joins.
+fn assert_relabelled(base: &Outcome, other: &Outcome, what: &str) {
+    let n = base.built.packing.len();
+    let s = u_of(&base.report)
+        .iter()
+        .fold(wall_scale(base), |m, u| m.max(u[0].abs()).max(u[1].abs()));
+    let u1 = u_of(&other.report);
+    let back: Vec<[f64; 2]> = (0..n).map(|i| u1[n - 1 - i]).collect();
+    let du = max_diff2(&u_of(&base.report), &back);
+    assert!(du <= AGREE * s, "{what}: u differs by {du:e}");
+    let by_pair: std::collections::HashMap<(usize, usize), &granet::output::Contact> =
+        contacts(other).iter().map(|c| ((c.i, c.j), c)).collect();
+    for c in contacts(base) {
+        let (a, b) = (n - 1 - c.j, n - 1 - c.i);
+        let o = by_pair[&(a, b)];
+        assert!(
+            (o.elongation - c.elongation).abs() <= AGREE * s,
+            "{what}: contact ({}, {}) elongation {} vs {}",
+            c.i,
+            c.j,
+            c.elongation,
+            o.elongation
+        );
+        let clash = (c.state == "solid" && o.state == "broken")
+            || (c.state == "broken" && o.state == "solid");
+        assert!(
+            !clash,
+            "{what}: contact ({}, {}) {} vs {}",
+            c.i, c.j, c.state, o.state
+        );
+    }
+}
+
 fn contacts(out: &Outcome) -> &[granet::output::Contact] {
     out.report.contacts.as_deref().expect("contacts")
 }
@@ -315,6 +386,9 @@ fn check_case(what: &str, scene: &Scene, expect: Expect) -> Outcome {
                 &format!("{what}, rotated by {phi}, translated, scaled by {k:e}"),
             );
         }
+        let other = solve(&reverse_labels(scene));
+        assert_kkt(&other, expect.kkt);
+        assert_relabelled(&base, &other, &format!("{what}, relabelled"));
     }
     base
 }
