@@ -145,13 +145,14 @@ impl Problem {
             vec![0.0; graph.edge_count()]
         };
         let (kappa, delta_scaled) = if effects.prestress {
-            let ratio = scale / model.d;
-            // Divide by max(1, s/d): κ = min(s/d, 1), δ̃ = δ min(1, d/s).
-            let shrink = ratio.max(1.0);
-            (
-                ratio / shrink,
-                rows.iter().map(|r| delta[r.edge] / shrink).collect(),
-            )
+            // Divide by max(1, s/d): κ = min(s/d, 1), δ̃ = δ min(1, d/s), each ratio formed
+            // the way it is at most 1 (s/d itself overflows for a subnormal d).
+            let (kappa, factor) = if scale <= model.d {
+                (scale / model.d, 1.0)
+            } else {
+                (1.0, model.d / scale)
+            };
+            (kappa, rows.iter().map(|r| delta[r.edge] * factor).collect())
         } else {
             (1.0, vec![0.0; rows.len()])
         };
@@ -286,21 +287,31 @@ impl Problem {
             .collect()
     }
 
-    /// The energy `Q = 1/2 d⁻³ Σ_e (θ_e - d_e)²` over every edge, physical units.
+    /// The energy `Q = 1/2 d⁻³ Σ_e (θ_e - d_e)²` over every edge, physical units, computed as
+    /// `1/2 d⁻¹ Σ_e (θ_e/d - d_e/d)²` so that it stays finite wherever `Q` is representable
+    /// (`d⁻³` alone overflows below d ≈ 6e-103 and `d_e²` above d ≈ 1e154).
     pub fn energy(&self, elongations: &[f64]) -> f64 {
         let sum: f64 = elongations
             .iter()
             .zip(&self.target)
-            .map(|(t, d)| (t - d) * (t - d))
+            .map(|(t, d)| {
+                let r = t / self.d - d / self.d;
+                r * r
+            })
             .sum();
-        0.5 * sum / self.d.powi(3)
+        0.5 * sum / self.d
     }
 
     /// The factor from the scaled multipliers `λ̃` to the reaction `μ = d⁻³ λ` (energy units):
     /// `(s/d) / (κ d²)`, i.e. `1/d²` when `κ = s/d` and `s/d³` when `κ = 1`.
     pub fn reaction_factor(&self) -> f64 {
         if self.prestress {
-            (self.scale / self.d) / (self.kappa * self.d * self.d)
+            // κ = s/d when s <= d; otherwise κ = 1 and the factor is s/d³.
+            if self.scale <= self.d {
+                1.0 / (self.d * self.d)
+            } else {
+                self.scale / self.d.powi(3)
+            }
         } else {
             self.scale / self.d.powi(3)
         }

@@ -420,8 +420,9 @@ fn d_from_1e_minus_3_to_1e12() {
 }
 
 /// d far outside the physical range: as d → 0 the answer tends to the one without pre-stress,
-/// as d → ∞ to the LP limit; both ends must solve, in few iterations (d = 1e-30 was declared
-/// infeasible before the objective was divided by max(1, s/d)).
+/// as d → ∞ to the LP limit; both ends must solve, in few iterations, with a finite energy
+/// (d = 1e-30 was declared infeasible before the objective was divided by max(1, s/d), d =
+/// 5e-324 gave κ = NaN, and the energy was NaN beyond d ≈ 1e154).
 #[test]
 fn d_at_the_extremes() {
     let scene = explicit_box(8, 8);
@@ -436,12 +437,21 @@ fn d_at_the_extremes() {
             "d = {d:e}: {} iterations",
             solver.iterations
         );
+        // Q = 1/2 d⁻³ Σ (θ - dδ)² is representable over this whole range of d.
+        let q = out.report.energy.unwrap();
+        assert!(q.is_finite() && q > 0.0, "d = {d:e}: energy {q:e}");
         out
     };
     let mut without = scene.clone();
     without.effects.prestress = false;
     let without = solve(&without);
     assert_kkt(&without, 1e-7);
+    // The smallest positive double: s/d overflows, the scaling must not.
+    let mut tiniest = scene.clone();
+    tiniest.model.d = 5e-324;
+    let out = solve(&tiniest);
+    assert_kkt(&out, 1e-7);
+    assert_transformed(&without, &out, 0.0, 1.0, "d = 5e-324 against no pre-stress");
     for d in [1e-30, 1e-15] {
         let out = run_d(d);
         assert_transformed(
