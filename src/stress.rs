@@ -137,6 +137,10 @@ pub struct CaseResult {
     /// Whether the exact mode verified its certificate (exact cases that were solved).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub verified: Option<bool>,
+    /// For `infeasible` cases: whether the solver's Farkas certificate checks
+    /// ([`crate::checks::a1::farkas_holds`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub certified_infeasible: Option<bool>,
     /// Undecided contacts.
     pub undecided: usize,
     /// Contacts.
@@ -146,12 +150,13 @@ pub struct CaseResult {
 }
 
 impl CaseResult {
-    /// Whether the case counts against granet: a crash, a KKT failure or an unverified exact
-    /// result.
+    /// Whether the case counts against granet: a crash, a KKT failure, an unverified exact
+    /// result or an infeasible verdict whose certificate does not check.
     fn failed(&self, limit: f64) -> bool {
         self.outcome == "crash"
             || self.kkt.is_some_and(|k| k.is_nan() || k > limit)
             || self.verified == Some(false)
+            || self.certified_infeasible == Some(false)
     }
 }
 
@@ -168,6 +173,8 @@ pub struct StressReport {
     pub errors: BTreeMap<String, usize>,
     /// Statuses of the runs that returned a report.
     pub statuses: BTreeMap<String, usize>,
+    /// Of the `infeasible` runs, those whose Farkas certificate checks.
+    pub infeasible_certified: usize,
     /// Solved runs whose largest KKT residual exceeds the limit.
     pub kkt_failures: usize,
     /// The largest KKT residual over the solved runs.
@@ -222,7 +229,15 @@ impl StressReport {
             },
         );
         for (status, n) in &self.statuses {
-            row(&format!("status {status}"), n.to_string());
+            let note = if status == "infeasible" {
+                format!(
+                    " ({} with a checked Farkas certificate)",
+                    self.infeasible_certified
+                )
+            } else {
+                String::new()
+            };
+            row(&format!("status {status}"), format!("{n}{note}"));
         }
         row(
             &format!("KKT residual above {:.0e}", s.kkt_limit),
@@ -432,7 +447,18 @@ pub fn run_case(settings: &StressSettings, index: usize) -> CaseResult {
         settings.exact_fraction,
     );
     let started = Instant::now();
-    let ran = catch_unwind(AssertUnwindSafe(|| crate::pipeline::run(&scene)));
+    let ran = catch_unwind(AssertUnwindSafe(|| {
+        crate::pipeline::run_detailed(&scene).map(|outcome| {
+            // An infeasible verdict is only as good as its certificate: check it here.
+            let certified = (outcome.report.status == "infeasible").then(|| {
+                match (&outcome.problem, &outcome.solution) {
+                    (Some(p), Some(s)) => crate::checks::a1::farkas_holds(p, &s.lambda),
+                    _ => false,
+                }
+            });
+            (outcome.report, certified)
+        })
+    }));
     let seconds = started.elapsed().as_secs_f64();
     let mut result = CaseResult {
         index,
@@ -441,6 +467,7 @@ pub fn run_case(settings: &StressSettings, index: usize) -> CaseResult {
         detail: None,
         kkt: None,
         verified: None,
+        certified_infeasible: None,
         undecided: 0,
         contacts: 0,
         seconds,
@@ -454,8 +481,9 @@ pub fn run_case(settings: &StressSettings, index: usize) -> CaseResult {
             result.outcome = "error".into();
             result.detail = Some(format!("{}: {e}", error_kind(&e)));
         }
-        Ok(Ok(report)) => {
+        Ok(Ok((report, certified))) => {
             result.outcome = report.status.clone();
+            result.certified_infeasible = certified;
             if let Some(states) = report.states {
                 result.undecided = states.undecided;
                 result.contacts = report.edges;
@@ -509,6 +537,7 @@ pub fn stress(settings: &StressSettings) -> Result<StressReport> {
         crashes: 0,
         errors: BTreeMap::new(),
         statuses: BTreeMap::new(),
+        infeasible_certified: 0,
         kkt_failures: 0,
         worst_kkt: 0.0,
         exact_runs: 0,
@@ -533,6 +562,9 @@ pub fn stress(settings: &StressSettings) -> Result<StressReport> {
                 *report.errors.entry(kind.to_string()).or_default() += 1;
             }
             status => *report.statuses.entry(status.to_string()).or_default() += 1,
+        }
+        if r.certified_infeasible == Some(true) {
+            report.infeasible_certified += 1;
         }
         if let Some(k) = r.kkt {
             if k.is_nan() || k > settings.kkt_limit {

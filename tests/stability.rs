@@ -1048,3 +1048,39 @@ fn touching_rule_with_extreme_extent() {
     let built = granet::Built::new(&scene).expect("the graph builds");
     assert_eq!(built.graph.edges(), &[[0, 1], [0, 2], [1, 2]]);
 }
+
+/// An `infeasible` status comes with clarabel's Farkas certificate, and granet checks it: on
+/// the squeezed disk (walls closing in from both sides) it proves the constraint set empty, at
+/// any unit of length; a vector that is no certificate is rejected.
+#[test]
+fn infeasible_verdicts_carry_a_checked_certificate() {
+    use granet::checks::a1::{farkas_holds, farkas_residual};
+    for k in [1e-9, 1.0, 1e9] {
+        let mut scene = squeeze_scene(0.1);
+        for p in scene.packing.particles.as_mut().unwrap() {
+            for x in p.iter_mut() {
+                *x *= k;
+            }
+        }
+        for g in &mut scene.groups {
+            g.translate = [g.translate[0] * k, g.translate[1] * k];
+            g.about = g.about.map(|a| [a[0] * k, a[1] * k]);
+        }
+        scene.model.d *= k;
+        let out = solve(&scene);
+        assert_eq!(out.report.status, "infeasible", "k = {k:e}");
+        let (problem, solution) = (
+            out.problem.as_ref().unwrap(),
+            out.solution.as_ref().unwrap(),
+        );
+        assert!(
+            farkas_holds(problem, &solution.lambda),
+            "k = {k:e}: residual {:?}",
+            farkas_residual(problem, &solution.lambda)
+        );
+    }
+    let feasible = solve(&explicit_box(4, 4));
+    let problem = feasible.problem.as_ref().unwrap();
+    assert!(!farkas_holds(problem, &vec![1.0; problem.rows.len()]));
+    assert!(farkas_residual(problem, &vec![0.0; problem.rows.len()]).is_none());
+}

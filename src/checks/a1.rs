@@ -108,3 +108,39 @@ fn farkas_support(problem: &Problem, y: &[f64]) -> Vec<usize> {
     rows.truncate(20);
     rows.into_iter().map(|r| problem.rows[r].edge).collect()
 }
+
+/// A Farkas certificate `y` (on the rows) checked: `y >= 0`, `Rᵀy = 0`, `ãᵀy < 0` prove that
+/// no `z` has `R z + ã >= 0`, since `yᵀ(R z + ã) = ãᵀy < 0` for every `z`. Returns the relative
+/// residual `|Rᵀy⁺|_∞ / |ãᵀy⁺|` (`y⁺` the positive part, normalized to `|y⁺|_∞ = 1`) when
+/// `ãᵀy⁺ < 0`, and `None` when `y` is no certificate at all.
+///
+/// The certificate is accepted (by [`farkas_holds`]) when that residual is at most
+/// [`FARKAS_TOLERANCE`]: then `yᵀ(Rz + ã) < 0` for every `z` with
+/// `|z|_∞ < 1 / (n_z · FARKAS_TOLERANCE)` (in wall-motion scales), far beyond any motion
+/// that the wall scale can produce.
+///
+/// # Runtime
+/// `O(E)`.
+pub fn farkas_residual(problem: &Problem, y: &[f64]) -> Option<f64> {
+    let max = y.iter().copied().fold(0.0f64, f64::max);
+    // `max` is NaN-free here (fold with f64::max drops NaN); `<= 0` catches an all-zero y.
+    if max <= 0.0 || y.len() != problem.rows.len() {
+        return None;
+    }
+    let yp: Vec<f64> = y.iter().map(|&v| v.max(0.0) / max).collect();
+    let gap: f64 = yp.iter().zip(&problem.a_scaled).map(|(y, a)| y * a).sum();
+    if gap.is_nan() || gap >= 0.0 {
+        return None;
+    }
+    let rt = problem.rt_mul(&yp);
+    let residual = rt.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    Some(residual / -gap)
+}
+
+/// [`farkas_residual`] at most this: the certificate proves infeasibility.
+pub const FARKAS_TOLERANCE: f64 = 1e-6;
+
+/// Whether `y` is a Farkas certificate of an empty constraint set ([`farkas_residual`]).
+pub fn farkas_holds(problem: &Problem, y: &[f64]) -> bool {
+    farkas_residual(problem, y).is_some_and(|r| r <= FARKAS_TOLERANCE)
+}
