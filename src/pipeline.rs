@@ -18,9 +18,9 @@ use crate::problem::{resolve_delta, Problem};
 use crate::scene::{QpForm, Scene};
 use crate::solve::{self, Solution, Status};
 
-/// Relative tolerance below which a wall motion that shortens a boundary-boundary edge counts
-/// as rounding (relative to the wall-motion scale).
-pub const INTERPENETRATION_TOLERANCE: f64 = 1e-12;
+/// The boundary-feasibility tolerance under its former name; the check is now per edge
+/// ([`Boundary::feasibility_tolerance`]).
+pub use crate::boundary::FEASIBILITY_TOLERANCE as INTERPENETRATION_TOLERANCE;
 
 /// The geometry of a scene: validated particles, contact graph, boundary, per-edge `δ`.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,8 +44,7 @@ impl Built {
         let graph = ContactGraph::from_spec(&packing, &scene.contacts)?;
         let delta = resolve_delta(&scene.model.delta, graph.edge_count())?;
         let directions = graph.directions(&packing.centres);
-        let scale = boundary.motion_scale(packing.mean_radius());
-        boundary.check_interpenetration(&graph, &directions, INTERPENETRATION_TOLERANCE * scale)?;
+        boundary.check_feasibility(&packing, &graph, &directions)?;
         Ok(Built {
             packing,
             graph,
@@ -132,6 +131,9 @@ fn base_report(scene: &Scene, built: &Built, status: &str) -> Report {
         unique: None,
         peak_memory_bytes: None,
         steps: None,
+        warnings: built
+            .boundary
+            .feasibility_warnings(&built.packing, &built.graph),
     }
 }
 

@@ -8,8 +8,11 @@
 //! min  1/2 κ |θ̃|² - δ̃ · θ̃     s.t.  θ̃ = R z̃ + ã >= 0,     θ = s θ̃,  z = s z̃,  a = s ã,
 //! ```
 //!
-//! with `κ = s / d`, `δ̃ = δ` (with pre-stress) or `κ = 1`, `δ̃ = 0` (without). All
-//! coefficients are O(1) or smaller for any `d` and any unit of length. Only rows with an
+//! with `κ = s / d`, `δ̃ = δ` (with pre-stress, when `s <= d`) or `κ = 1`, `δ̃ = 0` (without).
+//! When the walls move more than `d` (`s > d`) the objective is divided by `s / d` once more:
+//! `κ = 1`, `δ̃ = δ d / s` (seen: at `d = 1e-30` the undivided form, `κ = 7e28`, was declared
+//! primal infeasible, and `d = 1e-8` took 218 iterations). Every coefficient is then at most 1
+//! for any `d` and any unit of length, and the minimizer is the same. Only rows with an
 //! interior end enter; rows joining two boundary particles are constants (`θ_e = a_e`).
 
 use nalgebra::Vector2;
@@ -81,13 +84,17 @@ pub struct Problem {
     pub row_of_edge: Vec<Option<usize>>,
     /// `a_e` for every edge, physical units.
     pub a: Vec<f64>,
+    /// For edges joining two boundary particles, the boundary-feasibility tolerance of `a_e`
+    /// ([`Boundary::feasibility_tolerance`], physical units): `|a_e|` at most this is zero. Zero
+    /// for edges with a row.
+    pub a_tolerance: Vec<f64>,
     /// `d_e = d δ_e` for every edge (zero without pre-stress), physical units.
     pub target: Vec<f64>,
     /// `ã` on the rows.
     pub a_scaled: Vec<f64>,
     /// `δ̃` on the rows.
     pub delta_scaled: Vec<f64>,
-    /// `κ`.
+    /// `κ = min(s/d, 1)` with pre-stress, 1 without.
     pub kappa: f64,
     /// The length scale `s`.
     pub scale: f64,
@@ -115,11 +122,14 @@ impl Problem {
         let mut rows = Vec::with_capacity(graph.edge_count());
         let mut row_of_edge = vec![None; graph.edge_count()];
         let mut a = Vec::with_capacity(graph.edge_count());
+        let mut a_tolerance = vec![0.0; graph.edge_count()];
         for (e, &[i, j]) in graph.edges().iter().enumerate() {
             let q = directions[e];
-            a.push((boundary.prescribed[j] - boundary.prescribed[i]).dot(&q));
+            a.push(boundary.imposed_elongation(i, j, &q));
             let (from, to) = (boundary.column[i], boundary.column[j]);
-            if from.is_some() || to.is_some() {
+            if from.is_none() && to.is_none() {
+                a_tolerance[e] = boundary.feasibility_tolerance(&packing.centres, i, j, scale);
+            } else {
                 row_of_edge[e] = Some(rows.len());
                 rows.push(Row {
                     edge: e,
@@ -135,10 +145,14 @@ impl Problem {
             vec![0.0; graph.edge_count()]
         };
         let (kappa, delta_scaled) = if effects.prestress {
-            (
-                scale / model.d,
-                rows.iter().map(|r| delta[r.edge]).collect(),
-            )
+            // Divide by max(1, s/d): κ = min(s/d, 1), δ̃ = δ min(1, d/s), each ratio formed
+            // the way it is at most 1 (s/d itself overflows for a subnormal d).
+            let (kappa, factor) = if scale <= model.d {
+                (scale / model.d, 1.0)
+            } else {
+                (1.0, model.d / scale)
+            };
+            (kappa, rows.iter().map(|r| delta[r.edge] * factor).collect())
         } else {
             (1.0, vec![0.0; rows.len()])
         };
@@ -150,6 +164,7 @@ impl Problem {
             rows,
             row_of_edge,
             a,
+            a_tolerance,
             target,
             a_scaled,
             delta_scaled,
@@ -282,20 +297,31 @@ impl Problem {
             .collect()
     }
 
-    /// The energy `Q = 1/2 d⁻³ Σ_e (θ_e - d_e)²` over every edge, physical units.
+    /// The energy `Q = 1/2 d⁻³ Σ_e (θ_e - d_e)²` over every edge, physical units, computed as
+    /// `1/2 d⁻¹ Σ_e (θ_e/d - d_e/d)²` so that it stays finite wherever `Q` is representable
+    /// (`d⁻³` alone overflows below d ≈ 6e-103 and `d_e²` above d ≈ 1e154).
     pub fn energy(&self, elongations: &[f64]) -> f64 {
         let sum: f64 = elongations
             .iter()
             .zip(&self.target)
-            .map(|(t, d)| (t - d) * (t - d))
+            .map(|(t, d)| {
+                let r = t / self.d - d / self.d;
+                r * r
+            })
             .sum();
-        0.5 * sum / self.d.powi(3)
+        0.5 * sum / self.d
     }
 
-    /// The factor from the scaled multipliers `λ̃` to the reaction `μ = d⁻³ λ` (energy units).
+    /// The factor from the scaled multipliers `λ̃` to the reaction `μ = d⁻³ λ` (energy units):
+    /// `(s/d) / (κ d²)`, i.e. `1/d²` when `κ = s/d` and `s/d³` when `κ = 1`.
     pub fn reaction_factor(&self) -> f64 {
         if self.prestress {
-            1.0 / (self.d * self.d)
+            // κ = s/d when s <= d; otherwise κ = 1 and the factor is s/d³.
+            if self.scale <= self.d {
+                1.0 / (self.d * self.d)
+            } else {
+                self.scale / self.d.powi(3)
+            }
         } else {
             self.scale / self.d.powi(3)
         }
