@@ -228,10 +228,18 @@ pub fn accuracy(sizes: &[usize], methods: &[String]) -> Result<Table, Error> {
         for kind in ["hex", "disordered"] {
             let base = shear_box(kind, n);
             let tag = |m: &str, t: Option<f64>| {
-                format!("{kind}-{n}-{m}-{}", t.map_or("x".into(), |t| format!("{t:e}")))
+                format!(
+                    "{kind}-{n}-{m}-{}",
+                    t.map_or("x".into(), |t| format!("{t:e}"))
+                )
             };
             eprintln!("granet bench: {kind} N = {n}: reference");
-            let exact = run_child(&exe, &variant(&base, "exact", None), &dir, &tag("exact", None))?;
+            let exact = run_child(
+                &exe,
+                &variant(&base, "exact", None),
+                &dir,
+                &tag("exact", None),
+            )?;
             let verified = exact
                 .report
                 .solver
@@ -256,7 +264,14 @@ pub fn accuracy(sizes: &[usize], methods: &[String]) -> Result<Table, Error> {
                         &dir,
                         &tag(method, Some(t)),
                     )?;
-                    rows.push(row(kind, method, Some(t), &child, &reference, reference_name));
+                    rows.push(row(
+                        kind,
+                        method,
+                        Some(t),
+                        &child,
+                        &reference,
+                        reference_name,
+                    ));
                 }
             }
         }
@@ -317,8 +332,13 @@ pub fn plot_svg(table: &Table) -> String {
         .collect();
     let (xmin, xmax) = pts
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
-    let (ymin, ymax) = (-17.0f64, pts.iter().fold(-16.0f64, |a, p| a.max(p.2)).ceil());
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.1), b.max(p.1))
+        });
+    let (ymin, ymax) = (
+        -17.0f64,
+        pts.iter().fold(-16.0f64, |a, p| a.max(p.2)).ceil(),
+    );
     let (xmin, xmax) = (xmin.floor(), xmax.ceil().max(xmin.floor() + 1.0));
     let sx = |x: f64| m + (x - xmin) / (xmax - xmin) * (w - 2.0 * m);
     let sy = |y: f64| h - m - (y - ymin) / (ymax - ymin) * (h - 2.0 * m);
@@ -387,9 +407,13 @@ pub fn plot_svg(table: &Table) -> String {
             ));
         }
     }
-    for (k, (name, c)) in [("clarabel", "#1f77b4"), ("ipm", "#ff7f0e"), ("exact", "#2ca02c")]
-        .iter()
-        .enumerate()
+    for (k, (name, c)) in [
+        ("clarabel", "#1f77b4"),
+        ("ipm", "#ff7f0e"),
+        ("exact", "#2ca02c"),
+    ]
+    .iter()
+    .enumerate()
     {
         let y = m + 16.0 * k as f64;
         svg.push_str(&format!(
