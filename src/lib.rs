@@ -59,6 +59,8 @@ pub mod boundary;
 pub mod checks;
 pub mod error;
 pub mod exact;
+#[cfg(feature = "proptest")]
+pub mod fuzz;
 pub mod graph;
 pub mod output;
 pub mod packing;
@@ -69,6 +71,8 @@ pub mod problem;
 mod python;
 pub mod scene;
 pub mod solve;
+#[cfg(feature = "proptest")]
+pub mod strategies;
 
 pub use error::{Error, Result};
 pub use output::Report;
