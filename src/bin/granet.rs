@@ -64,6 +64,91 @@ enum Command {
         #[arg(long, default_value_t = 1e4)]
         d: f64,
     },
+    /// A property campaign over random scenes: without --drop every scene satisfies every
+    /// hypothesis by construction; with it, the scenes violate that one. Failures are shrunk
+    /// and written as scene files that `granet run` replays.
+    Fuzz {
+        /// Number of scenes.
+        #[arg(long, default_value_t = 100)]
+        cases: usize,
+        /// The seed: the same seed gives the same campaign.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// The hypothesis to drop (a name of the hypotheses report).
+        #[arg(long)]
+        drop: Option<String>,
+        /// Write the shrunk counterexamples into this directory.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print the campaign JSON to stdout instead of the summary.
+        #[arg(long)]
+        json: bool,
+        /// The pre-stress scale d, in spacings (2 × radius).
+        #[arg(long, default_value_t = granet::fuzz::DEFAULT_D)]
+        d: f64,
+        /// Largest lattice side.
+        #[arg(long, default_value_t = 8)]
+        max_side: usize,
+        /// Worker threads (0: every core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+    },
+}
+
+/// `granet fuzz`: the campaign with a progress bar on stderr (hidden off a terminal and with
+/// --json), then the summary or the JSON. Unknown --drop names exit with status 2.
+#[allow(clippy::too_many_arguments)]
+fn fuzz(
+    cases: usize,
+    seed: u64,
+    drop: Option<&String>,
+    out: Option<&PathBuf>,
+    json: bool,
+    d: f64,
+    max_side: usize,
+    threads: usize,
+) -> Result<bool, Error> {
+    use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+    use std::io::IsTerminal;
+    let settings = granet::fuzz::FuzzSettings {
+        cases,
+        seed,
+        drop: drop.cloned(),
+        out: out.cloned(),
+        d,
+        max_side,
+        threads,
+        ..Default::default()
+    };
+    settings.validate()?;
+    let bar = ProgressBar::new(cases as u64);
+    if json || !std::io::stderr().is_terminal() {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    bar.set_style(
+        ProgressStyle::with_template("{prefix:>6} [{bar:40}] {pos}/{len} {elapsed_precise}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_prefix("cases");
+    let tick = |phase: &str, done: usize, total: usize| {
+        if bar.prefix() != phase {
+            bar.set_prefix(phase.to_string());
+            bar.set_length(total as u64);
+        }
+        bar.set_position(done as u64);
+    };
+    let campaign = granet::fuzz::campaign(&settings, Some(&tick));
+    bar.finish_and_clear();
+    let campaign = campaign?;
+    let stdout = std::io::stdout();
+    let mut lock = stdout.lock();
+    let _ = if json {
+        writeln!(lock, "{}", campaign.to_json(false))
+    } else {
+        write!(lock, "{}", campaign.summary())
+    };
+    Ok(true)
 }
 
 fn load(path: Option<&PathBuf>) -> Result<Scene, Error> {
@@ -141,6 +226,25 @@ fn main() -> ExitCode {
                 print!("{}", scene.to_toml_string());
                 true
             },
+        ),
+        Command::Fuzz {
+            cases,
+            seed,
+            drop,
+            out,
+            json,
+            d,
+            max_side,
+            threads,
+        } => fuzz(
+            *cases,
+            *seed,
+            drop.as_ref(),
+            out.as_ref(),
+            *json,
+            *d,
+            *max_side,
+            *threads,
         ),
     };
     match result {

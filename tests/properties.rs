@@ -1,0 +1,315 @@
+//! Properties of the paper on random scenes from `granet::strategies` (feature `proptest`):
+//! Prop. 4.3, Prop. 4.4 by two independent routes, Theorem 5.1, the corrected order-parameter
+//! bound, a KKT certificate for every solve, the invariances, that every drop-one strategy
+//! breaks what its profile says and nothing else, and that campaigns are reproducible and
+//! their counterexamples replay. Case counts are modest so the file runs in debug builds.
+#![cfg(feature = "proptest")]
+
+mod common;
+
+use std::collections::BTreeMap;
+
+use common::*;
+use granet::checks::rigidity;
+use granet::fuzz::{self, FuzzSettings};
+use granet::scene::{Delta, QpForm};
+use granet::strategies::{self, HYPOTHESES};
+use granet::{Built, Scene};
+use proptest::prelude::*;
+
+/// Regular scenes small enough for debug builds, d large (in spacings).
+fn regular() -> impl Strategy<Value = Scene> {
+    strategies::regular_scenes(6, 1e4..=1e7)
+}
+
+fn with_contacts(scene: &Scene) -> Scene {
+    let mut s = scene.clone();
+    s.outputs.contacts = true;
+    s.outputs.theorem = true;
+    s.solve.tolerance = 1e-10;
+    s
+}
+
+/// The hypotheses report of a scene, by name.
+fn hypotheses(scene: &Scene) -> BTreeMap<String, Option<bool>> {
+    let built = Built::new(scene).expect("strategy scenes build");
+    granet::checks::hypotheses(&built, scene)
+        .into_iter()
+        .map(|(k, c)| (k, c.holds))
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Prop. 4.3: a regular triangulation has rank R = 2n — the check and an independent
+    /// numerical rank of R agree.
+    #[test]
+    fn prop_4_3_regular_means_full_rank(scene in regular()) {
+        let h = hypotheses(&scene);
+        for name in HYPOTHESES {
+            prop_assert_eq!(h[name], Some(true), "{}", name);
+        }
+        let built = Built::new(&scene).unwrap();
+        let problem = built.assemble(&scene);
+        // An independent route: the singular values of the dense R.
+        let mut r = nalgebra::DMatrix::<f64>::zeros(problem.rows.len(), problem.unknowns());
+        for (i, j, v) in problem.r_triplets() {
+            r[(i, j)] += v;
+        }
+        let sv = r.singular_values();
+        let max = sv.iter().copied().fold(0.0, f64::max);
+        let rank = sv.iter().filter(|&&x| x > 1e-9 * max).count();
+        prop_assert_eq!(rank, problem.unknowns());
+        prop_assert!(rigidity::numerical_rank(&problem).expect("rank computed").full);
+    }
+
+    /// Prop. 4.4: the minimizer is unique. Two independent routes — clarabel on the lifted
+    /// form, clarabel on the reduced form, and the exact mode's active-set solve — give the
+    /// same displacements and states.
+    #[test]
+    fn prop_4_4_two_routes_agree(scene in regular()) {
+        let base = with_contacts(&scene);
+        let mut reduced = base.clone();
+        reduced.solve.form = QpForm::Reduced;
+        let mut exact = base.clone();
+        exact.solve.exact = true;
+        let (a, b, c) = (solve(&base), solve(&reduced), solve(&exact));
+        prop_assert_eq!(a.report.unique, Some(true));
+        let s = wall_scale(&a);
+        for (other, what) in [(&b, "reduced"), (&c, "exact")] {
+            let du = max_diff2(&u_of(&a.report), &u_of(&other.report));
+            prop_assert!(du <= 1e-6 * s, "{}: displacements differ by {:e} (scale {:e})", what, du, s);
+            assert_states_compatible(&states_of(&a.report), &states_of(&other.report), what);
+        }
+    }
+
+    /// Theorem 5.1 and the corrected bound ρ(i, ∞) >= (N - N_b)/E under every hypothesis, and
+    /// a verified KKT certificate for every solve (exact mode).
+    #[test]
+    fn theorem_5_1_rho_bound_and_certificate(scene in regular()) {
+        let v = fuzz::evaluate(&scene);
+        prop_assert_eq!(v.status.as_str(), "optimal");
+        prop_assert!(v.certificate, "no verified KKT certificate: {:?}", v);
+        prop_assert_eq!(v.theorem, Some(true), "{:?}", v);
+        let rho = v.rho.expect("solved");
+        prop_assert!(rho >= v.rho_bound, "rho {} < (N - N_b)/E = {}", rho, v.rho_bound);
+        prop_assert!(v.failed.is_empty(), "{:?}", v.failed);
+    }
+
+    /// Every clarabel solve satisfies the KKT conditions, checked independently of granet from
+    /// positions, edges, displacements and reactions only.
+    #[test]
+    fn every_solve_satisfies_kkt(scene in regular()) {
+        assert_kkt(&solve(&with_contacts(&scene)), 1e-7);
+    }
+
+    /// Invariances: translating the scene leaves u unchanged, relabelling the particles
+    /// relabels u, scaling every length by 2 scales u by 2.
+    #[test]
+    fn invariances(scene in regular(), shift in (-64i32..=64, -64i32..=64), perm_seed in any::<u64>()) {
+        let mut base = with_contacts(&scene);
+        let n = base.packing.particles.as_ref().unwrap().len();
+        // A δ list, so that relabelling can carry it along.
+        let built = Built::new(&base).unwrap();
+        base.model.delta = Delta::List(built.delta.clone());
+        let a = solve(&base);
+        let s = wall_scale(&a);
+        // Translation by a short dyadic vector (exact in floating point).
+        let v = [f64::from(shift.0) / 8.0, f64::from(shift.1) / 8.0];
+        let mut moved = base.clone();
+        for p in moved.packing.particles.as_mut().unwrap() {
+            p[0] += v[0];
+            p[1] += v[1];
+        }
+        for g in &mut moved.groups {
+            g.about = g.about.map(|c| [c[0] + v[0], c[1] + v[1]]);
+        }
+        let b = solve(&moved);
+        prop_assert!(max_diff2(&u_of(&a.report), &u_of(&b.report)) <= 1e-6 * s, "translation");
+        // Relabelling.
+        let mut perm: Vec<usize> = (0..n).collect();
+        let mut x = perm_seed | 1;
+        for i in (1..n).rev() {
+            x ^= x << 13; x ^= x >> 7; x ^= x << 17;
+            perm.swap(i, (x % (i as u64 + 1)) as usize);
+        }
+        let c = solve(&relabel(&base, &perm));
+        let uc = u_of(&c.report);
+        let ua = u_of(&a.report);
+        let back: Vec<[f64; 2]> = (0..n).map(|i| uc[perm[i]]).collect();
+        prop_assert!(max_diff2(&ua, &back) <= 1e-6 * s, "relabelling");
+        // Scaling every length (positions, radii, wall motions, d) by 2.
+        let mut big = base.clone();
+        for p in big.packing.particles.as_mut().unwrap() {
+            for x in p.iter_mut() { *x *= 2.0; }
+        }
+        for g in &mut big.groups {
+            g.translate = [2.0 * g.translate[0], 2.0 * g.translate[1]];
+            g.about = g.about.map(|c| [2.0 * c[0], 2.0 * c[1]]);
+        }
+        big.model.d *= 2.0;
+        let d = solve(&big);
+        let half: Vec<[f64; 2]> = u_of(&d.report).iter().map(|u| [u[0] / 2.0, u[1] / 2.0]).collect();
+        prop_assert!(max_diff2(&ua, &half) <= 1e-6 * s, "scaling");
+    }
+}
+
+/// `scene` with particle `i` renamed `perm[i]` (edges, groups and the δ list carried along).
+fn relabel(scene: &Scene, perm: &[usize]) -> Scene {
+    let mut s = scene.clone();
+    let old = scene.packing.particles.as_ref().unwrap();
+    let mut new = vec![[0.0; 3]; old.len()];
+    for (i, p) in old.iter().enumerate() {
+        new[perm[i]] = *p;
+    }
+    s.packing.particles = Some(new);
+    for g in &mut s.groups {
+        for id in g.particles.as_mut().unwrap().iter_mut() {
+            *id = perm[*id];
+        }
+    }
+    let mut edges: Vec<[usize; 2]> = scene
+        .contacts
+        .edges
+        .clone()
+        .unwrap()
+        .into_iter()
+        .map(|e| [e[0].min(e[1]), e[0].max(e[1])])
+        .collect();
+    edges.sort_unstable();
+    let Delta::List(delta) = &scene.model.delta else {
+        panic!("a δ list")
+    };
+    let mut mapped: Vec<([usize; 2], f64)> = edges
+        .iter()
+        .zip(delta)
+        .map(|(&[i, j], &x)| ([perm[i].min(perm[j]), perm[i].max(perm[j])], x))
+        .collect();
+    mapped.sort_by_key(|m| m.0);
+    s.contacts.edges = Some(mapped.iter().map(|m| m.0).collect());
+    s.model.delta = Delta::List(mapped.iter().map(|m| m.1).collect());
+    s
+}
+
+/// Each drop-one strategy makes exactly the hypotheses of its profile false, leaves exactly
+/// its undecided ones undecided, and every other hypothesis holds.
+#[test]
+fn drop_one_strategies_break_what_their_profile_says() {
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::TestRunner;
+    for name in HYPOTHESES {
+        let strategy = strategies::dropping(name, 6, 1e4..=1e7).expect("known name");
+        let profile = strategies::profile(name).expect("known name");
+        assert_eq!(profile.fails[0], name);
+        let mut runner = TestRunner::deterministic();
+        for case in 0..16 {
+            let scene = strategy.new_tree(&mut runner).expect("a scene").current();
+            let h = hypotheses(&scene);
+            for other in HYPOTHESES {
+                let expected = if profile.fails.contains(&other) {
+                    Some(false)
+                } else if profile.undecided.contains(&other) {
+                    None
+                } else {
+                    Some(true)
+                };
+                assert_eq!(
+                    h[other], expected,
+                    "dropping {name}, case {case}: {other}; scene {:?}",
+                    scene.name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn unknown_drop_names_are_rejected() {
+    assert!(strategies::dropping("a2", 6, 1.0..=1.0).is_none());
+    assert!(strategies::profile("a2").is_none());
+    let settings = FuzzSettings {
+        drop: Some("a2".into()),
+        ..FuzzSettings::default()
+    };
+    let err = settings.validate().unwrap_err().to_string();
+    assert!(err.contains("generic_prestress"), "{err}");
+}
+
+/// The same seed gives the same campaign, whatever the number of threads; another seed gives
+/// other scenes.
+#[test]
+fn campaigns_are_reproducible() {
+    let settings = FuzzSettings {
+        cases: 12,
+        seed: 7,
+        max_side: 5,
+        d_probes: 2,
+        threads: 2,
+        ..FuzzSettings::default()
+    };
+    let strip = |c: &mut fuzz::Campaign| {
+        c.seconds = 0.0;
+        c.threads = 0;
+    };
+    let mut a = fuzz::campaign(&settings, None).unwrap();
+    let mut b = fuzz::campaign(
+        &FuzzSettings {
+            threads: 1,
+            ..settings.clone()
+        },
+        None,
+    )
+    .unwrap();
+    strip(&mut a);
+    strip(&mut b);
+    assert_eq!(a, b);
+    let scenes = |seed| -> Vec<Scene> {
+        let s = FuzzSettings {
+            seed,
+            ..settings.clone()
+        };
+        (0..4).map(|i| fuzz::case_scene(&s, i).unwrap()).collect()
+    };
+    assert_eq!(scenes(7), scenes(7));
+    assert_ne!(scenes(7), scenes(8));
+    // Under every hypothesis nothing fails on these scenes.
+    assert_eq!(a.conclusion_failures, 0, "{}", a.summary());
+    assert_eq!(a.errors + a.solver_failures, 0, "{}", a.summary());
+    assert!(a.hypotheses.values().all(|t| t.failed == 0));
+}
+
+/// Dropping the generic pre-stress breaks the theorem on the uniform-δ perfect lattice; the
+/// failures are shrunk, written, and `Scene::from_file` + `run` replays each one.
+#[test]
+fn counterexamples_are_shrunk_and_replay() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fuzz-replay");
+    let _ = std::fs::remove_dir_all(&dir);
+    let settings = FuzzSettings {
+        cases: 10,
+        seed: 1,
+        drop: Some("generic_prestress".into()),
+        out: Some(dir.clone()),
+        max_side: 6,
+        max_counterexamples: 2,
+        d_probes: 0,
+        ..FuzzSettings::default()
+    };
+    let c = fuzz::campaign(&settings, None).unwrap();
+    assert_eq!(c.hypotheses["generic_prestress"].failed, 10);
+    assert!(c.theorem_failures > 0, "{}", c.summary());
+    assert_eq!(c.counterexamples.len(), 2);
+    for ce in &c.counterexamples {
+        assert!(ce.particles <= ce.original_particles);
+        let path = ce.scene.as_ref().expect("written");
+        let scene = Scene::from_file(path).expect("the counterexample parses");
+        let report = granet::run(&scene).expect("it runs");
+        assert_eq!(report.particles, ce.particles);
+        assert_eq!(
+            report.theorem.as_ref().and_then(|t| t.holds),
+            Some(false),
+            "{path} does not replay the failure"
+        );
+        assert!(ce.failed.contains(&"theorem_5_1".to_string()));
+    }
+}
