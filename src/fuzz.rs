@@ -817,3 +817,74 @@ impl Campaign {
         s
     }
 }
+
+/// Scenes larger than this are parsed and validated but not built by [`scene_bytes`]: a
+/// generator line can ask for 5e7 disks, which is valid input but not a fuzzing speed.
+pub const FUZZ_BUILD_LIMIT: usize = 2_000;
+
+/// Scenes up to this size are also checked and solved by [`scene_bytes`].
+pub const FUZZ_RUN_LIMIT: usize = 60;
+
+/// The property of the `scene_parser` fuzz target (`fuzz/`): untrusted bytes, read as TOML and
+/// as JSON, never make granet panic. What parses is validated; what validates and is at most
+/// [`FUZZ_BUILD_LIMIT`] particles is built and its invariants checked (`sanity_check` of the
+/// packing, graph and boundary must pass on anything `Built::new` accepts); up to
+/// [`FUZZ_RUN_LIMIT`] particles the hypotheses are checked and the scene is run. Returns how
+/// far the input got: 0 nothing parsed, 1 parsed, 2 built, 3 ran.
+///
+/// # Panics
+/// When a built scene breaks an invariant (that is the bug the fuzzer looks for).
+///
+/// # Examples
+/// ```
+/// assert_eq!(granet::fuzz::scene_bytes(b"not a scene"), 0);
+/// assert_eq!(granet::fuzz::scene_bytes(granet::scene::DEFAULT_SCENE.as_bytes()), 2);
+/// ```
+pub fn scene_bytes(data: &[u8]) -> u8 {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return 0;
+    };
+    let mut reached = 0;
+    for parsed in [Scene::from_toml_str(text), Scene::from_json_str(text)] {
+        let Ok(scene) = parsed else { continue };
+        reached = reached.max(1);
+        assert!(
+            scene.validate().is_ok(),
+            "from_*_str returned an invalid scene"
+        );
+        if particle_count(&scene) > FUZZ_BUILD_LIMIT {
+            continue;
+        }
+        let Ok(built) = crate::Built::new(&scene) else {
+            continue;
+        };
+        reached = reached.max(2);
+        for (what, check) in [
+            ("packing", built.packing.sanity_check()),
+            ("graph", built.graph.sanity_check()),
+            ("boundary", built.boundary.sanity_check()),
+        ] {
+            if let Err(e) = check {
+                panic!("Built::new accepted a scene whose {what} is broken: {e}");
+            }
+        }
+        if built.packing.len() <= FUZZ_RUN_LIMIT {
+            let mut s = scene.clone();
+            s.outputs.plot = String::new();
+            s.outputs.hypotheses = true;
+            let _ = crate::check(&s);
+            if crate::run(&s).is_ok() {
+                reached = 3;
+            }
+        }
+    }
+    reached
+}
+
+fn particle_count(scene: &Scene) -> usize {
+    match (&scene.packing.particles, &scene.packing.generator) {
+        (Some(p), _) => p.len(),
+        (None, Some(crate::scene::Generator::Hex { nx, ny, .. })) => nx.saturating_mul(*ny),
+        (None, None) => 0,
+    }
+}

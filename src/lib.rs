@@ -47,9 +47,11 @@
 //! [`analysis`] → [`output`]; [`pipeline`] runs them.
 //!
 //! ## Cargo features
-//! - `cli`: the `granet` command line (`cargo build --release --features cli`), with clap.
+//! - `cli`: the `granet` command line (`cargo build --release --features cli`), with clap; it
+//!   enables `proptest` for `granet fuzz` (progress bar: indicatif).
 //! - `python`: the Python module `granet._core` (pyo3); not pulled by `cargo add granet`.
-//! - `proptest`: property-testing strategies for scenes.
+//! - `proptest`: property-testing strategies for scenes ([`strategies`]) and property
+//!   campaigns over them ([`fuzz`], `granet fuzz`).
 #![warn(missing_docs)]
 #![deny(rustdoc::broken_intra_doc_links)]
 #![forbid(unsafe_code)]

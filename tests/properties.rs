@@ -313,3 +313,48 @@ fn counterexamples_are_shrunk_and_replay() {
         assert!(ce.failed.contains(&"theorem_5_1".to_string()));
     }
 }
+
+/// The cargo-fuzz target's property (`granet::fuzz::scene_bytes`) on its seed corpus, on stable:
+/// every file parses, builds and, when small, runs.
+#[test]
+fn fuzz_corpus_replays_without_panics() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus/scene_parser");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).expect("the seed corpus is committed") {
+        let path = entry.unwrap().path();
+        let bytes = std::fs::read(&path).unwrap();
+        assert!(
+            fuzz::scene_bytes(&bytes) >= 2,
+            "{} does not build",
+            path.display()
+        );
+        n += 1;
+    }
+    assert!(n >= 3);
+}
+
+const SCENE_BYTES: &[u8] = b"0123456789.-+eE[]{},=\"' \n#abcdefinrstuxy_";
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Bad input never panics: the default scene and a regular scene with a few bytes replaced
+    /// by scene-file characters, as TOML and as JSON.
+    #[test]
+    fn mutated_scene_files_never_panic(
+        which in any::<bool>(),
+        edits in prop::collection::vec((any::<prop::sample::Index>(), any::<prop::sample::Index>()), 1..6),
+    ) {
+        let base = if which {
+            granet::scene::DEFAULT_SCENE.to_string()
+        } else {
+            granet::checks::construct::regular_scene(4, 3, 0.5, 0.05, 1, 1e4).unwrap().to_toml_string()
+        };
+        let mut bytes = base.into_bytes();
+        for (at, by) in edits {
+            let k = at.index(bytes.len());
+            bytes[k] = SCENE_BYTES[by.index(SCENE_BYTES.len())];
+        }
+        fuzz::scene_bytes(&bytes);
+    }
+}
