@@ -84,7 +84,7 @@ impl Default for FuzzSettings {
             threads: 0,
             shrink_iterations: 200,
             max_counterexamples: 10,
-            d_probes: 12,
+            d_probes: 32,
         }
     }
 }
@@ -151,6 +151,10 @@ pub struct Verdict {
     pub rho_bound: f64,
     /// `N / E`, the printed bound.
     pub printed_bound: f64,
+    /// Def. 4.1 read literally (`x̂1, x̂2` interior vertices outside `X`): `false` when the
+    /// interior vertices induce one connected graph with at least two vertices, since `X` = all
+    /// of them leaves no interior vertex outside; `None` otherwise (not decided here).
+    pub literal_cell_connected: Option<bool>,
     /// Failed conclusions and trouble, from `theorem_5_1`, `rho_bound`, `solver`, `error`.
     pub failed: Vec<String>,
     /// The error message when the scene did not run.
@@ -210,6 +214,7 @@ fn judge(scene: &Scene, hypotheses: bool) -> Verdict {
                 rho: None,
                 rho_bound: 0.0,
                 printed_bound: 0.0,
+                literal_cell_connected: None,
                 failed: vec!["error".into()],
                 error: Some(e.to_string()),
             }
@@ -262,9 +267,33 @@ fn judge(scene: &Scene, hypotheses: bool) -> Verdict {
         rho,
         rho_bound,
         printed_bound: n as f64 / e,
+        literal_cell_connected: literal_def_4_1(&outcome.built),
         failed,
         error: None,
     }
+}
+
+/// Def. 4.1 as printed, for `X` = every interior vertex: see
+/// [`Verdict::literal_cell_connected`].
+fn literal_def_4_1(built: &crate::Built) -> Option<bool> {
+    let interior = &built.boundary.interior;
+    if interior.len() < 2 {
+        return None;
+    }
+    let mut seen = vec![false; built.packing.len()];
+    let mut stack = vec![interior[0]];
+    seen[interior[0]] = true;
+    let mut reached = 1;
+    while let Some(v) = stack.pop() {
+        for &(w, _) in built.graph.incident(v) {
+            if !seen[w] && !built.boundary.is_boundary(w) {
+                seen[w] = true;
+                reached += 1;
+                stack.push(w);
+            }
+        }
+    }
+    (reached == interior.len()).then_some(false)
 }
 
 /// Whether the conclusion (Theorem 5.1 and the ρ bound) holds for `scene` with `d` replaced by
@@ -384,6 +413,8 @@ pub struct Campaign {
     pub rho_failures: usize,
     /// Cases where `ρ(i, ∞) < N/E`, the bound as printed.
     pub printed_rho_failures: usize,
+    /// Cases that Def. 4.1 read literally rejects (see [`Verdict::literal_cell_connected`]).
+    pub literal_def_4_1_failures: usize,
     /// Cases where the Theorem 5.1 verdict is undecided.
     pub undecided: usize,
     /// Cases with no feasible point while `a1_feasible` fails (expected, not a failure).
@@ -559,6 +590,7 @@ pub fn campaign(settings: &FuzzSettings, progress: Option<Progress>) -> Result<C
                 rho: None,
                 rho_bound: 0.0,
                 printed_bound: 0.0,
+                literal_cell_connected: None,
                 failed: vec!["error".into()],
                 error: Some(format!("the strategy gave no scene: {e}")),
             },
@@ -690,6 +722,7 @@ pub fn campaign(settings: &FuzzSettings, progress: Option<Progress>) -> Result<C
         theorem_failures: count(&|v| has(v, "theorem_5_1")),
         rho_failures: count(&|v| has(v, "rho_bound")),
         printed_rho_failures: count(&|v| v.rho.is_some_and(|r| r + 1e-12 < v.printed_bound)),
+        literal_def_4_1_failures: count(&|v| v.literal_cell_connected == Some(false)),
         undecided: count(&|v| v.status == "optimal" && v.theorem.is_none()),
         infeasible: count(&|v| v.status == "infeasible" && !has(v, "solver")),
         solver_failures: count(&|v| has(v, "solver")),
@@ -761,6 +794,7 @@ impl Campaign {
             ("solver / KKT failures", self.solver_failures),
             ("errors", self.errors),
             ("rho < N/E (printed bound)", self.printed_rho_failures),
+            ("Def. 4.1 literally fails", self.literal_def_4_1_failures),
         ] {
             let _ = writeln!(s, "{label:<30} {n:>7}");
         }
