@@ -50,8 +50,8 @@
 //! - `cli`: the `granet` command line (`cargo build --release --features cli`), with clap; it
 //!   enables `proptest` for `granet fuzz` (progress bar: indicatif).
 //! - `python`: the Python module `granet._core` (pyo3); not pulled by `cargo add granet`.
-//! - `proptest`: property-testing strategies for scenes ([`strategies`]) and property
-//!   campaigns over them ([`fuzz`], `granet fuzz`).
+//! - `proptest`: property-testing strategies for scenes (`granet::strategies`) and property
+//!   campaigns over them (`granet::fuzz`, `granet fuzz`).
 #![warn(missing_docs)]
 #![deny(rustdoc::broken_intra_doc_links)]
 #![forbid(unsafe_code)]
