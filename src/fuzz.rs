@@ -822,7 +822,11 @@ impl Campaign {
                 );
             }
             if self.not_shrunk > 0 {
-                let _ = writeln!(s, "  ({} more failing cases not shrunk)", self.not_shrunk);
+                let _ = writeln!(
+                    s,
+                    "  ({} more failing cases not shrunk; --max-counterexamples raises the cap)",
+                    self.not_shrunk
+                );
             }
         }
         let p = &self.d_probe;

@@ -92,6 +92,9 @@ enum Command {
         /// Worker threads (0: every core).
         #[arg(long, default_value_t = 0)]
         threads: usize,
+        /// How many failing cases are shrunk and written (the first ones by case number).
+        #[arg(long, default_value_t = 10)]
+        max_counterexamples: usize,
     },
 }
 
@@ -107,6 +110,7 @@ fn fuzz(
     d: f64,
     max_side: usize,
     threads: usize,
+    max_counterexamples: usize,
 ) -> Result<bool, Error> {
     use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
     use std::io::IsTerminal;
@@ -118,6 +122,7 @@ fn fuzz(
         d,
         max_side,
         threads,
+        max_counterexamples,
         ..Default::default()
     };
     settings.validate()?;
@@ -236,6 +241,7 @@ fn main() -> ExitCode {
             d,
             max_side,
             threads,
+            max_counterexamples,
         } => fuzz(
             *cases,
             *seed,
@@ -245,6 +251,7 @@ fn main() -> ExitCode {
             *d,
             *max_side,
             *threads,
+            *max_counterexamples,
         ),
     };
     match result {
