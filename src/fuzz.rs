@@ -40,6 +40,9 @@ use crate::strategies;
 /// The default `d` of a campaign, in units of the spacing `2a`.
 pub const DEFAULT_D: f64 = 1e6;
 
+/// The largest `max_side` a campaign accepts (a 64 × 64 lattice has 4096 disks).
+pub const MAX_SIDE: usize = 64;
+
 /// Why [`DEFAULT_D`] counts as sufficiently large (printed in every summary).
 pub const D_REASON: &str = "the problem depends on d only through κ = s/d (s the wall-motion \
 scale, MODEL.md 'Scaling'), and as κ → 0 it tends to the LP whose vertex solutions have >= 2n \
@@ -90,7 +93,7 @@ impl Default for FuzzSettings {
 }
 
 impl FuzzSettings {
-    /// Checks the settings: a known `drop` name, `max_side >= 5`, a finite `d` in
+    /// Checks the settings: a known `drop` name, `max_side` in `[5, MAX_SIDE]`, a finite `d` in
     /// `[1e-3, 1e12]`.
     pub fn validate(&self) -> Result<()> {
         if let Some(name) = &self.drop {
@@ -104,10 +107,10 @@ impl FuzzSettings {
                 ));
             }
         }
-        if self.max_side < 5 {
+        if !(5..=MAX_SIDE).contains(&self.max_side) {
             return Err(Error::field(
                 "fuzz.max_side",
-                format!("{} is below 5", self.max_side),
+                format!("{} is outside [5, {MAX_SIDE}]", self.max_side),
             ));
         }
         if !(self.d.is_finite() && (1e-3..=1e12).contains(&self.d)) {
@@ -565,7 +568,8 @@ pub fn campaign(settings: &FuzzSettings, progress: Option<Progress>) -> Result<C
         std::thread::available_parallelism().map_or(1, |n| n.get())
     } else {
         settings.threads
-    };
+    }
+    .clamp(1, settings.cases.max(1));
     let report = |phase: &str, done: &AtomicUsize, total: usize| {
         let k = done.fetch_add(1, Ordering::Relaxed) + 1;
         if let Some(p) = progress {
