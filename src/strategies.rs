@@ -18,6 +18,9 @@
 //! feasible, and the gaps stay far below `min a` (A3). `d` is drawn log-uniformly from the given
 //! range in units of the spacing `2a`, like the Python strategies (`granet.strategies`).
 //!
+//! [`hex_scenes`], [`wall_motions`] and [`prestress`] mirror the Python strategies of
+//! `granet.strategies` (the hex generator in a dilatant shear box) with the same bounds.
+//!
 //! # One hypothesis dropped
 //! [`dropping`] maps each hypothesis name of the `hypotheses` report to a strategy that breaks
 //! it; [`profile`] lists what each one breaks, because some hypotheses cannot fail alone:
@@ -52,7 +55,7 @@ use proptest::prelude::*;
 use crate::checks::construct::{regular_scene, MAX_JITTER, WALL_MOTION};
 use crate::scene::{
     ContactRule, ContactsSpec, Delta, Effects, GroupSpec, ModelSpec, Outputs, PackingSpec, Scene,
-    SolveSettings,
+    Side, SolveSettings,
 };
 
 /// The names of the hypotheses, as in the `hypotheses` report and `granet fuzz --drop`.
@@ -231,6 +234,141 @@ pub fn regular_params(
 /// ```
 pub fn regular_scenes(max_side: usize, d: RangeInclusive<f64>) -> impl Strategy<Value = Scene> {
     regular_params(3, max_side, d).prop_map(|p| p.scene())
+}
+
+/// The top wall's translation `(shear, lift)` of the shear box, in units of the spacing:
+/// `lift` in `[1e-3 max_motion, max_motion]` and `|shear| <= lift`, which never shortens a
+/// contact between two walls (as `granet.strategies.wall_motions` in Python).
+///
+/// # Panics
+/// Unless `max_motion` is finite and positive.
+///
+/// # Examples
+/// ```
+/// use proptest::strategy::{Strategy, ValueTree};
+/// let mut runner = proptest::test_runner::TestRunner::deterministic();
+/// let (shear, lift) = granet::strategies::wall_motions(0.05)
+///     .new_tree(&mut runner).unwrap().current();
+/// assert!(shear.abs() <= lift && lift <= 0.05);
+/// ```
+pub fn wall_motions(max_motion: f64) -> impl Strategy<Value = (f64, f64)> {
+    assert!(
+        max_motion.is_finite() && max_motion > 0.0,
+        "max_motion must be finite and positive, got {max_motion}"
+    );
+    (max_motion * 1e-3..=max_motion, -1.0..=1.0f64).prop_map(|(lift, ratio)| (ratio * lift, lift))
+}
+
+/// `(d, δ)`: `d` log-uniform in `d`, δ either one number in `[1/2, 1]` or uniform draws in
+/// `[lo, hi]` with `1/2 <= lo <= hi <= 1` from a seed (as `granet.strategies.prestress`).
+///
+/// # Panics
+/// Unless `0 < lo <= hi < inf`.
+///
+/// # Examples
+/// ```
+/// use proptest::strategy::{Strategy, ValueTree};
+/// let mut runner = proptest::test_runner::TestRunner::deterministic();
+/// let (d, _delta) = granet::strategies::prestress(1e2..=1e8)
+///     .new_tree(&mut runner).unwrap().current();
+/// assert!((1e2..=1e8).contains(&d));
+/// ```
+pub fn prestress(d: RangeInclusive<f64>) -> impl Strategy<Value = (f64, Delta)> {
+    let delta = prop_oneof![
+        (0.5..=1.0f64).prop_map(Delta::Constant),
+        (0.5..=1.0f64, 0.0..=1.0f64, any::<u32>()).prop_map(|(lo, t, seed)| Delta::Uniform {
+            uniform: [lo, (lo + t * (1.0 - lo)).min(1.0)],
+            seed: u64::from(seed),
+        }),
+    ];
+    (log_uniform(d), delta)
+}
+
+/// Jittered hexagonal packings (the `hex` generator) in the dilatant shear box, as
+/// `granet.strategies.hex_scenes` in Python: `nx, ny` in `[min_side, max_side]`, jitter 0 or in
+/// `[1e-3, max_jitter]` of a spacing, any 32-bit seed, a radius of 0.1, 0.5, 1 or 10; bottom
+/// wall fixed, top wall moved by [`wall_motions`]`(0.05)`, side walls by half of it, all in
+/// units of the spacing; [`prestress`] with `d` in spacings; contacts by the Delaunay rule.
+/// These scenes break (ii), A3 and `triangulation` (see [`crate::checks::construct`]), so the
+/// theorem is not promised on them; every solve is.
+///
+/// # Panics
+/// When `min_side < 3`, `min_side > max_side`, `max_jitter` is outside `[1e-3, 0.1]` or the `d`
+/// range is not positive and finite.
+///
+/// # Examples
+/// ```
+/// use proptest::prelude::*;
+///
+/// proptest!(ProptestConfig::with_cases(3), |(scene in granet::strategies::hex_scenes(3, 5, 0.1, 1e2..=1e8))| {
+///     prop_assert_eq!(granet::run(&scene).unwrap().status, "optimal");
+/// });
+/// ```
+pub fn hex_scenes(
+    min_side: usize,
+    max_side: usize,
+    max_jitter: f64,
+    d: RangeInclusive<f64>,
+) -> impl Strategy<Value = Scene> {
+    assert!(
+        (3..=max_side).contains(&min_side),
+        "need 3 <= min_side <= max_side, got {min_side}..={max_side}"
+    );
+    assert!(
+        (1e-3..=0.1).contains(&max_jitter),
+        "max_jitter must lie in [1e-3, 0.1], got {max_jitter}"
+    );
+    (
+        min_side..=max_side,
+        min_side..=max_side,
+        prop::sample::select(vec![0.1, 0.5, 1.0, 10.0]),
+        prop_oneof![Just(0.0), 1e-3..=max_jitter],
+        any::<u32>(),
+        wall_motions(0.05),
+        prestress(d),
+    )
+        .prop_map(
+            |(nx, ny, radius, jitter, seed, (shear, lift), (d, delta))| {
+                let spacing = 2.0 * radius;
+                let side = |side, t: [f64; 2]| GroupSpec {
+                    name: None,
+                    particles: None,
+                    side: Some(side),
+                    translate: t,
+                    rotate: 0.0,
+                    about: None,
+                };
+                let (sx, ly) = (shear * spacing, lift * spacing);
+                Scene {
+                    name: Some(format!("hex {nx}x{ny} seed {seed}")),
+                    packing: PackingSpec {
+                        particles: None,
+                        generator: Some(crate::scene::Generator::Hex {
+                            nx,
+                            ny,
+                            radius,
+                            jitter,
+                            seed: u64::from(seed),
+                            polydispersity: 0.0,
+                        }),
+                    },
+                    contacts: ContactsSpec::default(),
+                    groups: vec![
+                        side(Side::Bottom, [0.0, 0.0]),
+                        side(Side::Top, [sx, ly]),
+                        side(Side::Left, [0.5 * sx, 0.5 * ly]),
+                        side(Side::Right, [0.5 * sx, 0.5 * ly]),
+                    ],
+                    model: ModelSpec {
+                        d: d * spacing,
+                        delta,
+                    },
+                    effects: Effects::default(),
+                    solve: SolveSettings::default(),
+                    outputs: Outputs::default(),
+                }
+            },
+        )
 }
 
 /// Breaks `triangulation` only: a regular scene in which the interior disk next to an acute

@@ -358,3 +358,14 @@ proptest! {
         fuzz::scene_bytes(&bytes);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(16))]
+
+    /// The Python strategies' family (hex shear boxes): every solve is optimal and satisfies
+    /// the KKT conditions, checked independently.
+    #[test]
+    fn hex_shear_boxes_solve(scene in strategies::hex_scenes(3, 6, 0.1, 1e2..=1e8)) {
+        assert_kkt(&solve(&with_contacts(&scene)), 1e-6);
+    }
+}
