@@ -48,9 +48,11 @@
 //! the pipeline and counts what went wrong.
 //!
 //! ## Cargo features
-//! - `cli`: the `granet` command line (`cargo build --release --features cli`), with clap.
+//! - `cli`: the `granet` command line (`cargo build --release --features cli`), with clap; it
+//!   enables `proptest` for `granet fuzz` (progress bar: indicatif).
 //! - `python`: the Python module `granet._core` (pyo3); not pulled by `cargo add granet`.
-//! - `proptest`: property-testing strategies for scenes.
+//! - `proptest`: property-testing strategies for scenes (`granet::strategies`) and property
+//!   campaigns over them (`granet::fuzz`, `granet fuzz`).
 #![warn(missing_docs)]
 #![deny(rustdoc::broken_intra_doc_links)]
 #![forbid(unsafe_code)]
@@ -60,6 +62,8 @@ pub mod boundary;
 pub mod checks;
 pub mod error;
 pub mod exact;
+#[cfg(feature = "proptest")]
+pub mod fuzz;
 pub mod graph;
 pub mod ipm;
 pub mod normal;
@@ -72,6 +76,8 @@ pub mod problem;
 mod python;
 pub mod scene;
 pub mod solve;
+#[cfg(feature = "proptest")]
+pub mod strategies;
 pub mod stress;
 
 pub use error::{Error, Result};
