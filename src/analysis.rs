@@ -10,10 +10,11 @@
 //! - a broken contact has `θ̃_e = O(gap)` and `λ̃_e ≈ μ/θ̃_e`: `θ̃ ≫ λ̃`.
 //!
 //! The margin `m_e = log10(θ̃_e / max(λ̃_e, √τ))` puts all three on one axis: solid when
-//! `m_e <= -1` (the elongation is at least ten times below the multiplier or the degenerate
-//! level `√τ`), broken when `m_e >= 1` and `θ̃_e >= 10 √τ`, and *undecided* in between: the
-//! output at this tolerance cannot tell (a tighter tolerance or the exact mode can). `|m_e|`
-//! is the per-contact decision margin in decades.
+//! `m_e <= -1` and `λ̃_e >= 10 √τ` (the multiplier clearly above the degenerate level and the
+//! elongation at least ten times below it), broken when `m_e >= 1` and `θ̃_e >= 10 √τ`, and
+//! *undecided* otherwise: the output at this tolerance cannot tell — a degenerate active contact
+//! and one open by less than `√τ` look the same (a tighter tolerance or the exact mode can).
+//! `|m_e|` is the per-contact decision margin in decades.
 
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -178,7 +179,11 @@ pub fn decide(theta: f64, lambda: f64, exact: bool, t: &Thresholds) -> (State, f
     let theta_pos = theta.max(f64::MIN_POSITIVE);
     let reference = lambda.max(t.degenerate);
     let margin = (theta_pos / reference).log10();
-    let state = if margin <= -t.decades {
+    let clear = 10f64.powf(t.decades) * t.degenerate;
+    // Solid needs a multiplier clearly above the degenerate level: a small θ̃ alone cannot
+    // tell an active contact from one open by less than the output resolves (seen: contacts
+    // open by 1e-8 of the wall scale read solid at τ = 1e-12 under the rule without it).
+    let state = if margin <= -t.decades && lambda >= clear {
         State::Solid
     } else if margin >= t.decades && theta >= 10f64.powf(t.decades) * t.degenerate {
         State::Broken

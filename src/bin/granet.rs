@@ -192,12 +192,6 @@ fn bench_accuracy(
         });
     }
     let table = bench::accuracy(sizes, methods)?;
-    if let Some(path) = plot {
-        std::fs::write(path, bench::plot_svg(&table)).map_err(|e| Error::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-    }
     if json {
         println!(
             "{}",
@@ -205,6 +199,12 @@ fn bench_accuracy(
         );
     } else {
         print!("{}", bench::format_table(&table));
+    }
+    if let Some(path) = plot {
+        std::fs::write(path, bench::plot_svg(&table)).map_err(|e| Error::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
     }
     Ok(true)
 }

@@ -327,9 +327,20 @@ pub fn plot_svg(table: &Table) -> String {
     let pts: Vec<(&Row, f64, f64)> = table
         .rows
         .iter()
-        .filter(|r| r.seconds > 0.0 && r.seconds.is_finite())
-        .map(|r| (r, r.seconds.log10(), r.elongation_error.max(1e-17).log10()))
+        .filter(|r| r.seconds > 0.0 && r.seconds.is_finite() && r.elongation_error.is_finite())
+        .map(|r| {
+            (
+                r,
+                r.seconds.log10(),
+                r.elongation_error.clamp(1e-17, 1e3).log10(),
+            )
+        })
         .collect();
+    if pts.is_empty() {
+        return String::from(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"10\" height=\"10\"/>\n",
+        );
+    }
     let (xmin, xmax) = pts
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
