@@ -1,37 +1,42 @@
 //! The exact mode: find the active set, solve on it to rounding, and verify a KKT certificate
 //! (`[solve] exact = true`).
 //!
-//! # Method
-//! An augmented Lagrangian method whose subproblems are solved by a semismooth Newton method
-//! (the primal-dual active-set method in its globalized form). For the scaled problem
-//! `min f(z) = 1/2 κ |θ|² - δ·θ`, `θ = R z + a >= 0`, and multipliers `λ >= 0`, one outer
-//! iteration minimizes the piecewise quadratic
+//! # Route
+//! For the scaled problem `min f(z) = 1/2 κ |θ|² - δ·θ`, `θ = R z + a >= 0`, multipliers
+//! `λ >= 0` ([`solve`]):
+//! 1. granet's interior point on the normal equations ([`crate::ipm`]) to a duality gap of
+//!    1e-10, then the *crossover*: the rows with `λ_r >= 10 θ_r` form the support guess `B`;
+//!    when `R_B` has full column rank, `θ_B = 0` alone fixes `z` (a least-squares correction of
+//!    the interior point with `R_BᵀR_B`), and the multiplier nearest the interior point that
+//!    satisfies stationarity comes from the same factor. Violated rows join `B`, rows with
+//!    negative multipliers leave, for a few rounds. If that does not verify, the interior point
+//!    is resumed to 1e-16 (the gap separates active from open rows) and the crossover retried.
+//! 2. Failing that, an augmented Lagrangian method from the interior point, whose subproblems
 //!
-//! ```text
-//! L_σ(z; λ) = f(z) + 1/(2σ) |max(0, λ - σθ(z))|²
-//! ```
+//!    ```text
+//!    L_σ(z; λ) = f(z) + 1/(2σ) |max(0, λ - σθ(z))|²
+//!    ```
 //!
-//! by Newton steps on its gradient `Rᵀ(κθ - δ - max(0, λ - σθ))`, with the generalized Hessian
-//! `κRᵀR + σ R_SᵀR_S` on the rows `S = {λ - σθ > 0}` (the current active-set guess) and an exact
-//! line search, then sets `λ ← max(0, λ - σθ)`. At a fixed point `λ > 0 ⇒ θ = 0` and
-//! `λ = 0 ⇒ θ >= 0`: the KKT conditions. Unlike an active-set method on the equality problem,
-//! nothing here needs the active rows to be independent: the rigid clusters of a packing give
-//! far more active contacts than unknowns, and the method picks one non-negative multiplier
-//! among many (the one the proximal-point iteration on the dual reaches from the start).
+//!    are solved by semismooth Newton steps (the globalized primal-dual active-set method) with
+//!    the generalized Hessian `κRᵀR + σ R_SᵀR_S` on `S = {λ - σθ > 0}` and an exact line search,
+//!    then `λ ← max(0, λ - σθ)`. At a fixed point `λ > 0 ⇒ θ = 0` and `λ = 0 ⇒ θ >= 0`: the KKT
+//!    conditions. Nothing here needs the active rows to be independent (rigid clusters give far
+//!    more active contacts than unknowns).
 //!
-//! Every Hessian has the pattern of `RᵀR`: the symbolic Cholesky factorization (faer, AMD
-//! ordering) is done once per contact network and only the numeric one per distinct active-set
-//! guess; a guess seen at the previous step reuses its numeric factor.
+//! Every matrix factored has the pattern of `RᵀR`: faer's symbolic analysis is done once per
+//! contact network ([`crate::normal`]); an active-set guess that changed in few rows reuses the
+//! previous numeric factor as a conjugate-gradient preconditioner. The pipeline adds a last
+//! fallback: clarabel at a hundredth of the tolerance, then [`polish`] from its point.
 //!
 //! # Verification
 //! The answer is *verified* when, relative (`ε = 1e-12`), `|θ_r| <= ε` where `λ_r > 0`,
 //! `θ >= -ε`, `λ >= 0`, stationarity `|Rᵀ(κθ - δ - λ)|_∞ <= ε` (relative to its largest term) and
-//! complementarity `|θλ|_∞ <= ε`. The certificate carries the residuals, the active count and the
-//! rank of the active rows; an unverified answer says why.
+//! complementarity `|θλ|_∞ <= ε`; a NaN anywhere fails. The certificate carries the residuals,
+//! the method, the counts, and the rank of the active rows; an unverified answer says why.
 //!
 //! # Warm starts
-//! [`solve`] starts from any `(z, λ)`: the previous load step's answer or an interior-point
-//! solution. Cold, it starts from `z = 0` (interior particles at rest) and `λ = 0`.
+//! [`solve`] and [`polish`] start from any `(z, λ)`: the previous load step's answer (the
+//! pipeline extrapolates `z` to the new fraction of the motion) or an interior-point solution.
 
 use faer::sparse::linalg::solvers::Llt;
 use serde::{Deserialize, Serialize};
@@ -244,7 +249,7 @@ fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usi
 ///
 /// Cold, the interior-point method on the normal equations ([`crate::ipm`]) runs to 1e-10 and
 /// the crossover tries its support; if that does not verify, the interior point is resumed to
-/// 1e-13 and the crossover tried again, and last the augmented Lagrangian method starts from
+/// 1e-16 and the crossover tried again, and last the augmented Lagrangian method starts from
 /// it. Warm, the crossover and then the augmented Lagrangian method start from `start`, and the
 /// cold route follows if neither verifies.
 ///
