@@ -319,6 +319,24 @@ pub enum QpForm {
     Lifted,
 }
 
+/// A parser's message on one line, each of its lines cut to 160 characters: the TOML parser
+/// quotes the offending source line, which for a scene with every particle inline is the
+/// whole packing.
+fn one_line(message: &str) -> String {
+    message
+        .trim_end()
+        .lines()
+        .map(|l| {
+            if l.chars().count() > 160 {
+                format!("{}…", l.chars().take(160).collect::<String>())
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 /// Which interior-point solver answers a non-exact solve.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -438,7 +456,7 @@ impl Scene {
     pub fn from_toml_str(text: &str) -> Result<Self> {
         let scene: Scene = toml::from_str(text).map_err(|e| Error::Parse {
             format: "TOML",
-            message: e.to_string().trim_end().replace('\n', " "),
+            message: one_line(&e.to_string()),
         })?;
         scene.validate()?;
         Ok(scene)
@@ -448,7 +466,7 @@ impl Scene {
     pub fn from_json_str(text: &str) -> Result<Self> {
         let scene: Scene = serde_json::from_str(text).map_err(|e| Error::Parse {
             format: "JSON",
-            message: e.to_string(),
+            message: one_line(&e.to_string()),
         })?;
         scene.validate()?;
         Ok(scene)

@@ -522,3 +522,23 @@ fn check_rejects_bad_input_too() {
     let e = granet::check(&Scene::from_toml_str(&text).unwrap()).unwrap_err();
     assert!(e.to_string().contains("(2, 3)"), "{e}");
 }
+
+/// A parse error in a scene with a long inline line stays one short line: the parser quotes
+/// the source line, which must not carry the whole packing into the message.
+#[test]
+fn parse_errors_on_long_lines_stay_short() {
+    let particles: Vec<String> = (0..2000).map(|i| format!("[{}.0, 0.0, 0.5]", i)).collect();
+    let text = format!(
+        "[packing]\nparticles = [{}, [nan_here, 0.0, 0.5]]\n",
+        particles.join(", ")
+    );
+    let err = granet::Scene::from_toml_str(&text).unwrap_err().to_string();
+    assert!(
+        err.len() < 1000,
+        "{} characters: {}",
+        err.len(),
+        &err[..200]
+    );
+    assert!(!err.contains('\n'), "{err}");
+    assert!(err.contains("TOML"), "{err}");
+}
