@@ -64,6 +64,9 @@ pub struct IpmOutcome {
 /// measured alike on the 10⁴ shear box: 42–44 iterations to 1e-8).
 const STEP_FRACTION: f64 = 0.99;
 
+/// Centrality correctors per iteration at most (Gondzio).
+const CORRECTORS: usize = 2;
+
 /// Primal and dual residuals are not asked below this (their rounding floor on these
 /// problems is 1e-13 to 1e-12 relative).
 const RESIDUAL_FLOOR: f64 = 1e-12;
@@ -182,20 +185,25 @@ pub fn solve(
                 break;
             }
         };
-        // One Newton direction for the complementarity target r_c.
-        let direction = |rc: &[f64]| -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-            let rows: Vec<f64> = (0..m).map(|r| (rc[r] + lambda[r] * rp[r]) / s[r]).collect();
+        // One Newton direction for the complementarity target r_c; `residuals: false` leaves
+        // out r_d and r_p (a centrality corrector).
+        let solve_for = |rc: &[f64], residuals: bool| -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+            let w = if residuals { 1.0 } else { 0.0 };
+            let rows: Vec<f64> = (0..m)
+                .map(|r| (rc[r] + w * lambda[r] * rp[r]) / s[r])
+                .collect();
             let rt = problem.rt_mul(&rows);
-            let rhs: Vec<f64> = (0..nz).map(|k| -rd[k] - rt[k]).collect();
+            let rhs: Vec<f64> = (0..nz).map(|k| -w * rd[k] - rt[k]).collect();
             let dz = solve_with(&llt, &rhs);
             let rdz = r_mul(problem, &dz);
-            let ds: Vec<f64> = (0..m).map(|r| rdz[r] + rp[r]).collect();
+            let ds: Vec<f64> = (0..m).map(|r| rdz[r] + w * rp[r]).collect();
             let dl: Vec<f64> = (0..m)
                 .map(|r| -(rc[r] + lambda[r] * ds[r]) / s[r])
                 .collect();
             (dz, ds, dl)
         };
         let rc_aff: Vec<f64> = (0..m).map(|r| s[r] * lambda[r]).collect();
+        let direction = |rc: &[f64]| solve_for(rc, true);
         let (_, ds_a, dl_a) = direction(&rc_aff);
         let alpha_aff = step_to_boundary(s, &ds_a, 1.0).min(step_to_boundary(lambda, &dl_a, 1.0));
         let mu_aff = (0..m)
@@ -206,12 +214,51 @@ pub fn solve(
         let rc: Vec<f64> = (0..m)
             .map(|r| s[r] * lambda[r] + ds_a[r] * dl_a[r] - centring * mu)
             .collect();
-        let (dz, ds, dl) = direction(&rc);
-        let alpha = step_to_boundary(s, &ds, STEP_FRACTION).min(step_to_boundary(
-            lambda,
-            &dl,
-            STEP_FRACTION,
-        ));
+        let (mut dz, mut ds, mut dl) = direction(&rc);
+        let step = |ds: &[f64], dl: &[f64]| {
+            step_to_boundary(s, ds, STEP_FRACTION).min(step_to_boundary(
+                lambda,
+                dl,
+                STEP_FRACTION,
+            ))
+        };
+        let mut alpha = step(&ds, &dl);
+        // Gondzio's centrality correctors: push the products (s + α̃ ds)(λ + α̃ dλ) of a longer
+        // trial step back into [0.1, 10] σμ; each costs two triangular solves, kept when the
+        // step grows.
+        for _ in 0..CORRECTORS {
+            if alpha >= 0.999 {
+                break;
+            }
+            let trial = (1.5 * alpha).min(1.0);
+            let target = centring * mu;
+            let t: Vec<f64> = (0..m)
+                .map(|r| {
+                    let v = (s[r] + trial * ds[r]) * (lambda[r] + trial * dl[r]);
+                    if v < 0.1 * target {
+                        0.1 * target - v
+                    } else if v > 10.0 * target {
+                        (10.0 * target - v).max(-10.0 * target)
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            let minus_t: Vec<f64> = t.iter().map(|v| -v).collect();
+            let (cz, cs, cl) = solve_for(&minus_t, false);
+            let nds: Vec<f64> = ds.iter().zip(&cs).map(|(a, b)| a + b).collect();
+            let ndl: Vec<f64> = dl.iter().zip(&cl).map(|(a, b)| a + b).collect();
+            let next = step(&nds, &ndl);
+            if next < 1.01 * alpha {
+                break;
+            }
+            for k in 0..nz {
+                dz[k] += cz[k];
+            }
+            ds = nds;
+            dl = ndl;
+            alpha = next;
+        }
         if alpha.is_nan() || alpha <= 0.0 || !dz.iter().all(|v| v.is_finite()) {
             detail = "the step length fell to zero".into();
             break;
