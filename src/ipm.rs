@@ -216,11 +216,7 @@ pub fn solve(
             .collect();
         let (mut dz, mut ds, mut dl) = direction(&rc);
         let step = |ds: &[f64], dl: &[f64]| {
-            step_to_boundary(s, ds, STEP_FRACTION).min(step_to_boundary(
-                lambda,
-                dl,
-                STEP_FRACTION,
-            ))
+            step_to_boundary(s, ds, STEP_FRACTION).min(step_to_boundary(lambda, dl, STEP_FRACTION))
         };
         let mut alpha = step(&ds, &dl);
         // Gondzio's centrality correctors: push the products (s + α̃ ds)(λ + α̃ dλ) of a longer
