@@ -277,15 +277,28 @@ impl PyScene {
 
     /// Runs every stage the scene calls for (as the command line does), the given settings
     /// overriding ``[solve]`` and ``outputs.contacts``; the GIL is released.
-    #[pyo3(signature = (tolerance=None, exact=None, contacts=None))]
+    #[pyo3(signature = (tolerance=None, exact=None, contacts=None, solver=None))]
     fn solve(
         &self,
         py: Python<'_>,
         tolerance: Option<f64>,
         exact: Option<bool>,
         contacts: Option<bool>,
+        solver: Option<&str>,
     ) -> PyResult<PyOutcome> {
         let mut scene = self.inner.clone();
+        if let Some(name) = solver {
+            scene.solve.solver = match name {
+                "clarabel" => crate::scene::Solver::Clarabel,
+                "ipm" => crate::scene::Solver::Ipm,
+                other => {
+                    return Err(to_py_err(Error::Field {
+                        field: "solve.solver".into(),
+                        message: format!("unknown solver {other:?}: use \"clarabel\" or \"ipm\""),
+                    }))
+                }
+            };
+        }
         if let Some(t) = tolerance {
             scene.solve.tolerance = t;
         }

@@ -508,7 +508,12 @@ class Scene:
         hypotheses: dict[str, Any] = report.get("hypotheses") or {}
         return hypotheses
 
-    def solve(self, tolerance: Optional[float] = None, exact: Optional[bool] = None) -> Result:
+    def solve(
+        self,
+        tolerance: Optional[float] = None,
+        exact: Optional[bool] = None,
+        solver: Optional[str] = None,
+    ) -> Result:
         """Solve the scene; the GIL is released while the Rust core runs.
 
         Parameters
@@ -520,6 +525,9 @@ class Scene:
             Identify the active set and verify a KKT certificate (reported in
             ``result.solver["certificate"]``); default: the scene's ``[solve] exact``. A build
             without the exact mode raises :class:`UnsupportedError` for ``True``.
+        solver : {"clarabel", "ipm"}, optional
+            The interior point of a non-exact solve: clarabel, or granet's own on the normal
+            equations (faster per iteration); default: the scene's ``[solve] solver``.
 
         Returns
         -------
@@ -536,8 +544,10 @@ class Scene:
         Traceback (most recent call last):
         ...
         granet.SceneError: solve.tolerance: 1 is outside [1e-14, 0.1]
+        >>> Scene.default().solve(solver="ipm").solver["name"]
+        'ipm'
         """
-        return Result(self._core.solve(tolerance, exact, True), self)
+        return Result(self._core.solve(tolerance, exact, True, solver), self)
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Scene):
