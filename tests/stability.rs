@@ -995,7 +995,7 @@ fn sweep_d_and_length_scale() {
     }
     eprintln!("sweep: the exact mode verified {verified} of 25");
     assert!(
-        verified >= 13,
+        verified == 25,
         "the exact mode verified only {verified} of 25"
     );
 }
