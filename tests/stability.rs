@@ -409,13 +409,9 @@ fn d_from_1e_minus_3_to_1e12() {
     for d in [1e-3, 1.0, 1e4, 1e8, 1e12] {
         let mut s = scene.clone();
         s.model.d = d;
-        // At d = 1e-3 (κ = s/d ≈ 70) the exact mode's active-set iteration cycles
-        // (docs/stability.md); the interior-point answer is still checked in full.
-        let expect = Expect {
-            verifies: d > 1e-3,
-            ..Expect::default()
-        };
-        check_case(&format!("d = {d:e}"), &s, expect);
+        // At d = 1e-3 (κ = s/d ≈ 70) the earlier exact mode's active-set iteration cycled;
+        // the one on granet's interior point verifies every d here.
+        check_case(&format!("d = {d:e}"), &s, Expect::default());
     }
 }
 
@@ -479,10 +475,7 @@ fn d_at_the_extremes() {
             s.model.d = 1e-30;
             s
         },
-        Expect {
-            verifies: false,
-            ..Expect::default()
-        },
+        Expect::default(),
     );
 }
 
