@@ -41,8 +41,9 @@
 use faer::sparse::linalg::solvers::Llt;
 use serde::{Deserialize, Serialize};
 
-use crate::normal::{preconditioned_cg, r_mul, refined_solve, Factorizer};
+use crate::normal::{preconditioned_cg, refined_solve, Factorizer};
 use crate::problem::Problem;
+use crate::solve::inf_norm as inf;
 use crate::solve::{kkt_residuals, Kkt, Solution, Status};
 
 /// Relative tolerance of the verification.
@@ -113,10 +114,6 @@ pub struct Start<'a> {
     pub z: &'a [f64],
     /// Multipliers `λ̃` on the rows.
     pub lambda: &'a [f64],
-}
-
-fn inf(v: &[f64]) -> f64 {
-    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
 
 /// The state of one augmented Lagrangian subproblem.
@@ -385,7 +382,7 @@ fn crossover(
             })
             .collect();
         let c = refined_solve(problem, &llt, &weights, &problem.rt_mul(&w), 5);
-        let rc = r_mul(problem, &c);
+        let rc = problem.r_mul(&c);
         let lambda: Vec<f64> = (0..m)
             .map(|r| {
                 if support[r] {
@@ -552,7 +549,7 @@ fn augmented_lagrangian(
                     }
                 },
             };
-            let dtheta = r_mul(problem, &dz);
+            let dtheta = problem.r_mul(&dz);
             let t = sub.line_search(&theta, &dtheta);
             if t == 0.0 || !dz.iter().all(|v| v.is_finite()) {
                 detail = "the Newton direction does not descend (rounding)".into();

@@ -16,8 +16,9 @@
 //! shift (see [`crate::normal::Factorizer::factor`]), which only changes the step, not the
 //! residuals that decide convergence.
 
-use crate::normal::{r_mul, solve_with, Factorizer};
+use crate::normal::{solve_with, Factorizer};
 use crate::problem::Problem;
+use crate::solve::inf_norm as inf;
 
 /// The iterate of the interior-point method; [`solve`] continues from it, so a run to a loose
 /// tolerance can be resumed to a tighter one.
@@ -77,10 +78,6 @@ const STALL_ITERATIONS: u32 = 15;
 
 /// Iterates beyond this (scaled units, where the data are O(1)) count as diverging.
 const DIVERGED: f64 = 1e12;
-
-fn inf(v: &[f64]) -> f64 {
-    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
-}
 
 /// The largest `α <= 1` keeping `v + α dv >= 0`, times `fraction`.
 fn step_to_boundary(v: &[f64], dv: &[f64], fraction: f64) -> f64 {
@@ -195,7 +192,7 @@ pub fn solve(
             let rt = problem.rt_mul(&rows);
             let rhs: Vec<f64> = (0..nz).map(|k| -w * rd[k] - rt[k]).collect();
             let dz = solve_with(&llt, &rhs);
-            let rdz = r_mul(problem, &dz);
+            let rdz = problem.r_mul(&dz);
             let ds: Vec<f64> = (0..m).map(|r| rdz[r] + w * rp[r]).collect();
             let dl: Vec<f64> = (0..m)
                 .map(|r| -(rc[r] + lambda[r] * ds[r]) / s[r])

@@ -38,20 +38,9 @@ impl NormalMatrix {
         let mut t: Vec<(usize, usize, usize, f64)> =
             Vec::with_capacity(10 * problem.rows.len() + size);
         for (r, row) in problem.rows.iter().enumerate() {
-            let q = [row.q.x, row.q.y];
-            let ends = [(row.from, -1.0), (row.to, 1.0)];
-            for &(a, sa) in &ends {
-                let Some(a) = a else { continue };
-                for &(b, sb) in &ends {
-                    let Some(b) = b else { continue };
-                    for (p, qp) in q.iter().enumerate() {
-                        for (c, qc) in q.iter().enumerate() {
-                            let (i, j) = (2 * a + p, 2 * b + c);
-                            if i >= j {
-                                t.push((j, i, r, sa * sb * qp * qc));
-                            }
-                        }
-                    }
+            for (i, j, v) in row.normal_entries() {
+                if i >= j {
+                    t.push((j, i, r, v));
                 }
             }
         }
@@ -211,11 +200,11 @@ pub fn refined_solve(
     rhs: &[f64],
     steps: usize,
 ) -> Vec<f64> {
-    let norm = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let norm = crate::solve::inf_norm;
     let mut x = solve_with(llt, rhs);
     let target = 1e-14 * norm(rhs);
     for _ in 0..steps {
-        let rx = r_mul(problem, &x);
+        let rx = problem.r_mul(&x);
         let wrx: Vec<f64> = rx.iter().zip(weights).map(|(a, w)| a * w).collect();
         let hx = problem.rt_mul(&wrx);
         let residual: Vec<f64> = rhs.iter().zip(&hx).map(|(b, h)| b - h).collect();
@@ -244,10 +233,10 @@ pub fn preconditioned_cg(
     max_iterations: usize,
     tolerance: f64,
 ) -> Option<Vec<f64>> {
-    let norm = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let norm = crate::solve::inf_norm;
     let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
     let apply = |x: &[f64]| {
-        let rx = r_mul(problem, x);
+        let rx = problem.r_mul(x);
         let wrx: Vec<f64> = rx.iter().zip(weights).map(|(a, w)| a * w).collect();
         problem.rt_mul(&wrx)
     };
@@ -281,22 +270,4 @@ pub fn preconditioned_cg(
         }
     }
     None
-}
-
-/// `R dz` without `a`: the change of θ along `dz`.
-pub fn r_mul(problem: &Problem, dz: &[f64]) -> Vec<f64> {
-    problem
-        .rows
-        .iter()
-        .map(|r| {
-            let mut t = 0.0;
-            if let Some(k) = r.to {
-                t += r.q.x * dz[2 * k] + r.q.y * dz[2 * k + 1];
-            }
-            if let Some(k) = r.from {
-                t -= r.q.x * dz[2 * k] + r.q.y * dz[2 * k + 1];
-            }
-            t
-        })
-        .collect()
 }

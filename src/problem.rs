@@ -69,6 +69,26 @@ pub struct Row {
     pub q: Vector2<f64>,
 }
 
+impl Row {
+    /// The entries `(i, j, value)` of `R_rᵀR_r`, both triangles: up to 16 for a row with two
+    /// interior ends.
+    pub fn normal_entries(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        let q = [self.q.x, self.q.y];
+        let ends = [(self.from, -1.0), (self.to, 1.0)];
+        ends.into_iter()
+            .filter_map(|(a, sa)| a.map(|a| (a, sa)))
+            .flat_map(move |(a, sa)| {
+                ends.into_iter()
+                    .filter_map(|(b, sb)| b.map(|b| (b, sb)))
+                    .flat_map(move |(b, sb)| {
+                        (0..2).flat_map(move |p| {
+                            (0..2).map(move |c| (2 * a + p, 2 * b + c, sa * sb * q[p] * q[c]))
+                        })
+                    })
+            })
+    }
+}
+
 /// The assembled, nondimensionalized problem.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Problem {
@@ -192,11 +212,17 @@ impl Problem {
 
     /// `R z̃ + ã` on the rows.
     pub fn theta(&self, z: &[f64]) -> Vec<f64> {
+        let mut t = self.r_mul(z);
+        t.iter_mut().zip(&self.a_scaled).for_each(|(t, a)| *t += a);
+        t
+    }
+
+    /// `R z` on the rows (without `ã`): the change of `θ̃` along `z`.
+    pub fn r_mul(&self, z: &[f64]) -> Vec<f64> {
         self.rows
             .iter()
-            .zip(&self.a_scaled)
-            .map(|(r, &a)| {
-                let mut t = a;
+            .map(|r| {
+                let mut t = 0.0;
                 if let Some(k) = r.to {
                     t += r.q.x * z[2 * k] + r.q.y * z[2 * k + 1];
                 }
@@ -253,21 +279,10 @@ impl Problem {
         upper: bool,
     ) -> Vec<(usize, usize, f64)> {
         let mut t = Vec::with_capacity(10 * self.rows.len());
-        for (r, &w) in self.rows.iter().zip(weights) {
-            let q = [r.q.x, r.q.y];
-            let ends = [(r.from, -1.0), (r.to, 1.0)];
-            for &(a, sa) in &ends {
-                let Some(a) = a else { continue };
-                for &(b, sb) in &ends {
-                    let Some(b) = b else { continue };
-                    for (p, qp) in q.iter().enumerate() {
-                        for (c, qc) in q.iter().enumerate() {
-                            let (row, col) = (2 * a + p, 2 * b + c);
-                            if (upper && row <= col) || (!upper && row >= col) {
-                                t.push((row, col, w * sa * sb * qp * qc));
-                            }
-                        }
-                    }
+        for (row, &w) in self.rows.iter().zip(weights) {
+            for (i, j, v) in row.normal_entries() {
+                if (upper && i <= j) || (!upper && i >= j) {
+                    t.push((i, j, w * v));
                 }
             }
         }

@@ -76,6 +76,11 @@ pub struct Solution {
     pub certificate: Option<crate::exact::Certificate>,
 }
 
+/// `|v|_∞` (0 for an empty vector; NaN entries are dropped, so callers check finiteness).
+pub(crate) fn inf_norm(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
 /// Computes the KKT residuals of `(θ̃, λ̃)`.
 pub fn kkt_residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> Kkt {
     // `f64::max` drops NaN: a point with a non-finite entry must not read as a solution.
@@ -86,7 +91,7 @@ pub fn kkt_residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> Kkt {
             complementarity: f64::INFINITY,
         };
     }
-    let inf = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let inf = inf_norm;
     let primal = theta.iter().fold(0.0f64, |m, &t| m.max(-t));
     let kt: Vec<f64> = theta.iter().map(|t| problem.kappa * t).collect();
     let w: Vec<f64> = (0..theta.len())

@@ -99,7 +99,7 @@ pub fn numerical_rank(problem: &Problem) -> Result<NumericRank, String> {
     normalize(&mut x);
     let mut lambda_max = 0.0;
     for _ in 0..40 {
-        let y = problem.rt_mul(&r_mul(problem, &x));
+        let y = problem.rt_mul(&problem.r_mul(&x));
         lambda_max = dot(&x, &y);
         x = y;
         if normalize(&mut x) == 0.0 {
@@ -143,7 +143,7 @@ pub fn numerical_rank(problem: &Problem) -> Result<NumericRank, String> {
             return Err("inverse iteration produced non-finite values".into());
         }
         x = next;
-        let s = norm(&r_mul(problem, &x));
+        let s = norm(&problem.r_mul(&x));
         // Two digits are plenty to compare with a tolerance many decades below.
         let settled = k >= 4 && (sigma - s).abs() <= 1e-2 * s;
         sigma = s;
@@ -160,23 +160,6 @@ pub fn numerical_rank(problem: &Problem) -> Result<NumericRank, String> {
         full: sigma > RANK_TOLERANCE * sigma_max,
         vector: x,
     })
-}
-
-fn r_mul(problem: &Problem, z: &[f64]) -> Vec<f64> {
-    problem
-        .rows
-        .iter()
-        .map(|r| {
-            let mut t = 0.0;
-            if let Some(k) = r.to {
-                t += r.q.x * z[2 * k] + r.q.y * z[2 * k + 1];
-            }
-            if let Some(k) = r.from {
-                t -= r.q.x * z[2 * k] + r.q.y * z[2 * k + 1];
-            }
-            t
-        })
-        .collect()
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
