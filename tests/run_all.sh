@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Every test of granet, Rust and Python, from a fresh clone: the README's test command and what
-# .ci/run calls. Installs what it needs (crates through cargo, Python packages into .venv).
+# Every test of granet, Rust and Python, and the fixed-seed property campaign, from a fresh
+# clone: the README's test command and all that .ci/run calls. Installs what it needs (crates through cargo, Python packages into .venv).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -15,3 +15,29 @@ python -m pip install --quiet pytest hypothesis matplotlib networkx mypy numpy
 python -m pip install --quiet .
 python -m pytest -q tests/python
 python -m mypy.stubtest granet._core
+
+# A fixed-seed property campaign (granet fuzz, docs/FINDINGS.md): 200 scenes that satisfy every
+# hypothesis by construction, each solved in exact mode. The campaign itself takes about a
+# second on 2 cores (the release build before it, about a minute from a warm target/).
+# These 200 scenes are known to satisfy the conclusion, so any conclusion failure, solver/KKT
+# failure or scene that does not run is a regression of granet and fails CI; the shrunk
+# counterexample is left in target/fuzz-ci for `granet run`. (Findings about the paper come from
+# the exploratory campaigns of docs/FINDINGS.md, which report and never fail.)
+cargo build --release --features cli
+rm -rf target/fuzz-ci
+started=$(date +%s)
+./target/release/granet fuzz --cases 200 --seed 1 --out target/fuzz-ci --json > target/fuzz-ci.json
+echo "fuzz campaign: $(( $(date +%s) - started )) s"
+python3 - target/fuzz-ci.json <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1]))
+bad = {k: c[k] for k in ("conclusion_failures", "solver_failures", "errors") if c[k]}
+held = all(t["failed"] == 0 for t in c["hypotheses"].values())
+print(f"fuzz: {c['cases']} cases, seed {c['seed']}, d = {c['d']:.0e} spacings, "
+      f"{c['conclusion_failures']} conclusion failures, {c['solver_failures']} solver failures")
+if c["cases"] != 200 or bad or not held:
+    print("fuzz campaign regressed:", bad or "a hypothesis failed on a regular scene")
+    for ce in c["counterexamples"]:
+        print("  counterexample:", ce["scene"], ce["failed"])
+    sys.exit(1)
+PY
