@@ -54,8 +54,8 @@ use proptest::prelude::*;
 
 use crate::checks::construct::{regular_scene, MAX_JITTER, WALL_MOTION};
 use crate::scene::{
-    ContactRule, ContactsSpec, Delta, Effects, GroupSpec, ModelSpec, Outputs, PackingSpec, Scene,
-    Side, SolveSettings,
+    ContactsSpec, Delta, Effects, GroupSpec, ModelSpec, Outputs, PackingSpec, Scene, Side,
+    SolveSettings,
 };
 
 /// The names of the hypotheses, as in the `hypotheses` report and `granet fuzz --drop`.
@@ -551,7 +551,13 @@ impl TriangleParams {
                 group(label, vec![k], [s * dx, s * dy])
             })
             .collect();
-        let mut scene = explicit_scene(particles, edges, groups, self.d * 2.0 * a, self.seed);
+        let mut scene = crate::checks::construct::explicit_scene(
+            particles,
+            edges,
+            groups,
+            self.d * 2.0 * a,
+            self.seed,
+        );
         scene.name = Some(format!(
             "triangle a={} apex={:?} eighths={:?} seed={} d={:.3e}",
             self.radius, self.apex, self.eighths, self.seed, self.d
@@ -887,39 +893,4 @@ fn group(name: &str, ids: Vec<usize>, translate: [f64; 2]) -> GroupSpec {
 
 fn name(scene: &Scene) -> String {
     scene.name.clone().unwrap_or_default()
-}
-
-fn explicit_scene(
-    particles: Vec<[f64; 3]>,
-    edges: Vec<[usize; 2]>,
-    groups: Vec<GroupSpec>,
-    d: f64,
-    seed: u64,
-) -> Scene {
-    Scene {
-        name: None,
-        packing: PackingSpec {
-            particles: Some(particles),
-            generator: None,
-        },
-        contacts: ContactsSpec {
-            rule: ContactRule::Explicit,
-            edges: Some(edges),
-            ..ContactsSpec::default()
-        },
-        groups,
-        model: ModelSpec {
-            d,
-            delta: Delta::Uniform {
-                uniform: [0.5, 1.0],
-                seed,
-            },
-        },
-        effects: Effects::default(),
-        solve: SolveSettings::default(),
-        outputs: Outputs {
-            hypotheses: true,
-            ..Outputs::default()
-        },
-    }
 }

@@ -56,8 +56,10 @@ fn clarabel_steps_end_at_the_one_step_answer() {
     assert_eq!(stepped.report.steps.as_ref().unwrap().len(), 4);
 }
 
-/// Intermediate steps are real solves: at half the motion the elongations are not half the
-/// final ones (the pre-stress does not scale), yet each step is a KKT point of its own problem.
+/// Each step is a verified KKT point of its own fraction of the motion, and when the active
+/// set fixes every displacement (rank of the active rows 2n) and is the same at both fractions,
+/// `θ̃_A = 0` gives `z(f) = f z(1)`: the half step is the full answer halved, which is why the
+/// warm start extrapolates `z`.
 #[test]
 fn each_step_solves_its_own_fraction() {
     let scene = small_box(8, 8);
@@ -69,7 +71,23 @@ fn each_step_solves_its_own_fraction() {
     assert!(a.certificate.verified && b.certificate.verified);
     let kkt = granet::solve::kkt_residuals(&half, &a.theta, &a.lambda);
     assert!(kkt.primal <= 1e-12 && kkt.dual <= 1e-12, "{kkt:?}");
-    assert!(a.theta.iter().zip(&half.a_scaled).any(|(t, _)| *t != 0.0));
+    let active = |t: &[f64], l: &[f64]| -> Vec<bool> {
+        t.iter()
+            .zip(l)
+            .map(|(t, l)| *l > 0.0 || t.abs() <= 1e-12)
+            .collect()
+    };
+    assert_eq!(a.certificate.rank, Some(problem.unknowns()));
+    assert_eq!(active(&a.theta, &a.lambda), active(&b.theta, &b.lambda));
+    let off = a
+        .theta
+        .iter()
+        .zip(&b.theta)
+        .fold(0.0f64, |m, (x, y)| m.max((x - 0.5 * y).abs()));
+    assert!(
+        off <= 1e-12,
+        "the half step differs from the full answer halved by {off:e}"
+    );
 }
 
 /// `steps = 0` is bad input naming the field.

@@ -170,8 +170,23 @@ pub fn regular_scene(
             [c * e, -s * e],
         ),
     ];
-    let scene = Scene {
-        name: Some(format!("regular {nx}x{ny}")),
+    let mut scene = explicit_scene(particles, edges, groups, d, seed);
+    scene.name = Some(format!("regular {nx}x{ny}"));
+    scene.validate()?;
+    Ok(scene)
+}
+
+/// A scene with every datum explicit: the particles, the edges (rule `explicit`), the groups,
+/// `d` with `δ` uniform in `[1/2, 1]` from `seed`, and the hypotheses report on. Not validated.
+pub fn explicit_scene(
+    particles: Vec<[f64; 3]>,
+    edges: Vec<[usize; 2]>,
+    groups: Vec<GroupSpec>,
+    d: f64,
+    seed: u64,
+) -> Scene {
+    Scene {
+        name: None,
         packing: PackingSpec {
             particles: Some(particles),
             generator: None,
@@ -195,9 +210,7 @@ pub fn regular_scene(
             hypotheses: true,
             ..Outputs::default()
         },
-    };
-    scene.validate()?;
-    Ok(scene)
+    }
 }
 
 /// `x` rounded to `bits` significant bits.
