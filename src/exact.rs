@@ -38,10 +38,9 @@
 //! [`solve`] and [`polish`] start from any `(z, λ)`: the previous load step's answer (the
 //! pipeline extrapolates `z` to the new fraction of the motion) or an interior-point solution.
 
-use faer::sparse::linalg::solvers::Llt;
 use serde::{Deserialize, Serialize};
 
-use crate::normal::{preconditioned_cg, refined_solve, Factorizer};
+use crate::normal::{preconditioned_cg, refined_solve, Factor, Factorizer};
 use crate::problem::Problem;
 use crate::solve::inf_norm as inf;
 use crate::solve::{kkt_residuals, Kkt, Solution, Status};
@@ -474,7 +473,7 @@ fn augmented_lagrangian(
     let mut sigma = sigma_start;
     let mut steps = 0usize;
     let mut outer = 0usize;
-    let mut cached: Option<(Vec<bool>, f64, Llt<usize, f64>)> = None;
+    let mut cached: Option<(Vec<bool>, f64, Factor)> = None;
     let mut detail = String::from("iteration cap reached");
     let mut verified = false;
     let mut last_primal = f64::INFINITY;

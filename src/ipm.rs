@@ -16,7 +16,7 @@
 //! shift (see [`crate::normal::Factorizer::factor`]), which only changes the step, not the
 //! residuals that decide convergence.
 
-use crate::normal::{solve_with, Factorizer};
+use crate::normal::Factorizer;
 use crate::problem::Problem;
 use crate::solve::inf_norm as inf;
 
@@ -191,7 +191,7 @@ pub fn solve(
                 .collect();
             let rt = problem.rt_mul(&rows);
             let rhs: Vec<f64> = (0..nz).map(|k| -w * rd[k] - rt[k]).collect();
-            let dz = solve_with(&llt, &rhs);
+            let dz = llt.solve(&rhs);
             let rdz = problem.r_mul(&dz);
             let ds: Vec<f64> = (0..m).map(|r| rdz[r] + w * rp[r]).collect();
             let dl: Vec<f64> = (0..m)

@@ -67,6 +67,7 @@ pub mod fuzz;
 pub mod graph;
 pub mod ipm;
 pub mod normal;
+pub mod ordering;
 pub mod output;
 pub mod packing;
 pub mod pipeline;

@@ -3,14 +3,21 @@
 //!
 //! The interior-point method ([`crate::ipm`]) and the exact mode ([`crate::exact`]) factor a
 //! matrix `Σ_r w_r R_rᵀR_r` with new weights at every step; the pattern never changes, so the
-//! pattern is built once (`O(E log E)`), refilled in `O(E)`, and faer's symbolic analysis (AMD
-//! ordering, supernodal or simplicial as faer decides) is reused by every numeric factorization.
+//! pattern is built once (`O(E log E)`), refilled in `O(E)`, and faer's symbolic analysis (with
+//! the fill-reducing ordering of [`crate::ordering`], supernodal or simplicial as faer decides)
+//! is reused by every numeric factorization.
 
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use std::sync::Arc;
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering,
+};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::Side;
+use faer::{Conj, MatMut, Side};
 
+use crate::ordering::{unknown_permutation, Ordering};
 use crate::problem::Problem;
 
 /// The lower triangle of `Σ_r w_r R_rᵀR_r + τ I` with a fixed pattern: assembled once, refilled
@@ -132,37 +139,114 @@ impl NormalMatrix {
     }
 }
 
+/// The parallelism of the factorizations and solves: sequential, unless the environment
+/// variable `GRANET_THREADS` asks for more threads. On the 2-core machine this was measured on
+/// (`granet bench ordering`, one process per setting), faer's rayon parallelism made every
+/// factorization slower: at N = 10⁶ (hex, nested dissection) 16.4 s against 8.6 s sequential,
+/// at N = 10⁵ 0.48 s against 0.37 s, and the whole `granet run` at N = 10⁴ 2.3 s against 1.5 s
+/// (the threads spend their time in `sched_yield` on the small supernodes).
+pub fn parallelism() -> faer::Par {
+    static PAR: std::sync::OnceLock<faer::Par> = std::sync::OnceLock::new();
+    *PAR.get_or_init(|| {
+        match std::env::var("GRANET_THREADS")
+            .ok()
+            .and_then(|v| v.trim().parse::<usize>().ok())
+        {
+            Some(n) if n > 1 => faer::Par::rayon(n),
+            _ => faer::Par::Seq,
+        }
+    })
+}
+
+/// A numeric Cholesky factor `P A Pᵀ = L Lᵀ` of the normal matrix.
+#[derive(Clone)]
+pub struct Factor {
+    symbolic: Arc<SymbolicCholesky<usize>>,
+    values: Vec<f64>,
+}
+
+impl Factor {
+    /// Solves `A x = rhs`.
+    pub fn solve(&self, rhs: &[f64]) -> Vec<f64> {
+        let mut x = rhs.to_vec();
+        if x.is_empty() {
+            return x;
+        }
+        let par = parallelism();
+        let mut buffer = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(1, par));
+        let n = x.len();
+        LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(&mut x, n, 1),
+            par,
+            MemStack::new(&mut buffer),
+        );
+        x
+    }
+
+    /// Stored entries of `L` (its fill).
+    pub fn factor_entries(&self) -> usize {
+        self.values.len()
+    }
+}
+
 /// Numeric Cholesky factorizations sharing one symbolic analysis.
 pub struct Factorizer {
     matrix: NormalMatrix,
-    symbolic: Option<SymbolicLlt<usize>>,
+    ordering: Ordering,
+    permutation: Option<(Vec<usize>, Vec<usize>)>,
+    symbolic: Option<Arc<SymbolicCholesky<usize>>>,
     /// Numeric factorizations done.
     pub count: usize,
 }
 
 impl Factorizer {
-    /// The pattern of `problem`; the symbolic analysis happens at the first factorization.
+    /// The pattern of `problem` with the default ordering (nested dissection); the symbolic
+    /// analysis happens at the first factorization.
     pub fn new(problem: &Problem) -> Self {
+        Self::with_ordering(problem, Ordering::default())
+    }
+
+    /// The pattern of `problem` with the fill-reducing `ordering`.
+    pub fn with_ordering(problem: &Problem, ordering: Ordering) -> Self {
         Factorizer {
             matrix: NormalMatrix::new(problem),
+            ordering,
+            permutation: unknown_permutation(problem, ordering),
             symbolic: None,
             count: 0,
         }
     }
 
+    /// The symbolic analysis (done on first use).
+    fn symbolic(&mut self) -> Result<Arc<SymbolicCholesky<usize>>, String> {
+        if self.symbolic.is_none() {
+            let ordering = match &self.permutation {
+                Some((forward, inverse)) => SymmetricOrdering::Custom(
+                    faer::perm::PermRef::new_checked(forward, inverse, forward.len()),
+                ),
+                None if self.ordering == Ordering::Amd => SymmetricOrdering::Amd,
+                None => SymmetricOrdering::Identity,
+            };
+            let s = factorize_symbolic_cholesky(
+                self.matrix.symbolic(),
+                Side::Lower,
+                ordering,
+                Default::default(),
+            )
+            .map_err(|e| format!("symbolic Cholesky failed: {e:?}"))?;
+            self.symbolic = Some(Arc::new(s));
+        }
+        Ok(self.symbolic.clone().expect("set above"))
+    }
+
     /// Factors `Σ_r w_r R_rᵀR_r`. When that is not numerically positive definite (rank
     /// `R < 2n`, or rounding in nearly singular directions) a diagonal shift, growing from
     /// `1e-13` of the largest diagonal entry, is added and reported.
-    pub fn factor(&mut self, weights: &[f64]) -> Result<(Llt<usize, f64>, f64), String> {
+    pub fn factor(&mut self, weights: &[f64]) -> Result<(Factor, f64), String> {
         if self.matrix.size == 0 {
             return Err("nothing to factor".into());
         }
-        if self.symbolic.is_none() {
-            let s = SymbolicLlt::try_new(self.matrix.symbolic(), Side::Lower)
-                .map_err(|e| format!("symbolic Cholesky failed: {e:?}"))?;
-            self.symbolic = Some(s);
-        }
-        let symbolic = self.symbolic.clone().expect("set above");
         self.matrix.fill(weights, 0.0);
         let top = self.matrix.max_diagonal().max(f64::MIN_POSITIVE);
         let mut shift = 0.0;
@@ -171,22 +255,45 @@ impl Factorizer {
                 shift = top * 1e-13 * 100f64.powi(attempt - 1);
                 self.matrix.fill(weights, shift);
             }
-            self.count += 1;
-            if let Ok(llt) =
-                Llt::try_new_with_symbolic(symbolic.clone(), self.matrix.matrix(), Side::Lower)
-            {
-                return Ok((llt, shift));
+            if let Ok(factor) = self.factor_current() {
+                return Ok((factor, shift));
             }
         }
         Err("the Newton matrix is not positive definite even with a diagonal shift".into())
     }
-}
 
-/// Solves `L Lᵀ x = rhs`.
-pub fn solve_with(llt: &Llt<usize, f64>, rhs: &[f64]) -> Vec<f64> {
-    let b = faer::Col::<f64>::from_fn(rhs.len(), |i| rhs[i]);
-    let x = llt.solve(&b);
-    (0..rhs.len()).map(|i| x[i]).collect()
+    /// Factors `Σ_r w_r R_rᵀR_r + shift I` once, without retrying.
+    pub fn factor_shifted(&mut self, weights: &[f64], shift: f64) -> Result<Factor, String> {
+        if self.matrix.size == 0 {
+            return Err("nothing to factor".into());
+        }
+        self.matrix.fill(weights, shift);
+        self.factor_current()
+            .map_err(|_| "the matrix is not numerically positive definite".to_string())
+    }
+
+    fn factor_current(&mut self) -> Result<Factor, String> {
+        let symbolic = self.symbolic()?;
+        self.count += 1;
+        let par = parallelism();
+        let mut values = vec![0.0; symbolic.len_val()];
+        let mut buffer = MemBuffer::try_new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+        )
+        .map_err(|_| "out of memory for the Cholesky workspace".to_string())?;
+        symbolic
+            .factorize_numeric_llt(
+                &mut values,
+                self.matrix.matrix(),
+                Side::Lower,
+                LltRegularization::default(),
+                par,
+                MemStack::new(&mut buffer),
+                Default::default(),
+            )
+            .map_err(|e| format!("{e:?}"))?;
+        Ok(Factor { symbolic, values })
+    }
 }
 
 /// Solves `Σ_r w_r R_rᵀR_r x = rhs` with the factor `llt` of that matrix (or of a slightly
@@ -195,13 +302,13 @@ pub fn solve_with(llt: &Llt<usize, f64>, rhs: &[f64]) -> Vec<f64> {
 /// refinement round costs two triangular solves, not a factorization.
 pub fn refined_solve(
     problem: &Problem,
-    llt: &Llt<usize, f64>,
+    llt: &Factor,
     weights: &[f64],
     rhs: &[f64],
     steps: usize,
 ) -> Vec<f64> {
     let norm = crate::solve::inf_norm;
-    let mut x = solve_with(llt, rhs);
+    let mut x = llt.solve(rhs);
     let target = 1e-14 * norm(rhs);
     for _ in 0..steps {
         let rx = problem.r_mul(&x);
@@ -211,7 +318,7 @@ pub fn refined_solve(
         if norm(&residual) <= target {
             break;
         }
-        let c = solve_with(llt, &residual);
+        let c = llt.solve(&residual);
         for (xi, ci) in x.iter_mut().zip(&c) {
             *xi += ci;
         }
@@ -227,7 +334,7 @@ pub fn refined_solve(
 /// `max_iterations` do not reach `tolerance` (relative to `rhs`).
 pub fn preconditioned_cg(
     problem: &Problem,
-    llt: &Llt<usize, f64>,
+    llt: &Factor,
     weights: &[f64],
     rhs: &[f64],
     max_iterations: usize,
@@ -241,10 +348,10 @@ pub fn preconditioned_cg(
         problem.rt_mul(&wrx)
     };
     let target = tolerance * norm(rhs);
-    let mut x = solve_with(llt, rhs);
+    let mut x = llt.solve(rhs);
     let hx = apply(&x);
     let mut r: Vec<f64> = rhs.iter().zip(&hx).map(|(b, h)| b - h).collect();
-    let mut zr = solve_with(llt, &r);
+    let mut zr = llt.solve(&r);
     let mut p = zr.clone();
     let mut rz = dot(&r, &zr);
     for _ in 0..=max_iterations {
@@ -261,7 +368,7 @@ pub fn preconditioned_cg(
             x[k] += alpha * p[k];
             r[k] -= alpha * hp[k];
         }
-        zr = solve_with(llt, &r);
+        zr = llt.solve(&r);
         let next = dot(&r, &zr);
         let beta = next / rz;
         rz = next;
@@ -270,4 +377,60 @@ pub fn preconditioned_cg(
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Built, Scene};
+
+    fn hex_box(side: usize) -> Problem {
+        let mut scene = Scene::default_scene();
+        if let Some(crate::scene::Generator::Hex { nx, ny, .. }) = &mut scene.packing.generator {
+            *nx = side;
+            *ny = side;
+        }
+        Built::new(&scene).unwrap().assemble(&scene)
+    }
+
+    /// Both orderings solve `RᵀR x = b` to rounding, and nested dissection stores no more of
+    /// `L` than AMD (measured at N = 10⁴: 1.53 against 1.60 million entries; at N = 10⁶, 283
+    /// against 403 million, `granet bench ordering`).
+    #[test]
+    fn nested_dissection_solves_alike_with_less_fill_than_amd() {
+        let p = hex_box(100);
+        let weights = vec![1.0; p.rows.len()];
+        let b: Vec<f64> = (0..p.unknowns()).map(|k| (k % 7) as f64 - 3.0).collect();
+        let mut solutions = Vec::new();
+        let mut fill = Vec::new();
+        for ordering in [Ordering::NestedDissection, Ordering::Amd] {
+            let factor = Factorizer::with_ordering(&p, ordering)
+                .factor_shifted(&weights, 0.0)
+                .unwrap();
+            let x = factor.solve(&b);
+            let hx = p.rt_mul(&p.r_mul(&x));
+            let residual = hx
+                .iter()
+                .zip(&b)
+                .fold(0.0f64, |m, (h, v)| m.max((h - v).abs()));
+            assert!(residual <= 1e-10, "{ordering:?}: residual {residual:.1e}");
+            solutions.push(x);
+            fill.push(factor.factor_entries());
+        }
+        let difference = solutions[0]
+            .iter()
+            .zip(&solutions[1])
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        let size = crate::solve::inf_norm(&solutions[1]);
+        assert!(
+            difference <= 1e-8 * size,
+            "the orderings disagree by {difference:.1e}"
+        );
+        assert!(
+            fill[0] <= fill[1],
+            "nested dissection {} against AMD {}",
+            fill[0],
+            fill[1]
+        );
+    }
 }

@@ -96,6 +96,9 @@ pub struct Problem {
     pub particles: usize,
     /// Number of interior particles `n` (unknowns: `2n`).
     pub interior: usize,
+    /// The centre of each interior particle, in interior order (what the fill-reducing
+    /// ordering of [`crate::ordering`] cuts along).
+    pub positions: Vec<Vector2<f64>>,
     /// `q_e` for every edge.
     pub directions: Vec<Vector2<f64>>,
     /// The rows of `R` (edges with an interior end), in edge order.
@@ -180,6 +183,11 @@ impl Problem {
         Problem {
             particles: packing.len(),
             interior: boundary.interior.len(),
+            positions: boundary
+                .interior
+                .iter()
+                .map(|&i| packing.centres[i].coords)
+                .collect(),
             directions,
             rows,
             row_of_edge,

@@ -17,11 +17,9 @@
 //! The lifted form is the default; the reduced form is the fallback when the lifted one ends
 //! with reduced accuracy.
 
-use faer::linalg::solvers::Solve;
-use faer::sparse::{SparseColMat, Triplet};
-use faer::Side;
 use serde::Serialize;
 
+use crate::normal::Factorizer;
 use crate::problem::{csc_from_triplets, Problem};
 use crate::scene::{QpForm, SolveSettings};
 
@@ -376,21 +374,14 @@ pub fn normal_solve(problem: &Problem, rhs: &[f64]) -> Result<Vec<f64>, String> 
     if nz == 0 {
         return Ok(Vec::new());
     }
-    let triplets: Vec<Triplet<usize, usize, f64>> = problem
-        .normal_triplets(false)
-        .into_iter()
-        .map(|(i, j, v)| Triplet::new(i, j, v))
-        .collect();
-    let k = SparseColMat::<usize, f64>::try_new_from_triplets(nz, nz, &triplets)
-        .map_err(|e| format!("cannot assemble RᵀR: {e:?}"))?;
-    let llt = k.sp_cholesky(Side::Lower).map_err(|_| {
-        "RᵀR is not positive definite: the network is not rigid (rank R < 2n), \
-         so the unconstrained minimizer is not unique"
-            .to_string()
-    })?;
-    let b = faer::Col::<f64>::from_fn(nz, |i| rhs[i]);
-    let x = llt.solve(&b);
-    let x: Vec<f64> = (0..nz).map(|i| x[i]).collect();
+    let factor = Factorizer::new(problem)
+        .factor_shifted(&vec![1.0; problem.rows.len()], 0.0)
+        .map_err(|_| {
+            "RᵀR is not positive definite: the network is not rigid (rank R < 2n), \
+             so the unconstrained minimizer is not unique"
+                .to_string()
+        })?;
+    let x = factor.solve(rhs);
     if x.iter().any(|v| !v.is_finite()) {
         return Err("the Cholesky solve of RᵀR produced non-finite values".into());
     }

@@ -9,6 +9,8 @@ use granet::{Error, Scene};
 
 #[path = "granet/bench.rs"]
 mod bench;
+#[path = "granet/ordering_bench.rs"]
+mod ordering_bench;
 
 #[derive(Parser)]
 #[command(
@@ -168,6 +170,16 @@ enum BenchCommand {
         /// Also draw seconds against elongation error into this .svg file.
         #[arg(long)]
         plot: Option<PathBuf>,
+    },
+    /// The Cholesky factor of RᵀR under nested dissection against AMD: fill, factorization and
+    /// solve seconds, residual, on hex and disordered shear boxes.
+    Ordering {
+        /// Print the rows as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Particle counts (comma-separated).
+        #[arg(long, value_delimiter = ',', default_value = "10000,100000")]
+        sizes: Vec<usize>,
     },
 }
 
@@ -335,6 +347,28 @@ fn main() -> ExitCode {
                     plot,
                 },
         } => bench_accuracy(*json, sizes, methods, plot.as_ref()),
+        Command::Bench {
+            which: BenchCommand::Ordering { json, sizes },
+        } => {
+            if sizes.iter().any(|&n| n < 16) {
+                Err(Error::Field {
+                    field: "--sizes".into(),
+                    message: "each size must be at least 16".into(),
+                })
+            } else {
+                ordering_bench::ordering(sizes).map(|rows| {
+                    if *json {
+                        println!(
+                            "{}",
+                            serde_json::to_string_pretty(&rows).expect("the rows serialize")
+                        );
+                    } else {
+                        print!("{}", ordering_bench::format_rows(&rows));
+                    }
+                    true
+                })
+            }
+        }
         Command::Stress {
             cases,
             seed,

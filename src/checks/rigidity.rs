@@ -4,15 +4,13 @@
 
 use std::collections::VecDeque;
 
-use faer::linalg::solvers::Solve;
-use faer::sparse::{SparseColMat, Triplet};
-use faer::Side;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::{json, Value};
 
 use super::{fails, holds, list, LIST_LIMIT};
 use crate::graph::ContactGraph;
+use crate::normal::Factorizer;
 use crate::output::Check;
 use crate::pipeline::Built;
 use crate::problem::Problem;
@@ -119,26 +117,16 @@ pub fn numerical_rank(problem: &Problem) -> Result<NumericRank, String> {
         });
     }
     let shift = RANK_SHIFT * lambda_max;
-    let mut triplets: Vec<Triplet<usize, usize, f64>> = problem
-        .normal_triplets(false)
-        .into_iter()
-        .map(|(i, j, v)| Triplet::new(i, j, v))
-        .collect();
-    triplets.extend((0..nz).map(|i| Triplet::new(i, i, shift)));
-    let m = SparseColMat::<usize, f64>::try_new_from_triplets(nz, nz, &triplets)
-        .map_err(|e| format!("cannot assemble RᵀR: {e:?}"))?;
-    let llt = m
-        .sp_cholesky(Side::Lower)
-        .map_err(|e| format!("the Cholesky factorization of RᵀR + μI failed: {e:?}"))?;
+    let llt = Factorizer::new(problem)
+        .factor_shifted(&vec![1.0; problem.rows.len()], shift)
+        .map_err(|e| format!("the Cholesky factorization of RᵀR + μI failed: {e}"))?;
     let mut x: Vec<f64> = (0..nz).map(|_| rng.random::<f64>() - 0.5).collect();
     normalize(&mut x);
     let mut sigma = f64::INFINITY;
     let mut iterations = 0;
     for k in 1..=MAX_INVERSE_ITERATIONS {
         iterations = k;
-        let b = faer::Col::<f64>::from_fn(nz, |i| x[i]);
-        let y = llt.solve(&b);
-        let mut next: Vec<f64> = (0..nz).map(|i| y[i]).collect();
+        let mut next = llt.solve(&x);
         if !next.iter().all(|v| v.is_finite()) || normalize(&mut next) == 0.0 {
             return Err("inverse iteration produced non-finite values".into());
         }
