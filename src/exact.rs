@@ -98,7 +98,8 @@ pub struct Certificate {
     pub factorizations: usize,
     /// `max(|θ_A|_∞, max(-θ))`, relative to the wall-motion scale.
     pub primal: f64,
-    /// `max(|Rᵀ(κθ - δ - λ)|_∞, max(-λ))`, relative to the largest term.
+    /// `max(|Rᵀ(κθ - δ - λ)|_∞, max(-λ))`, relative to the largest of `|Rᵀκθ|_∞`, `|Rᵀδ|_∞`,
+    /// `|Rᵀλ|_∞` and 1 (`solve::stationarity_scale`).
     pub dual: f64,
     /// `max_e |θ_e λ_e|`, relative.
     pub complementarity: f64,
@@ -492,10 +493,8 @@ fn augmented_lagrangian(
             let p = sub.multiplier(&theta);
             let w = sub.row_gradient(&theta, &p);
             let g = problem.rt_mul(&w);
-            let term = 1.0f64
-                .max(kappa * inf(&theta))
-                .max(inf(&problem.delta_scaled))
-                .max(inf(&p));
+            let kt: Vec<f64> = theta.iter().map(|t| kappa * t).collect();
+            let term = crate::solve::stationarity_scale(problem, &kt, &p);
             let norm = inf(&g);
             // Converged, or at the rounding floor (the gradient no longer halves with a
             // reused factor: every further step is noise).

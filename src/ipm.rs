@@ -135,10 +135,8 @@ pub fn solve(
         let rd = problem.rt_mul(&rd_rows);
         let rp: Vec<f64> = (0..m).map(|r| theta[r] - s[r]).collect();
         let mu = s.iter().zip(lambda.iter()).map(|(a, b)| a * b).sum::<f64>() / m.max(1) as f64;
-        let term = 1.0f64
-            .max(kappa * inf(&theta))
-            .max(inf(delta))
-            .max(inf(lambda));
+        let kt: Vec<f64> = theta.iter().map(|t| kappa * t).collect();
+        let term = crate::solve::stationarity_scale(problem, &kt, lambda);
         let primal = inf(&rp) / 1.0f64.max(inf(&theta));
         let dual = inf(&rd) / term;
         // The duality gap sᵀλ relative to the objective, as clarabel measures it, so that one

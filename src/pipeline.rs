@@ -366,7 +366,8 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     })
 }
 
-/// clarabel; in exact mode the exact solver ([`crate::exact::solve`]), and when that cannot
+/// The solver of `[solve] solver` (by default granet's interior point, then clarabel if that
+/// does not converge); in exact mode the exact solver ([`crate::exact::solve`]), and when that cannot
 /// verify its answer, clarabel at a hundredth of the tolerance and the exact polish from
 /// clarabel's point.
 /// Returns the solution and the seconds of each sub-stage.
@@ -383,6 +384,23 @@ fn solve_constrained(
             crate::scene::Solver::Ipm => timed(&mut parts, "solve.ipm", || {
                 solve::solve_ipm(problem, settings)
             }),
+            crate::scene::Solver::Auto => {
+                let first = timed(&mut parts, "solve.ipm", || {
+                    solve::solve_ipm(problem, settings)
+                });
+                if first.status == Status::Optimal {
+                    first
+                } else {
+                    let mut second = timed(&mut parts, "solve.clarabel", || {
+                        solve::solve_qp(problem, settings)
+                    });
+                    second.detail = format!(
+                        "{} (after granet's interior point: {})",
+                        second.detail, first.detail
+                    );
+                    second
+                }
+            }
         };
         return (solution, parts);
     }

@@ -289,12 +289,15 @@ impl PyScene {
         let mut scene = self.inner.clone();
         if let Some(name) = solver {
             scene.solve.solver = match name {
+                "auto" => crate::scene::Solver::Auto,
                 "clarabel" => crate::scene::Solver::Clarabel,
                 "ipm" => crate::scene::Solver::Ipm,
                 other => {
                     return Err(to_py_err(Error::Field {
                         field: "solve.solver".into(),
-                        message: format!("unknown solver {other:?}: use \"clarabel\" or \"ipm\""),
+                        message: format!(
+                            "unknown solver {other:?}: use \"auto\", \"clarabel\" or \"ipm\""
+                        ),
                     }))
                 }
             };

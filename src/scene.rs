@@ -341,8 +341,12 @@ fn one_line(message: &str) -> String {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Solver {
-    /// clarabel-rs on the lifted or reduced form (the default).
+    /// granet's interior point first and, when it does not converge (a stall, an empty
+    /// constraint set, the iteration cap), clarabel on the same problem, whose answer (or
+    /// certificate of infeasibility) is then reported (the default).
     #[default]
+    Auto,
+    /// clarabel-rs on the lifted or reduced form.
     Clarabel,
     /// granet's own primal-dual interior point on the normal equations `Rᵀ W R`
     /// ([`crate::ipm`]): one `2n × 2n` Cholesky per iteration with the symbolic part done once.

@@ -79,6 +79,20 @@ pub(crate) fn inf_norm(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
 
+/// The scale of the stationarity residual `Rᵀ(κθ̃ − δ̃ − λ̃)`: the largest of its three terms
+/// taken one by one, `max(1, |Rᵀκθ̃|_∞, |Rᵀδ̃|_∞, |Rᵀλ̃|_∞)`, as clarabel measures its dual
+/// residual. Not `|λ̃|_∞`: when the active rows carry a self-stress with positive entries the
+/// optimal multipliers are unbounded along it, an interior point's λ̃ drifts there, and a
+/// residual relative to `|λ̃|_∞` then hides stationarity errors that move the displacements
+/// (seen: a perfect lattice with uniform δ, rotated, off by 8e-4 of the wall scale at every
+/// tolerance); `Rᵀλ̃` does not grow along a self-stress.
+pub(crate) fn stationarity_scale(problem: &Problem, kt: &[f64], lambda: &[f64]) -> f64 {
+    1.0f64
+        .max(inf_norm(&problem.rt_mul(kt)))
+        .max(inf_norm(&problem.rt_mul(&problem.delta_scaled)))
+        .max(inf_norm(&problem.rt_mul(lambda)))
+}
+
 /// Computes the KKT residuals of `(θ̃, λ̃)`.
 pub fn kkt_residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> Kkt {
     // `f64::max` drops NaN: a point with a non-finite entry must not read as a solution.
@@ -96,10 +110,7 @@ pub fn kkt_residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> Kkt {
         .map(|r| kt[r] - problem.delta_scaled[r] - lambda[r])
         .collect();
     let stationarity = inf(&problem.rt_mul(&w));
-    let term = 1.0f64
-        .max(inf(&kt))
-        .max(inf(&problem.delta_scaled))
-        .max(inf(lambda));
+    let term = stationarity_scale(problem, &kt, lambda);
     let negative = lambda.iter().fold(0.0f64, |m, &l| m.max(-l));
     let comp = theta
         .iter()

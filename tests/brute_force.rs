@@ -786,12 +786,16 @@ fn regression_scenes_agree_at_tolerance_1e_14() {
 /// stops after 9 iterations with `AlmostSolved` at tolerance 1e-12 and 1e-14 on this scene;
 /// The lifted form alone ends `AlmostSolved` at 1e-12 with the answer off by 5.7e-2 wall scales
 /// on contact 3; `solve_qp` then tries the reduced form, which solves it at every tolerance.
+/// (The default solver, granet's interior point first, is compared too.)
 #[test]
 fn tighter_tolerance_never_degrades_the_answer() {
     let mut scene = almost_solved_scene();
     for tolerance in [1e-10, 1e-12, 1e-14] {
         scene.solve.tolerance = tolerance;
         let label = format!("almost_solved at tolerance {tolerance:e}");
+        compare(&scene, &label, &mut Tally::default()).unwrap();
+        let mut scene = scene.clone();
+        scene.solve.solver = granet::scene::Solver::Clarabel;
         compare(&scene, &label, &mut Tally::default()).unwrap();
         let out = solve(&scene);
         let own = out.report.solver.as_ref().unwrap();

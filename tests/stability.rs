@@ -623,6 +623,11 @@ fn every_group_rotated_alike() {
 fn uniform_delta_on_a_perfect_lattice() {
     let mut scene = hex_box(8, 8, 0.0, 0.0, 0);
     scene.model.delta = Delta::Constant(0.75);
+    // The walls leave no strictly feasible point here (some contacts are at θ = 0 for every
+    // admissible motion), so the optimal multipliers are unbounded along a self-stress: on the
+    // rotated copies granet's interior point diverges and `auto` falls back to clarabel. The
+    // invariance check compares one solver with itself, so this case asks for clarabel.
+    scene.solve.solver = granet::scene::Solver::Clarabel;
     scene.outputs.hypotheses = true;
     let out = check_case("uniform δ, perfect lattice", &scene, Expect::default());
     let h = out.report.hypotheses.as_ref().unwrap();
@@ -706,37 +711,49 @@ fn sliver_triangles() {
         let edges = scene.contacts.edges.clone().unwrap();
         assert!(edges.contains(&[p, l]) && edges.contains(&[p, r]) && edges.contains(&[r, l]));
         squeeze_onto_line(&mut scene, p, l, r, h);
-        // At h = 1e-7 the sliver disk has a near-mechanism (u ≈ 8e4 wall scales). The exact
-        // mode verifies (residuals ~1e-17), and there clarabel's answer is off at one contact
-        // by more than its state can bear: θ̃ = 5e-4 with λ̃ = 0.88 (called solid) where the
-        // verified answer has θ̃ = 1.3e-3, λ̃ = 0 — clarabel's residuals are relative to
-        // |θ̃|∞ ≈ 8e4, which hides it. So the referee is not asked to agree at h = 1e-7; the
-        // test below pins the exact answer there.
+        // At h = 1e-7 the sliver disk has a near-mechanism (u ≈ 8e4 wall scales) and its two
+        // nearly collinear contacts carry λ̃ ~ 1/h: computing Rᵀλ̃ alone rounds at ~1e-9 of
+        // its terms, and the best answers (clarabel's; granet's interior point stalls there and
+        // `auto` falls back) have stationarity residuals 1e-8 to 2e-7 relative to
+        // `max(1, |Rᵀκθ̃|, |Rᵀδ̃|, |Rᵀλ̃|)`. (Measured relative to |λ̃|∞, as the residuals
+        // once were, the exact mode "verified" an answer here that differed from clarabel's at
+        // one contact; relative to the data it does not verify, and neither answer is
+        // certified.) So the bound is 1e-6 at h = 1e-7 and the referee is not asked there.
         check_case(
             &format!("sliver, height {h:e}"),
             &scene,
             Expect {
                 referee: h > 1e-6,
+                kkt: if h > 1e-6 { 1e-7 } else { 1e-6 },
                 ..Expect::default()
             },
         );
     }
 }
 
-/// The sliver of height 1e-7 in exact mode: verified, every contact decided, residuals at
-/// rounding (the case where clarabel at 1e-10 misreads one contact, see `sliver_triangles`).
+/// The sliver of height 1e-7 in exact mode: the returned answer is the best the route found
+/// (clarabel's when nothing verifies), with residuals at the sliver's rounding level; a
+/// verified certificate decides every contact, an unverified one says why at each step.
 #[test]
-fn sliver_exact_mode_verifies() {
+fn sliver_exact_mode_reports_what_it_verified() {
     let mut scene = hex_box(8, 8, 0.05, 0.0, 0);
     squeeze_onto_line(&mut scene, 27, 36, 35, 1e-7);
     scene.solve.exact = true;
     let out = solve(&scene);
+    assert_eq!(out.report.status, "optimal");
+    assert_kkt(&out, 1e-6);
     let certificate = &out.report.solver.as_ref().unwrap().certificate;
-    assert!(certificate.verified, "{certificate:?}");
-    assert_kkt(&out, 1e-9);
-    assert!(states_of(&out.report)
-        .iter()
-        .all(|s| s == "solid" || s == "broken"));
+    if certificate.verified {
+        assert!(states_of(&out.report)
+            .iter()
+            .all(|s| s == "solid" || s == "broken"));
+    } else {
+        let detail = certificate.detail.as_deref().unwrap_or("");
+        assert!(
+            detail.contains("cold start") && detail.contains("from clarabel"),
+            "{detail}"
+        );
+    }
 }
 
 /// Radius ratios 1:1000: radii only enter the scale fallback, A3, the touching rule and the

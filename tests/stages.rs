@@ -56,7 +56,7 @@ fn check_runs_build_and_checks_only() {
 }
 
 #[test]
-fn a_default_run_has_no_checks_stage_and_solves_with_clarabel() {
+fn a_default_run_has_no_checks_stage_and_solves_with_the_interior_point() {
     let report = granet::run(&small()).expect("run");
     assert_eq!(report.status, "optimal");
     assert_in_order(
@@ -65,12 +65,31 @@ fn a_default_run_has_no_checks_stage_and_solves_with_clarabel() {
     );
     let n = names(&report);
     assert!(!n.contains(&"checks"), "{n:?}");
+    // `solver = "auto"`: granet's interior point converges here, so clarabel never runs.
     assert!(
-        n.contains(&"solve.clarabel") && !n.contains(&"solve.cholesky"),
+        n.contains(&"solve.ipm")
+            && !n.contains(&"solve.clarabel")
+            && !n.contains(&"solve.cholesky"),
+        "{n:?}"
+    );
+    assert_eq!(report.solver.as_ref().unwrap().name, "ipm");
+    assert!(report.hypotheses.is_none());
+}
+
+/// `solver = "auto"` on an empty constraint set: granet's interior point does not converge
+/// (it certifies nothing), clarabel runs after it and its Farkas certificate says `infeasible`.
+#[test]
+fn auto_falls_back_to_clarabel_when_the_interior_point_does_not_converge() {
+    let report = granet::run(&squeeze_scene(0.02)).expect("not bad input");
+    assert_eq!(report.status, "infeasible");
+    let n = names(&report);
+    let ipm = n.iter().position(|s| *s == "solve.ipm");
+    let clarabel = n.iter().position(|s| *s == "solve.clarabel");
+    assert!(
+        matches!((ipm, clarabel), (Some(a), Some(b)) if a < b),
         "{n:?}"
     );
     assert_eq!(report.solver.as_ref().unwrap().name, "clarabel");
-    assert!(report.hypotheses.is_none());
 }
 
 #[test]
@@ -305,7 +324,7 @@ fn result_json_has_the_contract_fields() {
     }
     assert!(json["energy"].is_f64());
     let solver = &json["solver"];
-    assert_eq!(solver["name"], "clarabel");
+    assert_eq!(solver["name"], "ipm");
     assert!(solver["iterations"].is_u64());
     assert_eq!(solver["tolerance"], 1e-10);
     for key in ["primal", "dual", "complementarity"] {

@@ -525,9 +525,10 @@ class Scene:
             Identify the active set and verify a KKT certificate (reported in
             ``result.solver["certificate"]``); default: the scene's ``[solve] exact``. A build
             without the exact mode raises :class:`UnsupportedError` for ``True``.
-        solver : {"clarabel", "ipm"}, optional
-            The interior point of a non-exact solve: clarabel, or granet's own on the normal
-            equations (faster per iteration); default: the scene's ``[solve] solver``.
+        solver : {"auto", "clarabel", "ipm"}, optional
+            The interior point of a non-exact solve: granet's own on the normal equations
+            (``"ipm"``, faster), clarabel, or ``"auto"`` (granet's, then clarabel when it does
+            not converge); default: the scene's ``[solve] solver`` (``"auto"``).
 
         Returns
         -------

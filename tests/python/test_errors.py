@@ -265,9 +265,11 @@ def test_solver_choice_and_agreement() -> None:
     """granet's interior point (solver="ipm") and clarabel agree on the displacements; an
     unknown solver name is a ValueError naming the field."""
     scene = granet.Scene.hex(6, 6, jitter=0.05, lift=0.02)
-    a = scene.solve(tolerance=1e-10)
+    a = scene.solve(tolerance=1e-10, solver="clarabel")
     b = scene.solve(tolerance=1e-10, solver="ipm")
     assert a.solver["name"] == "clarabel" and b.solver["name"] == "ipm"
+    # The default ("auto") is granet's interior point when it converges, as here.
+    assert scene.solve(tolerance=1e-10).solver["name"] == "ipm"
     assert "solve.ipm" in b.stages
     scale = float(np.abs(a.displacements).max())
     assert float(np.abs(a.displacements - b.displacements).max()) <= 1e-5 * scale

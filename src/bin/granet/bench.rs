@@ -131,6 +131,7 @@ fn run_child(exe: &Path, scene: &Scene, dir: &Path, tag: &str) -> Result<Child, 
 fn variant(base: &Scene, method: &str, tolerance: Option<f64>) -> Scene {
     let mut scene = base.clone();
     scene.solve.exact = method == "exact";
+    // The rows name the solver that answers; `auto` is not a row of its own.
     scene.solve.solver = if method == "ipm" {
         Solver::Ipm
     } else {
