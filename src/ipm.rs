@@ -254,6 +254,7 @@ pub fn solve(
             detail = "the step length fell to zero".into();
             break;
         }
+        factorizer.recycle(llt);
         for k in 0..nz {
             z[k] += alpha * dz[k];
         }

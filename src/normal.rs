@@ -196,6 +196,11 @@ pub struct Factorizer {
     ordering: Ordering,
     permutation: Option<(Vec<usize>, Vec<usize>)>,
     symbolic: Option<Arc<SymbolicCholesky<usize>>>,
+    /// The values of a factor handed back with [`Factorizer::recycle`], and the numeric
+    /// workspace: reused, because allocating `L` afresh made every factorization fault in its
+    /// pages (15 % of a whole N = 10⁵ run in page faults and zeroing, `perf`).
+    spare: Option<Vec<f64>>,
+    workspace: Option<MemBuffer>,
     /// Numeric factorizations done.
     pub count: usize,
 }
@@ -214,6 +219,8 @@ impl Factorizer {
             ordering,
             permutation: unknown_permutation(problem, ordering),
             symbolic: None,
+            spare: None,
+            workspace: None,
             count: 0,
         }
     }
@@ -272,27 +279,50 @@ impl Factorizer {
             .map_err(|_| "the matrix is not numerically positive definite".to_string())
     }
 
+    /// Hands a factor that is no longer needed back, so that the next factorization reuses its
+    /// memory.
+    pub fn recycle(&mut self, factor: Factor) {
+        self.spare = Some(factor.values);
+    }
+
     fn factor_current(&mut self) -> Result<Factor, String> {
         let symbolic = self.symbolic()?;
         self.count += 1;
         let par = parallelism();
-        let mut values = vec![0.0; symbolic.len_val()];
-        let mut buffer = MemBuffer::try_new(
-            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
-        )
-        .map_err(|_| "out of memory for the Cholesky workspace".to_string())?;
-        symbolic
+        let len = symbolic.len_val();
+        // faer zeroes the values itself; a fresh buffer only needs the right length.
+        let mut values = match self.spare.take() {
+            Some(v) if v.len() == len => v,
+            _ => vec![0.0; len],
+        };
+        if self.workspace.is_none() {
+            self.workspace = Some(
+                MemBuffer::try_new(
+                    symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+                )
+                .map_err(|_| "out of memory for the Cholesky workspace".to_string())?,
+            );
+        }
+        let workspace = self.workspace.as_mut().expect("set above");
+        let outcome = symbolic
             .factorize_numeric_llt(
                 &mut values,
                 self.matrix.matrix(),
                 Side::Lower,
                 LltRegularization::default(),
                 par,
-                MemStack::new(&mut buffer),
+                MemStack::new(workspace),
                 Default::default(),
             )
-            .map_err(|e| format!("{e:?}"))?;
-        Ok(Factor { symbolic, values })
+            .map(|_| ())
+            .map_err(|e| format!("{e:?}"));
+        match outcome {
+            Ok(()) => Ok(Factor { symbolic, values }),
+            Err(e) => {
+                self.spare = Some(values);
+                Err(e)
+            }
+        }
     }
 }
 
