@@ -1,7 +1,7 @@
 """The same scene solved the way a Python user would without granet, timed beside `granet run`.
 
     python benches/baseline_cvxpy.py [--n 16384] [--granet target/release/granet] [--exact]
-                                     [--solver clarabel|ipm]
+                                     [--solver auto|clarabel|ipm]
 
 Writes one scene file (a dilatant shear box with every particle, group and δ explicit, so that
 both sides read the same data), then times, each as a whole process from reading the file:
@@ -9,7 +9,8 @@ both sides read the same data), then times, each as a whole process from reading
 - the baseline: tomllib, scipy.spatial.Delaunay for the contact graph, scipy.sparse for the
   rigidity matrix, cvxpy with the CLARABEL solver for the QP (the scaled objective of MODEL.md,
   as a careful user would write it), contact states from θ;
-- `granet run SCENE --out RESULT.json` (clarabel, `--solver ipm` granet's interior point, or
+- `granet run SCENE --out RESULT.json` (the default `auto`: granet's interior point, then
+  clarabel if it does not converge; `--solver clarabel` or `ipm` for one of them; or
   `--exact` the exact mode).
 
 Prints both times, their ratio and how far the two answers differ (displacements over the wall
@@ -28,7 +29,7 @@ import time
 from pathlib import Path
 
 
-def write_scene(path: Path, n: int, exact: bool, solver: str = "clarabel", seed: int = 3) -> None:
+def write_scene(path: Path, n: int, exact: bool, solver: str = "auto", seed: int = 3) -> None:
     """A jittered hex shear box of about `n` disks, every datum explicit."""
     import numpy as np
 
@@ -160,7 +161,9 @@ def main() -> int:
     ap.add_argument("--n", type=int, default=16384)
     ap.add_argument("--granet", default="target/release/granet")
     ap.add_argument("--exact", action="store_true", help="granet in exact mode")
-    ap.add_argument("--solver", choices=["clarabel", "ipm"], default="clarabel", help="granet's [solve] solver")
+    ap.add_argument(
+        "--solver", choices=["auto", "clarabel", "ipm"], default="auto", help="granet's [solve] solver"
+    )
     args = ap.parse_args()
     import numpy as np
 
