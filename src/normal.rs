@@ -20,8 +20,9 @@ use faer::{Conj, MatMut, Side};
 use crate::ordering::{unknown_permutation, Ordering};
 use crate::problem::Problem;
 
-/// The lower triangle of `Σ_r w_r R_rᵀR_r + τ I` with a fixed pattern: assembled once, refilled
-/// in `O(E)` for new weights.
+/// The upper triangle of `Σ_r w_r R_rᵀR_r + τ I` with a fixed pattern, assembled once (in the
+/// fill-reducing order, so that faer factors it without permuting it at every factorization)
+/// and refilled in `O(E)` for new weights.
 pub struct NormalMatrix {
     size: usize,
     col_ptr: Vec<usize>,
@@ -35,18 +36,22 @@ pub struct NormalMatrix {
 }
 
 impl NormalMatrix {
-    /// The pattern of `RᵀR` (with its whole diagonal) for `problem`.
+    /// The pattern of `RᵀR` (with its whole diagonal) for `problem`, with the unknowns
+    /// renumbered by `inverse` when given (unknown `u` becomes `inverse[u]`), so that a
+    /// factorization in that order needs no permutation of its own.
     ///
     /// # Runtime
     /// `O(E log E)`.
-    pub fn new(problem: &Problem) -> Self {
+    pub fn new(problem: &Problem, inverse: Option<&[usize]>) -> Self {
         let size = problem.unknowns();
+        let map = |u: usize| inverse.map_or(u, |p| p[u]);
         // (column, row, owner row of R, coefficient); the diagonal with owner usize::MAX.
         let mut t: Vec<(usize, usize, usize, f64)> =
             Vec::with_capacity(10 * problem.rows.len() + size);
         for (r, row) in problem.rows.iter().enumerate() {
             for (i, j, v) in row.normal_entries() {
-                if i >= j {
+                let (i, j) = (map(i), map(j));
+                if i <= j {
                     t.push((j, i, r, v));
                 }
             }
@@ -74,7 +79,7 @@ impl NormalMatrix {
             if owner == usize::MAX {
                 diagonal[c] = position[k];
             } else {
-                debug_assert!(i >= c);
+                debug_assert!(i <= c);
                 per_row[owner].push((position[k], v));
             }
         }
@@ -162,16 +167,22 @@ pub fn parallelism() -> faer::Par {
 #[derive(Clone)]
 pub struct Factor {
     symbolic: Arc<SymbolicCholesky<usize>>,
+    /// `P` when the matrix was assembled in the permuted order (`forward[k]` is the unknown
+    /// numbered `k`); `None` when faer permutes itself (AMD).
+    forward: Option<Arc<Vec<usize>>>,
     values: Vec<f64>,
 }
 
 impl Factor {
     /// Solves `A x = rhs`.
     pub fn solve(&self, rhs: &[f64]) -> Vec<f64> {
-        let mut x = rhs.to_vec();
-        if x.is_empty() {
-            return x;
+        if rhs.is_empty() {
+            return Vec::new();
         }
+        let mut x: Vec<f64> = match &self.forward {
+            Some(forward) => forward.iter().map(|&u| rhs[u]).collect(),
+            None => rhs.to_vec(),
+        };
         let par = parallelism();
         let mut buffer = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(1, par));
         let n = x.len();
@@ -181,7 +192,16 @@ impl Factor {
             par,
             MemStack::new(&mut buffer),
         );
-        x
+        match &self.forward {
+            Some(forward) => {
+                let mut out = vec![0.0; n];
+                for (k, &u) in forward.iter().enumerate() {
+                    out[u] = x[k];
+                }
+                out
+            }
+            None => x,
+        }
     }
 
     /// Stored entries of `L` (its fill).
@@ -194,7 +214,8 @@ impl Factor {
 pub struct Factorizer {
     matrix: NormalMatrix,
     ordering: Ordering,
-    permutation: Option<(Vec<usize>, Vec<usize>)>,
+    /// The nested-dissection order the matrix is assembled in (`None` for AMD).
+    forward: Option<Arc<Vec<usize>>>,
     symbolic: Option<Arc<SymbolicCholesky<usize>>>,
     /// The values of a factor handed back with [`Factorizer::recycle`], and the numeric
     /// workspace: reused, because allocating `L` afresh made every factorization fault in its
@@ -214,10 +235,12 @@ impl Factorizer {
 
     /// The pattern of `problem` with the fill-reducing `ordering`.
     pub fn with_ordering(problem: &Problem, ordering: Ordering) -> Self {
+        let permutation = unknown_permutation(problem, ordering);
+        let matrix = NormalMatrix::new(problem, permutation.as_ref().map(|(_, inv)| &inv[..]));
         Factorizer {
-            matrix: NormalMatrix::new(problem),
+            matrix,
             ordering,
-            permutation: unknown_permutation(problem, ordering),
+            forward: permutation.map(|(forward, _)| Arc::new(forward)),
             symbolic: None,
             spare: None,
             workspace: None,
@@ -228,16 +251,14 @@ impl Factorizer {
     /// The symbolic analysis (done on first use).
     fn symbolic(&mut self) -> Result<Arc<SymbolicCholesky<usize>>, String> {
         if self.symbolic.is_none() {
-            let ordering = match &self.permutation {
-                Some((forward, inverse)) => SymmetricOrdering::Custom(
-                    faer::perm::PermRef::new_checked(forward, inverse, forward.len()),
-                ),
-                None if self.ordering == Ordering::Amd => SymmetricOrdering::Amd,
-                None => SymmetricOrdering::Identity,
+            // Nested dissection: the matrix is already in that order.
+            let ordering = match self.ordering {
+                Ordering::Amd => SymmetricOrdering::Amd,
+                Ordering::NestedDissection => SymmetricOrdering::Identity,
             };
             let s = factorize_symbolic_cholesky(
                 self.matrix.symbolic(),
-                Side::Lower,
+                Side::Upper,
                 ordering,
                 Default::default(),
             )
@@ -308,7 +329,7 @@ impl Factorizer {
             .factorize_numeric_llt(
                 &mut values,
                 self.matrix.matrix(),
-                Side::Lower,
+                Side::Upper,
                 LltRegularization::default(),
                 par,
                 MemStack::new(workspace),
@@ -317,7 +338,11 @@ impl Factorizer {
             .map(|_| ())
             .map_err(|e| format!("{e:?}"));
         match outcome {
-            Ok(()) => Ok(Factor { symbolic, values }),
+            Ok(()) => Ok(Factor {
+                symbolic,
+                forward: self.forward.clone(),
+                values,
+            }),
             Err(e) => {
                 self.spare = Some(values);
                 Err(e)

@@ -367,8 +367,8 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
 }
 
 /// The solver of `[solve] solver` (by default granet's interior point, then clarabel if that
-/// does not converge); in exact mode the exact solver ([`crate::exact::solve`]), and when that cannot
-/// verify its answer, clarabel at a hundredth of the tolerance and the exact polish from
+/// does not converge); in exact mode the exact solver ([`crate::exact::solve`]), and when that
+/// cannot verify its answer, clarabel at a hundredth of the tolerance and the exact polish from
 /// clarabel's point.
 /// Returns the solution and the seconds of each sub-stage.
 fn solve_constrained(
