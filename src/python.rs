@@ -395,6 +395,7 @@ impl PyOutcome {
             "solver": r.solver,
             "theorem": r.theorem,
             "hypotheses": r.hypotheses,
+            "warnings": r.warnings,
         })
         .to_string()
     }

@@ -631,6 +631,14 @@ class Result:
         return theorem
 
     @property
+    def warnings(self) -> list[str]:
+        """Tolerances that decided something about the input, one message each (for example
+        a boundary edge the walls shorten by less than the boundary-feasibility tolerance,
+        accepted as unchanged and named)."""
+        warnings: list[str] = self._meta["warnings"]
+        return warnings
+
+    @property
     def hypotheses(self) -> Optional[dict[str, Any]]:
         """The hypotheses report when the scene asked for it (``outputs.hypotheses``)."""
         hypotheses: Optional[dict[str, Any]] = self._meta["hypotheses"]

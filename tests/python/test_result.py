@@ -141,3 +141,32 @@ def test_solve_releases_the_gil() -> None:
     # interpreter's 5 ms switch interval at its ends).
     inside = [t for t in ticks if start + 0.02 < t < end - 0.02]
     assert len(inside) > 100
+
+
+def test_warnings_name_the_edge_the_feasibility_tolerance_accepted() -> None:
+    """The hex ring of the Rust stability suite with wall disk 2 moved so that ring edge (1, 2)
+    shortens by 1e-15 of the wall-motion scale: accepted as unchanged, and the result says so
+    (the same warning as the result JSON); without the shortening there is no warning."""
+    particles = [[0.0, 0.0, 0.5]] + [
+        [float(np.cos(np.pi * k / 3)), float(np.sin(np.pi * k / 3)), 0.5] for k in range(6)
+    ]
+    edges = [[0, k] for k in range(1, 7)] + [[1, 2], [2, 3], [3, 4], [4, 5], [5, 6], [1, 6]]
+    q = np.subtract(particles[2][:2], particles[1][:2])
+    q /= np.hypot(*q)
+
+    def ring(shortening: float) -> granet.Scene:
+        g2 = (q[1] - shortening * q[0], -q[0] - shortening * q[1])
+        groups = [
+            {"name": f"b{k}", "particles": [k], "translate": g2 if k == 2 else (0.0, 0.0)}
+            for k in range(1, 7)
+        ]
+        return granet.Scene.from_arrays(
+            particles, groups, d=1.0, delta=0.75, rule="explicit", edges=edges
+        )
+
+    shortened = ring(1e-15).solve()
+    assert shortened.status == "optimal"
+    assert len(shortened.warnings) == 1, shortened.warnings
+    assert "(1, 2)" in shortened.warnings[0]
+    assert shortened.warnings == json.loads(shortened.to_json())["warnings"]
+    assert ring(0.0).solve().warnings == []
