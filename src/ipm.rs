@@ -221,7 +221,11 @@ pub fn solve(
             if alpha >= 0.999 {
                 break;
             }
-            let trial = (1.5 * alpha).min(1.0);
+            // The trial step doubles the current one (Gondzio's aspiration). Measured against
+            // 1.5 α: 101 iterations against 117 at N = 10⁵ (58.8 s against 61.7 s whole run,
+            // more correctors kept), 51 against 55 on the hex 10⁴ box, 59 against 60 on the
+            // disordered one; `α + 0.2` gave 54 and 59.
+            let trial = (2.0 * alpha).min(1.0);
             let target = centring * mu;
             let t: Vec<f64> = (0..m)
                 .map(|r| {
