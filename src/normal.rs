@@ -149,7 +149,8 @@ impl NormalMatrix {
 /// (`granet bench ordering`, one process per setting), faer's rayon parallelism made every
 /// factorization slower: at N = 10⁶ (hex, nested dissection) 16.4 s against 8.6 s sequential,
 /// at N = 10⁵ 0.48 s against 0.37 s, and the whole `granet run` at N = 10⁴ 2.3 s against 1.5 s
-/// (the threads spend their time in `sched_yield` on the small supernodes).
+/// (the threads spend their time in `sched_yield` on the small supernodes). Compare with
+/// `GRANET_THREADS=2 granet bench ordering` against `granet bench ordering`.
 pub fn parallelism() -> faer::Par {
     static PAR: std::sync::OnceLock<faer::Par> = std::sync::OnceLock::new();
     *PAR.get_or_init(|| {
@@ -437,16 +438,7 @@ pub fn preconditioned_cg(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Built, Scene};
-
-    fn hex_box(side: usize) -> Problem {
-        let mut scene = Scene::default_scene();
-        if let Some(crate::scene::Generator::Hex { nx, ny, .. }) = &mut scene.packing.generator {
-            *nx = side;
-            *ny = side;
-        }
-        Built::new(&scene).unwrap().assemble(&scene)
-    }
+    use crate::ordering::tests::problem as hex_box;
 
     /// Both orderings solve `RᵀR x = b` to rounding, and nested dissection stores no more of
     /// `L` than AMD (measured at N = 10⁴: 1.53 against 1.60 million entries; at N = 10⁶, 283

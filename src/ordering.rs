@@ -17,7 +17,7 @@ use nalgebra::Vector2;
 use crate::problem::Problem;
 
 /// Sub-graphs this small are numbered as they are. Measured at N = 10⁵ (`granet bench
-/// ordering`, hex): leaves of 8, 16, 48, 200 particles give 20.8, 20.9, 22.0, 29.8 million
+/// ordering --sizes 100000`, hex, rebuilt with each leaf size): leaves of 8, 16, 48, 200 particles give 20.8, 20.9, 22.0, 29.8 million
 /// factor entries and 0.37, 0.37, 0.45, 0.56 s per numeric factorization.
 const LEAF: usize = 16;
 
@@ -158,11 +158,12 @@ pub fn unknown_permutation(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::{Built, Scene};
 
-    fn problem(side: usize) -> Problem {
+    /// The default shear box with `side × side` particles, assembled.
+    pub(crate) fn problem(side: usize) -> Problem {
         let mut scene = Scene::default_scene();
         if let Some(crate::scene::Generator::Hex { nx, ny, .. }) = &mut scene.packing.generator {
             *nx = side;

@@ -288,19 +288,16 @@ impl PyScene {
     ) -> PyResult<PyOutcome> {
         let mut scene = self.inner.clone();
         if let Some(name) = solver {
-            scene.solve.solver = match name {
-                "auto" => crate::scene::Solver::Auto,
-                "clarabel" => crate::scene::Solver::Clarabel,
-                "ipm" => crate::scene::Solver::Ipm,
-                other => {
-                    return Err(to_py_err(Error::Field {
+            // The names of `[solve] solver`, from the one serde definition of `Solver`.
+            scene.solve.solver =
+                serde_json::from_value(serde_json::Value::from(name)).map_err(|_| {
+                    to_py_err(Error::Field {
                         field: "solve.solver".into(),
                         message: format!(
-                            "unknown solver {other:?}: use \"auto\", \"clarabel\" or \"ipm\""
+                            "unknown solver {name:?}: use \"auto\", \"clarabel\" or \"ipm\""
                         ),
-                    }))
-                }
-            };
+                    })
+                })?;
         }
         if let Some(t) = tolerance {
             scene.solve.tolerance = t;

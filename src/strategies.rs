@@ -556,8 +556,9 @@ impl TriangleParams {
             edges,
             groups,
             self.d * 2.0 * a,
-            self.seed,
+            crate::checks::construct::uniform_delta(self.seed),
         );
+        scene.outputs.hypotheses = true;
         scene.name = Some(format!(
             "triangle a={} apex={:?} eighths={:?} seed={} d={:.3e}",
             self.radius, self.apex, self.eighths, self.seed, self.d

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Every test of granet, Rust and Python, and the fixed-seed property campaign, from a fresh
-# clone: the README's test command and all that .ci/run calls. Installs what it needs (crates through cargo, Python packages into .venv).
+# clone: the README's test command and all that .ci/run calls. Installs what it needs (crates
+# through cargo, Python packages into .venv).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

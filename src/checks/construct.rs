@@ -170,20 +170,29 @@ pub fn regular_scene(
             [c * e, -s * e],
         ),
     ];
-    let mut scene = explicit_scene(particles, edges, groups, d, seed);
+    let mut scene = explicit_scene(particles, edges, groups, d, uniform_delta(seed));
     scene.name = Some(format!("regular {nx}x{ny}"));
+    scene.outputs.hypotheses = true;
     scene.validate()?;
     Ok(scene)
 }
 
+/// `δ` uniform in `[1/2, 1]`, drawn from `seed`.
+pub fn uniform_delta(seed: u64) -> Delta {
+    Delta::Uniform {
+        uniform: [0.5, 1.0],
+        seed,
+    }
+}
+
 /// A scene with every datum explicit: the particles, the edges (rule `explicit`), the groups,
-/// `d` with `δ` uniform in `[1/2, 1]` from `seed`, and the hypotheses report on. Not validated.
+/// `d` and `δ`; the default effects, solver settings and outputs. Not validated.
 pub fn explicit_scene(
     particles: Vec<[f64; 3]>,
     edges: Vec<[usize; 2]>,
     groups: Vec<GroupSpec>,
     d: f64,
-    seed: u64,
+    delta: Delta,
 ) -> Scene {
     Scene {
         name: None,
@@ -197,19 +206,10 @@ pub fn explicit_scene(
             ..ContactsSpec::default()
         },
         groups,
-        model: ModelSpec {
-            d,
-            delta: Delta::Uniform {
-                uniform: [0.5, 1.0],
-                seed,
-            },
-        },
+        model: ModelSpec { d, delta },
         effects: Effects::default(),
         solve: SolveSettings::default(),
-        outputs: Outputs {
-            hypotheses: true,
-            ..Outputs::default()
-        },
+        outputs: Outputs::default(),
     }
 }
 

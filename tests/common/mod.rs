@@ -8,10 +8,7 @@
 
 use std::path::PathBuf;
 
-use granet::scene::{
-    ContactRule, ContactsSpec, Delta, Effects, Generator, GroupSpec, ModelSpec, Outputs,
-    PackingSpec, SolveSettings,
-};
+use granet::scene::{ContactRule, ContactsSpec, Delta, Generator, GroupSpec, PackingSpec};
 use granet::{Outcome, Report, Scene};
 use nalgebra::{DMatrix, DVector};
 
@@ -27,26 +24,9 @@ pub fn explicit_scene(
     d: f64,
     delta: Delta,
 ) -> Scene {
-    Scene {
-        name: None,
-        packing: PackingSpec {
-            particles: Some(particles),
-            generator: None,
-        },
-        contacts: ContactsSpec {
-            rule: ContactRule::Explicit,
-            tolerance: 1e-6,
-            edges: Some(edges),
-        },
-        groups,
-        model: ModelSpec { d, delta },
-        effects: Effects::default(),
-        solve: SolveSettings {
-            tolerance: 1e-10,
-            ..SolveSettings::default()
-        },
-        outputs: Outputs::default(),
-    }
+    let mut scene = granet::checks::construct::explicit_scene(particles, edges, groups, d, delta);
+    scene.solve.tolerance = 1e-10;
+    scene
 }
 
 /// A group of `ids` that translates by `c` and does not rotate.
