@@ -4,13 +4,13 @@
 //! # Route
 //! For the scaled problem `min f(z) = 1/2 κ |θ|² - δ·θ`, `θ = R z + a >= 0`, multipliers
 //! `λ >= 0` ([`solve`]):
-//! 1. granet's interior point on the normal equations ([`crate::ipm`]) to a relative duality
-//!    gap of 1e-14, whatever its residuals (they stall at a rounding floor first), then the
-//!    *crossover*: the rows with `λ_r >= 10 θ_r` form the support guess `B`; when `R_B` has
-//!    full column rank, `θ_B = 0` alone fixes `z` (a least-squares correction of the interior
-//!    point with `R_BᵀR_B`), and the multiplier nearest the interior point that satisfies
-//!    stationarity comes from the same factor. Violated rows join `B`, rows with negative
-//!    multipliers leave, for a few rounds.
+//! 1. granet's interior point on the normal equations ([`crate::ipm`]) to a duality gap of
+//!    1e-10, then the *crossover*: the rows with `λ_r >= 10 θ_r` form the support guess `B`;
+//!    when `R_B` has full column rank, `θ_B = 0` alone fixes `z` (a least-squares correction of
+//!    the interior point with `R_BᵀR_B`), and the multiplier nearest the interior point that
+//!    satisfies stationarity comes from the same factor. Violated rows join `B`, rows with
+//!    negative multipliers leave, for a few rounds. If that does not verify, the interior point
+//!    is resumed to 1e-16 (the gap separates active from open rows) and the crossover retried.
 //! 2. Failing that, an augmented Lagrangian method from the interior point, whose subproblems
 //!
 //!    ```text
@@ -22,8 +22,6 @@
 //!    then `λ ← max(0, λ - σθ)`. At a fixed point `λ > 0 ⇒ θ = 0` and `λ = 0 ⇒ θ >= 0`: the KKT
 //!    conditions. Nothing here needs the active rows to be independent (rigid clusters give far
 //!    more active contacts than unknowns).
-//! 3. If neither verifies, the interior point is resumed to a gap of 1e-16 (fewer rows whose
-//!    `θ` and `λ` are both at the `√μ` level, so a sharper support guess) and 1–2 are retried.
 //!
 //! Every matrix factored has the pattern of `RᵀR`: faer's symbolic analysis is done once per
 //! contact network ([`crate::normal`]); an active-set guess that changed in few rows reuses the
@@ -59,15 +57,6 @@ pub const MAX_OUTER_ITERATIONS: usize = 60;
 /// Conjugate-gradient iterations with the previous factor as preconditioner before a new
 /// factorization is preferred.
 const CG_ITERATIONS: usize = 25;
-
-/// The relative duality gaps the cold route runs granet's interior point to, in turn, before
-/// the crossover and then the augmented Lagrangian method try its point ([`solve`]). Only the
-/// gap is asked for ([`crate::ipm::solve_to_gap`]): the crossover recomputes `z` and `λ`, and
-/// needs the gap to separate the active rows (`λ/s` large) from the open ones. Measured on the
-/// 10⁴ boxes: the disordered one verifies at 1e-14 after 71 iterations (5 factorizations of
-/// polish), where the route through residuals and gap below 1e-10 took 95; the hex 1,024 box
-/// only verifies at 1e-16.
-pub const INTERIOR_GAPS: [f64; 2] = [1e-14, 1e-16];
 
 /// Rounds of the crossover before the augmented Lagrangian method takes over.
 const CROSSOVER_ROUNDS: usize = 4;
@@ -255,11 +244,10 @@ fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usi
 /// Solves the problem exactly and verifies the answer: from `start` when given (the previous
 /// load step, an interior-point solution), else cold.
 ///
-/// Cold, the interior-point method on the normal equations ([`crate::ipm`]) runs to a duality
-/// gap of 1e-14 and the crossover tries its support, then the augmented Lagrangian method
-/// starts from its point; if neither verifies, the same again from a gap of 1e-16
-/// ([`INTERIOR_GAPS`]). Warm, the crossover and then the augmented Lagrangian method start from
-/// `start`, and the
+/// Cold, the interior-point method on the normal equations ([`crate::ipm`]) runs to 1e-10 and
+/// the crossover tries its support; if that does not verify, the interior point is resumed to
+/// 1e-16 and the crossover tried again, and last the augmented Lagrangian method starts from
+/// it. Warm, the crossover and then the augmented Lagrangian method start from `start`, and the
 /// cold route follows if neither verifies.
 ///
 /// # Examples
@@ -304,9 +292,8 @@ pub fn solve_with_factorizer(
     }
     let mut point = crate::ipm::Iterate::start(problem);
     let mut interior = 0;
-    let mut last = None;
-    for gap in INTERIOR_GAPS {
-        let run = crate::ipm::solve_to_gap(problem, &mut point, gap, 300, factorizer);
+    for tolerance in [1e-10, 1e-16] {
+        let run = crate::ipm::solve(problem, &mut point, tolerance, 300, factorizer);
         interior += run.iterations as usize;
         let from = Start {
             z: &point.z,
@@ -315,21 +302,22 @@ pub fn solve_with_factorizer(
         if let Some(answer) = crossover_answer(problem, from, factorizer) {
             return finish(answer, interior, factorizer.count - before, &notes);
         }
-        let answer = augmented_lagrangian(problem, Some(from), factorizer);
-        if answer.certificate.verified {
-            return finish(answer, interior, factorizer.count - before, &notes);
-        }
-        notes.push(format!(
-            "from the interior point at gap {gap:.0e}: crossover failed; augmented Lagrangian: {}",
-            answer.certificate.detail
-        ));
-        last = Some(answer);
         if !run.converged {
             notes.push(format!("interior point: {}", run.detail));
             break;
         }
     }
-    let answer = last.expect("INTERIOR_GAPS is not empty");
+    let from = Start {
+        z: &point.z,
+        lambda: &point.lambda,
+    };
+    let answer = augmented_lagrangian(problem, Some(from), factorizer);
+    if !answer.certificate.verified {
+        notes.push(format!(
+            "crossover failed; augmented Lagrangian: {}",
+            answer.certificate.detail
+        ));
+    }
     finish(answer, interior, factorizer.count - before, &notes)
 }
 

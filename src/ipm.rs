@@ -117,38 +117,6 @@ pub fn solve(
     max_iterations: u32,
     factorizer: &mut Factorizer,
 ) -> IpmOutcome {
-    run(problem, point, tolerance, false, max_iterations, factorizer)
-}
-
-/// Runs the interior-point method until the relative duality gap is below `gap`, whatever the
-/// residuals: the start of the exact mode's crossover, which recomputes `z` and `λ` and needs
-/// only the gap to separate active rows (`λ/s` large) from open ones. The stationarity residual
-/// of these degenerate problems stalls at a rounding floor of 1e-12 to 1e-9 (the weights `λ/s`
-/// span up to thirty decades) while the gap still falls: on the disordered 10⁴ box a gap of
-/// 1e-14 takes 70 iterations where residuals and gap below 1e-10 took 95
-/// (`granet bench accuracy`).
-///
-/// # Runtime
-/// As [`solve`].
-pub fn solve_to_gap(
-    problem: &Problem,
-    point: &mut Iterate,
-    gap: f64,
-    max_iterations: u32,
-    factorizer: &mut Factorizer,
-) -> IpmOutcome {
-    run(problem, point, gap, true, max_iterations, factorizer)
-}
-
-/// The loop of [`solve`] and [`solve_to_gap`].
-fn run(
-    problem: &Problem,
-    point: &mut Iterate,
-    tolerance: f64,
-    gap_only: bool,
-    max_iterations: u32,
-    factorizer: &mut Factorizer,
-) -> IpmOutcome {
     let m = problem.rows.len();
     let nz = problem.unknowns();
     let kappa = problem.kappa;
@@ -179,7 +147,7 @@ fn run(
         let gap = mu * m as f64 / 1.0f64.max(objective.abs());
         // The gap goes to the tolerance; the residuals stop at their rounding floor.
         let floor = tolerance.max(RESIDUAL_FLOOR);
-        if gap <= tolerance && (gap_only || (primal <= floor && dual <= floor)) {
+        if primal <= floor && dual <= floor && gap <= tolerance {
             converged = true;
             detail = "converged".into();
             break;
