@@ -6,7 +6,7 @@ The boxes are the default scene's (the embedded shear box) with `nx = ny = size`
 jitters 0.02, 0.05, 0.1 and 0.2, and polydispersity 0 and 0.2: 96 scenes with the default
 sizes, each solved in exact mode (`[solve] exact = true`) in its own process. Prints one line
 per feasible scene that does not verify, the verified count (infeasible scenes, whose empty
-constraint set clarabel certifies, are counted apart), and the median and largest number of
+constraint set clarabel certifies, and scenes rejected as bad input are counted apart), and the median and largest number of
 numeric factorizations of the verified ones, and the seconds of all solve stages. Standard
 library only.
 """
@@ -69,6 +69,7 @@ def main() -> int:
     factorizations = []
     solve_seconds = 0.0
     infeasible = 0
+    rejected = []
     total = 0
     started = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
@@ -88,6 +89,10 @@ def main() -> int:
                             text=True,
                         )
                         what = f"size {size}, seed {seed}, jitter {jitter}, polydispersity {poly}"
+                        if run.returncode == 2:
+                            # Bad input: the wall motions make boundary particles overlap.
+                            rejected.append(f"{what}: {run.stderr.strip()}")
+                            continue
                         if run.returncode not in (0, 1) or not out.exists():
                             failures.append(f"{what}: exit {run.returncode}: {run.stderr.strip()}")
                             continue
@@ -108,11 +113,15 @@ def main() -> int:
                                 f"{what}: status {report.get('status')}, "
                                 f"{certificate.get('detail', 'no certificate')}"
                             )
+    for line in rejected:
+        print("rejected:", line)
     for line in failures:
         print("not verified:", line)
-    verified = total - len(failures) - infeasible
+    feasible = total - infeasible - len(rejected)
+    verified = feasible - len(failures)
     print(
-        f"verified {verified} of {total - infeasible} feasible scenes, {infeasible} infeasible ({time.perf_counter() - started:.1f} s in all, "
+        f"verified {verified} of {feasible} feasible scenes, {infeasible} infeasible, "
+        f"{len(rejected)} rejected as bad input ({time.perf_counter() - started:.1f} s in all, "
         f"{solve_seconds:.1f} s in the solve stages)"
     )
     if factorizations:

@@ -5,11 +5,12 @@
 //! For the scaled problem `min f(z) = 1/2 κ |θ|² - δ·θ`, `θ = R z + a >= 0`, multipliers
 //! `λ >= 0` ([`solve`]):
 //! 1. granet's interior point on the normal equations ([`crate::ipm`]) to a duality gap of
-//!    1e-10, then the *crossover*: the rows with `λ_r >= 10 θ_r` form the support guess `B`;
+//!    1e-10, then the *crossover*: the rows with `λ_r >= ρ θ_r` form the support guess `B`;
 //!    when `R_B` has full column rank, `θ_B = 0` alone fixes `z` (a least-squares correction of
 //!    the interior point with `R_BᵀR_B`), and the multiplier nearest the interior point that
 //!    satisfies stationarity comes from the same factor. Violated rows join `B`, rows with
-//!    negative multipliers leave, for a few rounds. If that does not verify, the interior point
+//!    negative multipliers leave, for a few rounds; then the same from the next ratio
+//!    `ρ = 10, 10⁴, 10⁶, 10⁸` ([`SUPPORT_RATIOS`]). If that does not verify, the interior point
 //!    is resumed to 1e-16 (the gap separates active from open rows) and the crossover retried.
 //! 2. Failing that, an augmented Lagrangian method from the interior point, whose subproblems
 //!
@@ -61,10 +62,14 @@ const CG_ITERATIONS: usize = 25;
 /// Rounds of the crossover before the augmented Lagrangian method takes over.
 const CROSSOVER_ROUNDS: usize = 4;
 
-/// A row joins the crossover's support guess when `λ_r >= SUPPORT_RATIO θ_r` at the interior
-/// point: rows whose θ and λ are both at the `√μ` level (degenerate, or open by less than that)
-/// stay out, and the round that follows tells which of them must come in.
-const SUPPORT_RATIO: f64 = 10.0;
+/// A row joins the crossover's support guess when `λ_r >= ratio · θ_r` at the interior point,
+/// for each ratio in turn until one verifies. Rows whose θ and λ are both at the `√μ` level
+/// (degenerate, or open by less than that) are the ones the ratio decides: a low ratio takes
+/// them in and can make `θ_B = 0` inconsistent (rows open by ~1e-12 of the wall scale held
+/// shut), a high one leaves out rows that carry force. Measured at the interior point's gap of
+/// 1e-16: ratio 10 alone verified none of six unverified boxes of `benches/exact_sweep.py`
+/// (24² to 48²) nor the hex 10⁴ box; 10⁴, 10⁶ or 10⁸ verified each of them.
+pub const SUPPORT_RATIOS: [f64; 4] = [10.0, 1e4, 1e6, 1e8];
 
 /// The augmented Lagrangian penalty grows at most this much over its start: beyond it the
 /// gradient's rounding (`σ` times that of `θ`) exceeds the verification tolerance.
@@ -266,9 +271,9 @@ fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usi
 /// # Runtime
 /// One symbolic factorization, then numeric sparse Cholesky factorizations of `2n × 2n`
 /// matrices with the pattern of `RᵀR`: one per interior-point iteration (20–120 on these
-/// degenerate problems), one per crossover round, and one per augmented Lagrangian step with a
-/// new active-set guess (a guess that changed in few rows reuses the previous factor as a
-/// conjugate-gradient preconditioner). `O(E)` per line-search evaluation.
+/// degenerate problems), one per crossover round (at most 4 per support ratio), and one per
+/// augmented Lagrangian step with a new active-set guess (a guess that changed in few rows
+/// reuses the previous factor as a conjugate-gradient preconditioner). `O(E)` per line-search evaluation.
 pub fn solve(problem: &Problem, start: Option<Start<'_>>) -> Exact {
     let mut factorizer = Factorizer::new(problem);
     solve_with_factorizer(problem, start, &mut factorizer)
@@ -344,12 +349,13 @@ fn finish(mut answer: Exact, interior: usize, factorizations: usize, notes: &[St
     answer
 }
 
-/// The crossover from an interior point: the rows with `λ_r >= SUPPORT_RATIO θ_r` form the
-/// support guess `B`; when `R_B` has full column rank the constraints `θ_B = 0` alone fix `z`
-/// (a least-squares correction of the start with `R_BᵀR_B`), and the multiplier nearest the
-/// start that satisfies stationarity is `λ_B + R_B (R_BᵀR_B)⁻¹ (Rᵀ(κθ - δ) - R_Bᵀλ_B)`, with the
-/// same factor. Rows that come out violated join `B`, rows with negative multipliers leave it,
-/// for a few rounds. Returns `(z, λ, rounds)` of the first verified round.
+/// The crossover from an interior point: for each ratio `ρ` of [`SUPPORT_RATIOS`] in turn,
+/// the rows with `λ_r >= ρ θ_r` form the support guess `B`; when `R_B` has full column rank the
+/// constraints `θ_B = 0` alone fix `z` (a least-squares correction of the start with
+/// `R_BᵀR_B`), and the multiplier nearest the start that satisfies stationarity is
+/// `λ_B + R_B (R_BᵀR_B)⁻¹ (Rᵀ(κθ - δ) - R_Bᵀλ_B)`, with the same factor. Rows that come out
+/// violated join `B`, rows with negative multipliers leave it, for a few rounds. Returns
+/// `(z, λ, rounds)` of the first verified round (`rounds` counts those of every ratio tried).
 fn crossover(
     problem: &Problem,
     start: Start<'_>,
@@ -357,14 +363,46 @@ fn crossover(
 ) -> Option<(Vec<f64>, Vec<f64>, usize)> {
     let m = problem.rows.len();
     let theta0 = problem.theta(start.z);
-    let mut support: Vec<bool> = (0..m)
-        .map(|r| start.lambda[r] > 0.0 && start.lambda[r] >= SUPPORT_RATIO * theta0[r])
-        .collect();
-    for round in 1..=CROSSOVER_ROUNDS {
+    let mut tried: Vec<Vec<bool>> = Vec::new();
+    let mut rounds = 0;
+    for ratio in SUPPORT_RATIOS {
+        let support: Vec<bool> = (0..m)
+            .map(|r| start.lambda[r] > 0.0 && start.lambda[r] >= ratio * theta0[r])
+            .collect();
+        // A ratio that changes no row's side would repeat the last attempt.
+        if tried.contains(&support) {
+            continue;
+        }
+        tried.push(support.clone());
+        if let Some((z, lambda)) =
+            crossover_from(problem, start, &theta0, support, factorizer, &mut rounds)
+        {
+            return Some((z, lambda, rounds));
+        }
+    }
+    None
+}
+
+/// The rounds of [`crossover`] from one support guess: `(z, λ)` when a round verifies; each
+/// round (one numeric factorization) is counted in `rounds`.
+fn crossover_from(
+    problem: &Problem,
+    start: Start<'_>,
+    theta0: &[f64],
+    mut support: Vec<bool>,
+    factorizer: &mut Factorizer,
+    rounds: &mut usize,
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let m = problem.rows.len();
+    for _ in 0..CROSSOVER_ROUNDS {
+        *rounds += 1;
         let weights: Vec<f64> = support.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect();
-        let (llt, shift) = factorizer.factor(&weights).ok()?;
+        let Ok((llt, shift)) = factorizer.factor(&weights) else {
+            return None;
+        };
         if shift > 0.0 {
             // R_B is rank-deficient: θ_B = 0 does not fix z.
+            factorizer.recycle(llt);
             return None;
         }
         // A correction of the start, so that the solve's relative error stays on the small
@@ -382,6 +420,7 @@ fn crossover(
             })
             .collect();
         let c = refined_solve(problem, &llt, &weights, &problem.rt_mul(&w), 5);
+        factorizer.recycle(llt);
         let rc = problem.r_mul(&c);
         let lambda: Vec<f64> = (0..m)
             .map(|r| {
@@ -402,7 +441,7 @@ fn crossover(
             && kkt.dual <= VERIFY_TOLERANCE
             && kkt.complementarity <= VERIFY_TOLERANCE
         {
-            return Some((z, lambda, round));
+            return Some((z, lambda));
         }
         if negative.is_empty() && violated.is_empty() {
             return None;

@@ -104,6 +104,80 @@ fn exact_mode_verifies_small_boxes_and_agrees_with_clarabel() {
     }
 }
 
+/// Boxes on which the support guess `λ >= 10 θ` keeps rows shut that are open by ~1e-12 of the
+/// wall scale, so that `θ_B = 0` is inconsistent: before the crossover tried higher ratios
+/// (`exact::SUPPORT_RATIOS`) nothing verified them (found by `benches/exact_sweep.py`). Each
+/// verifies now by the crossover and decides every contact. Cross-checked with clarabel at
+/// 1e-12: the displacements agree, and so does every contact whose elongation is clear of
+/// clarabel's own residuals. Contacts open by less do not: on the 24² box contact (252, 275)
+/// is open by 2.5e-10 of the wall scale in the verified answer (granet's interior point at
+/// 1e-12 agrees: 2.6e-10, multiplier 1e-13), while clarabel, whose primal residual there is
+/// 1.4e-11, holds it shut with a multiplier of 1e-3 and reads it solid — a neighbouring problem
+/// within clarabel's residuals flips it.
+#[test]
+fn boxes_that_need_a_higher_support_ratio_verify() {
+    for (n, seed, jitter, poly) in [(24, 0, 0.05, 0.0), (24, 1, 0.02, 0.0), (32, 0, 0.1, 0.2)] {
+        let mut scene = small_box(n, n);
+        if let Some(granet::scene::Generator::Hex {
+            jitter: j,
+            seed: s,
+            polydispersity: p,
+            ..
+        }) = &mut scene.packing.generator
+        {
+            *j = jitter;
+            *s = seed;
+            *p = poly;
+        }
+        scene.solve.exact = true;
+        let label = format!("{n}x{n}, seed {seed}, jitter {jitter}, polydispersity {poly}");
+        let exact = solve(&scene);
+        let certificate = &exact.report.solver.as_ref().unwrap().certificate;
+        assert!(certificate.verified, "{label}: {certificate:?}");
+        assert_eq!(certificate.method.as_deref(), Some("crossover"), "{label}");
+        assert_kkt(&exact, 1e-9);
+        let ours = states_of(&exact.report);
+        assert!(
+            ours.iter().all(|s| s == "solid" || s == "broken"),
+            "{label}"
+        );
+        scene.solve.exact = false;
+        scene.solve.solver = granet::scene::Solver::Clarabel;
+        scene.solve.tolerance = 1e-12;
+        let clarabel = solve(&scene);
+        let w = wall_scale(&exact);
+        let du = max_diff2(&u_of(&exact.report), &u_of(&clarabel.report)) / w;
+        assert!(du <= 1e-6, "{label}: displacements differ by {du:e}");
+        // Clear of clarabel's residuals: a thousand times its primal residual (relative to the
+        // wall scale, like the elongations here).
+        let residual = clarabel.report.solver.as_ref().unwrap().kkt.primal;
+        let clear = 1e3 * residual.max(1e-12);
+        let theirs = clarabel.report.contacts.as_ref().unwrap();
+        for (e, (c, other)) in exact
+            .report
+            .contacts
+            .as_ref()
+            .unwrap()
+            .iter()
+            .zip(theirs)
+            .enumerate()
+        {
+            if c.state == "broken" && c.elongation / w < clear {
+                continue;
+            }
+            let clash = (c.state == "solid" && other.state == "broken")
+                || (c.state == "broken" && other.state == "solid");
+            assert!(
+                !clash,
+                "{label}: contact {e} is {} (elongation {:e} of the wall scale) and {} in clarabel's",
+                c.state,
+                c.elongation / w,
+                other.state
+            );
+        }
+    }
+}
+
 /// Started from its own verified answer, the exact solve verifies again at once: one crossover
 /// round, no interior-point iteration (the warm start of load steps).
 #[test]
