@@ -72,9 +72,14 @@ const CORRECTORS: usize = 2;
 /// problems is 1e-13 to 1e-12 relative).
 const RESIDUAL_FLOOR: f64 = 1e-12;
 
-/// Iterations without halving the complementarity gap before the method gives up (the gap,
-/// not the residuals at their floor, separates active from open rows for the crossover).
+/// Iterations without halving the complementarity gap (10 % above [`ROUNDING_GAP`]) before the
+/// method gives up (the gap, not the residuals at their floor, separates active from open rows
+/// for the crossover).
 const STALL_ITERATIONS: u32 = 15;
+
+/// The relative gap below which rounding can stop its decrease (well above double precision:
+/// the weights `λ/s` already span many decades there).
+const ROUNDING_GAP: f64 = 1e-6;
 
 /// Iterates beyond this (scaled units, where the data are O(1)) count as diverging.
 const DIVERGED: f64 = 1e12;
@@ -153,14 +158,25 @@ pub fn solve(
             break;
         }
         let merit = gap;
-        if merit < 0.5 * best_merit {
+        // Progress: the gap halves within STALL_ITERATIONS once it is small enough for rounding
+        // to stop it; above that, 10 % is progress. Large boxes take slow steps well before
+        // rounding matters: at N = 10⁶ the gap fell from 1 to 0.17 in 47 iterations, and
+        // demanding a halving called that a rounding stall (`auto` then handed a million
+        // particles to clarabel).
+        let needed = if gap < ROUNDING_GAP { 0.5 } else { 0.9 };
+        if merit < needed * best_merit {
             best_merit = merit;
             since_best = 0;
         } else {
             since_best += 1;
             if since_best >= STALL_ITERATIONS {
+                let why = if gap < ROUNDING_GAP {
+                    "rounding"
+                } else {
+                    "no progress"
+                };
                 detail = format!(
-                    "stalled at primal {primal:.1e}, dual {dual:.1e}, gap {gap:.1e} (rounding)"
+                    "stalled at primal {primal:.1e}, dual {dual:.1e}, gap {gap:.1e} ({why})"
                 );
                 break;
             }
