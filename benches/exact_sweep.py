@@ -6,9 +6,9 @@ The boxes are the default scene's (the embedded shear box) with `nx = ny = size`
 jitters 0.02, 0.05, 0.1 and 0.2, and polydispersity 0 and 0.2: 96 scenes with the default
 sizes, each solved in exact mode (`[solve] exact = true`) in its own process. Prints one line
 per feasible scene that does not verify, the verified count (infeasible scenes, whose empty
-constraint set clarabel certifies, and scenes rejected as bad input are counted apart), and the median and largest number of
-numeric factorizations of the verified ones, and the seconds of all solve stages. Standard
-library only.
+constraint set clarabel certifies, and scenes rejected as bad input are counted apart), the
+median and largest number of numeric factorizations of the verified ones, and the seconds of
+all solve stages. Standard library only.
 """
 
 from __future__ import annotations

@@ -273,7 +273,8 @@ fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usi
 /// matrices with the pattern of `RᵀR`: one per interior-point iteration (20–120 on these
 /// degenerate problems), one per crossover round (at most 4 per support ratio), and one per
 /// augmented Lagrangian step with a new active-set guess (a guess that changed in few rows
-/// reuses the previous factor as a conjugate-gradient preconditioner). `O(E)` per line-search evaluation.
+/// reuses the previous factor as a conjugate-gradient preconditioner). `O(E)` per line-search
+/// evaluation.
 pub fn solve(problem: &Problem, start: Option<Start<'_>>) -> Exact {
     let mut factorizer = Factorizer::new(problem);
     solve_with_factorizer(problem, start, &mut factorizer)
