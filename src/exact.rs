@@ -59,10 +59,6 @@ pub const MAX_OUTER_ITERATIONS: usize = 60;
 /// factorization is preferred.
 const CG_ITERATIONS: usize = 25;
 
-/// A crossover round whose support changed in at most this many rows solves with the last
-/// round's factor as a conjugate-gradient preconditioner instead of a new factorization.
-const CROSSOVER_CG_CHANGES: usize = 64;
-
 /// Rounds of the crossover before the augmented Lagrangian method takes over.
 const CROSSOVER_ROUNDS: usize = 4;
 
@@ -95,8 +91,7 @@ pub struct Certificate {
     /// Number of unknowns `2n` (so `active / unknowns` shows the degeneracy).
     pub unknowns: usize,
     /// Rank of the active rows `R_A` (numerical, from a Cholesky factorization of
-    /// `R_AᵀR_A` or of a subset of them); `None` when not computed (also when the crossover's
-    /// last round reused a factor after rows left its support).
+    /// `R_AᵀR_A`); `None` when not computed.
     pub rank: Option<usize>,
     /// Interior-point iterations before the crossover (0 from a warm start).
     pub interior_point_iterations: usize,
@@ -366,7 +361,7 @@ fn crossover(
     problem: &Problem,
     start: Start<'_>,
     factorizer: &mut Factorizer,
-) -> Option<(Crossed, usize)> {
+) -> Option<(Vec<f64>, Vec<f64>, usize)> {
     let m = problem.rows.len();
     let theta0 = problem.theta(start.z);
     let mut tried: Vec<Vec<bool>> = Vec::new();
@@ -380,83 +375,17 @@ fn crossover(
             continue;
         }
         tried.push(support.clone());
-        if let Some(point) =
+        if let Some((z, lambda)) =
             crossover_from(problem, start, &theta0, support, factorizer, &mut rounds)
         {
-            return Some((point, rounds));
+            return Some((z, lambda, rounds));
         }
     }
     None
 }
 
-/// The factor a crossover round solves with: `R_FᵀR_F` for the support `F` it was computed on
-/// (full column rank: it factored without a shift).
-struct Held {
-    support: Vec<bool>,
-    factor: Factor,
-}
-
-/// Solves `R_BᵀR_B x = rhs` for the current support `B`; the flag says whether `R_B` is known
-/// to have full column rank. With the factor of `B` itself: refined triangular solves. With
-/// the factor of an earlier round's support `F` that differs in few rows: conjugate gradients
-/// preconditioned by it, which converge in about as many iterations as rows changed (`R_B`
-/// keeps full rank when rows only joined, `F ⊆ B`; when some left it is not known); failing
-/// that, a new factorization. `None` when `R_B` is rank-deficient (`θ_B = 0` does not fix `z`)
-/// or the factorization fails.
-fn support_solve(
-    problem: &Problem,
-    support: &[bool],
-    weights: &[f64],
-    rhs: &[f64],
-    held: &mut Option<Held>,
-    factorizer: &mut Factorizer,
-) -> Option<(Vec<f64>, bool)> {
-    if let Some(h) = held.as_ref() {
-        if h.support == support {
-            return Some((refined_solve(problem, &h.factor, weights, rhs, 5), true));
-        }
-        let changed = h
-            .support
-            .iter()
-            .zip(support)
-            .filter(|(f, b)| f != b)
-            .count();
-        if changed <= CROSSOVER_CG_CHANGES {
-            if let Some(x) =
-                preconditioned_cg(problem, &h.factor, weights, rhs, CG_ITERATIONS, 1e-14)
-            {
-                let only_joined = h.support.iter().zip(support).all(|(&f, &b)| b || !f);
-                return Some((x, only_joined));
-            }
-        }
-    }
-    if let Some(old) = held.take() {
-        factorizer.recycle(old.factor);
-    }
-    let (factor, shift) = factorizer.factor(weights).ok()?;
-    if shift > 0.0 {
-        factorizer.recycle(factor);
-        return None;
-    }
-    let x = refined_solve(problem, &factor, weights, rhs, 5);
-    *held = Some(Held {
-        support: support.to_vec(),
-        factor,
-    });
-    Some((x, true))
-}
-
-/// A verified point of the crossover.
-struct Crossed {
-    z: Vec<f64>,
-    lambda: Vec<f64>,
-    /// Whether the final support's rows are known to have full column rank.
-    full_rank: bool,
-}
-
-/// The rounds of [`crossover`] from one support guess: the point when a round verifies; each
-/// round is counted in `rounds` (a round whose support changed in few rows reuses the last
-/// factor, [`support_solve`]).
+/// The rounds of [`crossover`] from one support guess: `(z, λ)` when a round verifies; each
+/// round (one numeric factorization) is counted in `rounds`.
 fn crossover_from(
     problem: &Problem,
     start: Start<'_>,
@@ -464,74 +393,68 @@ fn crossover_from(
     mut support: Vec<bool>,
     factorizer: &mut Factorizer,
     rounds: &mut usize,
-) -> Option<Crossed> {
+) -> Option<(Vec<f64>, Vec<f64>)> {
     let m = problem.rows.len();
-    let mut held = None;
-    let answer = (|| {
-        for _ in 0..CROSSOVER_ROUNDS {
-            *rounds += 1;
-            let weights: Vec<f64> = support.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect();
-            // A correction of the start, so that the solve's relative error stays on the small
-            // correction (R_BᵀR_B is often ill-conditioned: near-collinear contacts).
-            let residual: Vec<f64> = (0..m)
-                .map(|r| if support[r] { -theta0[r] } else { 0.0 })
-                .collect();
-            let rhs = problem.rt_mul(&residual);
-            let (dz, rank_z) =
-                support_solve(problem, &support, &weights, &rhs, &mut held, factorizer)?;
-            let z: Vec<f64> = start.z.iter().zip(&dz).map(|(a, b)| a + b).collect();
-            let theta = problem.theta(&z);
-            let w: Vec<f64> = (0..m)
-                .map(|r| {
-                    let lb = if support[r] { start.lambda[r] } else { 0.0 };
-                    problem.kappa * theta[r] - problem.delta_scaled[r] - lb
-                })
-                .collect();
-            let rhs = problem.rt_mul(&w);
-            let (c, rank_c) =
-                support_solve(problem, &support, &weights, &rhs, &mut held, factorizer)?;
-            let rc = problem.r_mul(&c);
-            let lambda: Vec<f64> = (0..m)
-                .map(|r| {
-                    if support[r] {
-                        start.lambda[r] + rc[r]
-                    } else {
-                        0.0
-                    }
-                })
-                .collect();
-            let (kkt, primal, _) = residuals(problem, &theta, &lambda);
-            let negative: Vec<usize> = (0..m).filter(|&r| lambda[r] < 0.0).collect();
-            let violated: Vec<usize> = (0..m)
-                .filter(|&r| !support[r] && theta[r] < -VERIFY_TOLERANCE)
-                .collect();
-            if negative.is_empty()
-                && primal <= VERIFY_TOLERANCE
-                && kkt.dual <= VERIFY_TOLERANCE
-                && kkt.complementarity <= VERIFY_TOLERANCE
-            {
-                return Some(Crossed {
-                    z,
-                    lambda,
-                    full_rank: rank_z && rank_c,
-                });
-            }
-            if negative.is_empty() && violated.is_empty() {
-                return None;
-            }
-            for r in negative {
-                support[r] = false;
-            }
-            for r in violated {
-                support[r] = true;
-            }
+    for _ in 0..CROSSOVER_ROUNDS {
+        *rounds += 1;
+        let weights: Vec<f64> = support.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect();
+        let Ok((llt, shift)) = factorizer.factor(&weights) else {
+            return None;
+        };
+        if shift > 0.0 {
+            // R_B is rank-deficient: θ_B = 0 does not fix z.
+            factorizer.recycle(llt);
+            return None;
         }
-        None
-    })();
-    if let Some(h) = held {
-        factorizer.recycle(h.factor);
+        // A correction of the start, so that the solve's relative error stays on the small
+        // correction (R_BᵀR_B is often ill-conditioned: near-collinear contacts).
+        let residual: Vec<f64> = (0..m)
+            .map(|r| if support[r] { -theta0[r] } else { 0.0 })
+            .collect();
+        let dz = refined_solve(problem, &llt, &weights, &problem.rt_mul(&residual), 5);
+        let z: Vec<f64> = start.z.iter().zip(&dz).map(|(a, b)| a + b).collect();
+        let theta = problem.theta(&z);
+        let w: Vec<f64> = (0..m)
+            .map(|r| {
+                let lb = if support[r] { start.lambda[r] } else { 0.0 };
+                problem.kappa * theta[r] - problem.delta_scaled[r] - lb
+            })
+            .collect();
+        let c = refined_solve(problem, &llt, &weights, &problem.rt_mul(&w), 5);
+        factorizer.recycle(llt);
+        let rc = problem.r_mul(&c);
+        let lambda: Vec<f64> = (0..m)
+            .map(|r| {
+                if support[r] {
+                    start.lambda[r] + rc[r]
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let (kkt, primal, _) = residuals(problem, &theta, &lambda);
+        let negative: Vec<usize> = (0..m).filter(|&r| lambda[r] < 0.0).collect();
+        let violated: Vec<usize> = (0..m)
+            .filter(|&r| !support[r] && theta[r] < -VERIFY_TOLERANCE)
+            .collect();
+        if negative.is_empty()
+            && primal <= VERIFY_TOLERANCE
+            && kkt.dual <= VERIFY_TOLERANCE
+            && kkt.complementarity <= VERIFY_TOLERANCE
+        {
+            return Some((z, lambda));
+        }
+        if negative.is_empty() && violated.is_empty() {
+            return None;
+        }
+        for r in negative {
+            support[r] = false;
+        }
+        for r in violated {
+            support[r] = true;
+        }
     }
-    answer
+    None
 }
 
 /// The crossover's verified answer, if any.
@@ -540,12 +463,7 @@ fn crossover_answer(
     start: Start<'_>,
     factorizer: &mut Factorizer,
 ) -> Option<Exact> {
-    let (point, rounds) = crossover(problem, start, factorizer)?;
-    let Crossed {
-        z,
-        lambda,
-        full_rank,
-    } = point;
+    let (z, lambda, rounds) = crossover(problem, start, factorizer)?;
     let theta = problem.theta(&z);
     let (kkt, primal, active) = residuals(problem, &theta, &lambda);
     let certificate = Certificate {
@@ -553,7 +471,7 @@ fn crossover_answer(
         method: "crossover".into(),
         active,
         unknowns: problem.unknowns(),
-        rank: full_rank.then_some(problem.unknowns()),
+        rank: Some(problem.unknowns()),
         interior_point_iterations: 0,
         iterations: rounds,
         outer: 0,
