@@ -65,9 +65,9 @@ const CROSSOVER_ROUNDS: usize = 4;
 /// A row joins the crossover's support guess when `λ_r >= ratio · θ_r` at the interior point,
 /// for each ratio in turn until one verifies. Rows whose θ and λ are both at the `√μ` level
 /// (degenerate, or open by less than that) are the ones the ratio decides: a low ratio takes
-/// them in and can make `θ_B = 0` inconsistent (rows open by ~1e-12 of the wall scale held
-/// shut), a high one leaves out rows that carry force. Measured at the interior point's gap of
-/// 1e-16: ratio 10 alone verified none of six unverified boxes of `benches/exact_sweep.py`
+/// them in and can make `θ_B = 0` inconsistent (rows open by as little as 1e-10 of the wall
+/// scale held shut), a high one leaves out rows that carry force. Measured at the interior
+/// point's gap of 1e-16: ratio 10 alone verified none of six unverified boxes of `benches/exact_sweep.py`
 /// (24² to 48²) nor the hex 10⁴ box; 10⁴, 10⁶ or 10⁸ verified each of them.
 pub const SUPPORT_RATIOS: [f64; 4] = [10.0, 1e4, 1e6, 1e8];
 
