@@ -73,25 +73,11 @@ fn exact_mode_verifies_small_boxes_and_agrees_with_clarabel() {
     for n in [4, 6, 8, 12, 16] {
         for seed in 0..3 {
             for jitter in [0.0, 0.05, 0.15] {
-                let mut scene = small_box(n, n);
-                if let Some(granet::scene::Generator::Hex {
-                    jitter: j, seed: s, ..
-                }) = &mut scene.packing.generator
-                {
-                    *j = jitter;
-                    *s = seed;
-                }
+                let mut scene = small_box_variant(n, n, seed, jitter, 0.0);
                 scene.solve.exact = true;
                 let exact = solve(&scene);
                 let label = format!("{n}x{n}, seed {seed}, jitter {jitter}");
-                let certificate = &exact.report.solver.as_ref().unwrap().certificate;
-                assert!(certificate.verified, "{label}: {certificate:?}");
-                assert_kkt(&exact, 1e-9);
-                let ours = states_of(&exact.report);
-                assert!(
-                    ours.iter().all(|s| s == "solid" || s == "broken"),
-                    "{label}"
-                );
+                let ours = assert_verified_and_decided(&exact, &label);
                 scene.solve.exact = false;
                 scene.solve.tolerance = 1e-12;
                 let clarabel = solve(&scene);
@@ -117,30 +103,13 @@ fn exact_mode_verifies_small_boxes_and_agrees_with_clarabel() {
 #[test]
 fn boxes_that_need_a_higher_support_ratio_verify() {
     for (n, seed, jitter, poly) in [(24, 0, 0.05, 0.0), (24, 1, 0.02, 0.0), (32, 0, 0.1, 0.2)] {
-        let mut scene = small_box(n, n);
-        if let Some(granet::scene::Generator::Hex {
-            jitter: j,
-            seed: s,
-            polydispersity: p,
-            ..
-        }) = &mut scene.packing.generator
-        {
-            *j = jitter;
-            *s = seed;
-            *p = poly;
-        }
+        let mut scene = small_box_variant(n, n, seed, jitter, poly);
         scene.solve.exact = true;
         let label = format!("{n}x{n}, seed {seed}, jitter {jitter}, polydispersity {poly}");
         let exact = solve(&scene);
+        assert_verified_and_decided(&exact, &label);
         let certificate = &exact.report.solver.as_ref().unwrap().certificate;
-        assert!(certificate.verified, "{label}: {certificate:?}");
         assert_eq!(certificate.method.as_deref(), Some("crossover"), "{label}");
-        assert_kkt(&exact, 1e-9);
-        let ours = states_of(&exact.report);
-        assert!(
-            ours.iter().all(|s| s == "solid" || s == "broken"),
-            "{label}"
-        );
         scene.solve.exact = false;
         scene.solve.solver = granet::scene::Solver::Clarabel;
         scene.solve.tolerance = 1e-12;

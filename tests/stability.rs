@@ -64,20 +64,7 @@ fn explicit_box(nx: usize, ny: usize) -> Scene {
 
 /// A hex box with the given generator parameters and the default walls, made explicit.
 fn hex_box(nx: usize, ny: usize, jitter: f64, polydispersity: f64, seed: u64) -> Scene {
-    let mut scene = small_box(nx, ny);
-    if let Some(Generator::Hex {
-        jitter: j,
-        polydispersity: p,
-        seed: s,
-        ..
-    }) = &mut scene.packing.generator
-    {
-        *j = jitter;
-        *p = polydispersity;
-        *s = seed;
-    }
-    scene.validate().expect("a valid box");
-    explicit_box_of(&scene)
+    explicit_box_of(&small_box_variant(nx, ny, seed, jitter, polydispersity))
 }
 
 fn explicit_box_of(scene: &Scene) -> Scene {

@@ -218,6 +218,44 @@ pub fn small_box(nx: usize, ny: usize) -> Scene {
     scene
 }
 
+/// [`small_box`] with the hex generator's seed, jitter and polydispersity set.
+pub fn small_box_variant(
+    nx: usize,
+    ny: usize,
+    seed: u64,
+    jitter: f64,
+    polydispersity: f64,
+) -> Scene {
+    let mut scene = small_box(nx, ny);
+    if let Some(Generator::Hex {
+        jitter: j,
+        seed: s,
+        polydispersity: p,
+        ..
+    }) = &mut scene.packing.generator
+    {
+        *j = jitter;
+        *s = seed;
+        *p = polydispersity;
+    }
+    scene.validate().expect("a valid box");
+    scene
+}
+
+/// Asserts that an exact-mode outcome is verified, has KKT residuals <= 1e-9 and decides every
+/// contact; returns the states.
+pub fn assert_verified_and_decided(outcome: &Outcome, label: &str) -> Vec<String> {
+    let certificate = &outcome.report.solver.as_ref().unwrap().certificate;
+    assert!(certificate.verified, "{label}: {certificate:?}");
+    assert_kkt(outcome, 1e-9);
+    let states = states_of(&outcome.report);
+    assert!(
+        states.iter().all(|s| s == "solid" || s == "broken"),
+        "{label}: undecided contacts left"
+    );
+    states
+}
+
 /// The same scene with everything made explicit: particle list, explicit edges (the built
 /// contact graph), each group as a particle list with its `about`, `delta` as a list in
 /// canonical edge order. Transformations of the geometry then cannot change the graph.
