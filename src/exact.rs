@@ -66,9 +66,9 @@ const CROSSOVER_ROUNDS: usize = 4;
 /// for each ratio in turn until one verifies. Rows whose θ and λ are both at the `√μ` level
 /// (degenerate, or open by less than that) are the ones the ratio decides: a low ratio takes
 /// them in and can make `θ_B = 0` inconsistent (rows open by as little as 1e-10 of the wall
-/// scale held shut), a high one leaves out rows that carry force. Measured at the interior
-/// point's gap of 1e-16: ratio 10 alone verified none of six unverified boxes of `benches/exact_sweep.py`
-/// (24² to 48²) nor the hex 10⁴ box; 10⁴, 10⁶ or 10⁸ verified each of them.
+/// scale held shut), a high one leaves out rows that carry force. Measured with
+/// `python benches/exact_sweep.py`: with the ratio 10 alone 69 of its 89 feasible boxes
+/// verify, with these four all 89; likewise the hex 10⁴ box of `granet bench accuracy`.
 pub const SUPPORT_RATIOS: [f64; 4] = [10.0, 1e4, 1e6, 1e8];
 
 /// The augmented Lagrangian penalty grows at most this much over its start: beyond it the
@@ -364,17 +364,18 @@ fn crossover(
 ) -> Option<(Vec<f64>, Vec<f64>, usize)> {
     let m = problem.rows.len();
     let theta0 = problem.theta(start.z);
-    let mut tried: Vec<Vec<bool>> = Vec::new();
+    let mut last: Option<Vec<bool>> = None;
     let mut rounds = 0;
     for ratio in SUPPORT_RATIOS {
         let support: Vec<bool> = (0..m)
             .map(|r| start.lambda[r] > 0.0 && start.lambda[r] >= ratio * theta0[r])
             .collect();
-        // A ratio that changes no row's side would repeat the last attempt.
-        if tried.contains(&support) {
+        // The ratios grow, so each support is a subset of the last; one that lost no row
+        // would repeat the last attempt.
+        if last.as_ref() == Some(&support) {
             continue;
         }
-        tried.push(support.clone());
+        last = Some(support.clone());
         if let Some((z, lambda)) =
             crossover_from(problem, start, &theta0, support, factorizer, &mut rounds)
         {

@@ -162,7 +162,8 @@ pub fn solve(
         // to stop it; above that, 10 % is progress. Large boxes take slow steps well before
         // rounding matters: at N = 10⁶ the gap fell from 1 to 0.17 in 47 iterations, and
         // demanding a halving called that a rounding stall (`auto` then handed a million
-        // particles to clarabel).
+        // particles to clarabel; `granet run examples/scenes/shear-box-1000.toml` with
+        // `solver = "ipm"`, tolerance 1e-6, before this rule).
         let needed = if gap < ROUNDING_GAP { 0.5 } else { 0.9 };
         if merit < needed * best_merit {
             best_merit = merit;

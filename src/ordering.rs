@@ -17,8 +17,9 @@ use nalgebra::Vector2;
 use crate::problem::Problem;
 
 /// Sub-graphs this small are numbered as they are. Measured at N = 10⁵ (`granet bench
-/// ordering --sizes 100000`, hex, rebuilt with each leaf size): leaves of 8, 16, 48, 200 particles give 20.8, 20.9, 22.0, 29.8 million
-/// factor entries and 0.37, 0.37, 0.45, 0.56 s per numeric factorization.
+/// ordering --sizes 100000`, hex, rebuilt with each leaf size): leaves of 8, 16, 48, 200
+/// particles give 20.8, 20.9, 22.0, 29.8 million factor entries and 0.37, 0.37, 0.45, 0.56 s
+/// per numeric factorization.
 const LEAF: usize = 16;
 
 /// Which fill-reducing ordering the Cholesky factorization of the normal matrix uses.
