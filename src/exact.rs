@@ -9,7 +9,9 @@
 //!    when `R_B` has full column rank, `θ_B = 0` alone fixes `z` (a least-squares correction of
 //!    the interior point with `R_BᵀR_B`), and the multiplier nearest the interior point that
 //!    satisfies stationarity comes from the same factor. Violated rows join `B`, rows with
-//!    negative multipliers leave, for a few rounds; then the same from the next ratio
+//!    negative multipliers leave, for a few rounds; when `z` violates no row, the rows with
+//!    negative multipliers first leave only the multiplier's support, `z` fixed (any
+//!    `λ >= 0` on a subset of `B` certifies that `z`); then the same from the next ratio
 //!    `ρ = 10, 10⁴, 10⁶, 10⁸` ([`SUPPORT_RATIOS`]). If that does not verify, the interior point
 //!    is resumed to 1e-16 (the gap separates active from open rows) and the crossover retried.
 //! 2. Failing that, an augmented Lagrangian method from the interior point, whose subproblems
@@ -59,8 +61,26 @@ pub const MAX_OUTER_ITERATIONS: usize = 60;
 /// factorization is preferred.
 const CG_ITERATIONS: usize = 25;
 
-/// Rounds of the crossover before the augmented Lagrangian method takes over.
+/// Rounds of the crossover from one support guess.
 const CROSSOVER_ROUNDS: usize = 4;
+
+/// Rounds of [`dropped_multiplier`]. Measured on the second load step of the hex 10⁴ box of
+/// `granet bench warm`: dropping the rows with negative multipliers from `B` instead (`z`
+/// re-solved each round), the ratio 10 dropped 35, 15, 10 and 3 rows in its four rounds, the
+/// ratio 10⁴ started over, and the step took 11 factorizations; with `z` fixed, 5.
+const DROPPED_ROUNDS: usize = 8;
+
+/// Semismooth Newton steps of [`projected_multiplier`]. From a multiplier 0.5 too large on
+/// every shut row of the 24 × 24 box (`tests/exact.rs`), where dropping rows for good fails,
+/// they take 12.
+const MULTIPLIER_ROUNDS: usize = 30;
+
+/// Steps without halving the stationarity residual before the multiplier search gives up.
+const MULTIPLIER_STALL: usize = 6;
+
+/// The multiplier rounds start when `θ_B = 0` holds to this many times the verification
+/// tolerance (their last step solves `θ_D = 0` again, on the smaller support).
+const NEAR_PRIMAL: f64 = 100.0;
 
 /// A row joins the crossover's support guess when `λ_r >= ratio · θ_r` at the interior point,
 /// for each ratio in turn until one verifies. Rows whose θ and λ are both at the `√μ` level
@@ -78,6 +98,20 @@ const SIGMA_GROWTH: f64 = 1e3;
 /// A multiplier on an open row that would drain within this many outer iterations is dropped
 /// at once.
 const DRAIN_OUTER_ITERATIONS: f64 = 10.0;
+
+/// Where the crossover's start comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Origin {
+    /// granet's interior point. Its support guesses fail mostly by holding shut a row that
+    /// opens, which re-solving `z` without the rows of negative multiplier finds out; the
+    /// multiplier search with `z` fixed ([`multiplier_rounds`]) did not help there: on
+    /// `python benches/exact_sweep.py` the largest count of factorizations rose from 123 to 135,
+    /// with the same median (35) and time.
+    InteriorPoint,
+    /// A given start (the previous load step, clarabel's point, a caller's): `z` is near the
+    /// answer and its multiplier may be far from a valid one; [`multiplier_rounds`] first.
+    Given,
+}
 
 /// The checked KKT certificate of an exact solve.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -156,40 +190,47 @@ impl Subproblem<'_> {
         s
     }
 
-    /// The exact minimizer of `t ↦ L_σ(z + t dz)` on `[0, 1]` (the slope is piecewise linear and
-    /// increasing), by regula falsi with the Illinois modification.
+    /// The exact minimizer of `t ↦ L_σ(z + t dz)` on `[0, 1]`.
     fn line_search(&self, theta: &[f64], dtheta: &[f64]) -> f64 {
-        let s0 = self.slope(theta, dtheta, 0.0);
-        let s1 = self.slope(theta, dtheta, 1.0);
-        if s1 <= 0.0 || s0 >= 0.0 {
-            return 1.0;
-        }
-        let (mut lo, mut hi, mut flo, mut fhi) = (0.0, 1.0, s0, s1);
-        let mut side = 0i8;
-        for _ in 0..100 {
-            let t = (lo * fhi - hi * flo) / (fhi - flo);
-            let ft = self.slope(theta, dtheta, t);
-            if ft.abs() <= 1e-15 * s0.abs() || hi - lo <= 1e-15 {
-                return t;
-            }
-            if ft < 0.0 {
-                lo = t;
-                flo = ft;
-                if side == -1 {
-                    fhi *= 0.5;
-                }
-                side = -1;
-            } else {
-                hi = t;
-                fhi = ft;
-                if side == 1 {
-                    flo *= 0.5;
-                }
-                side = 1;
-            }
-        }
-        0.5 * (lo + hi)
+        minimize_on_unit_interval(|t| self.slope(theta, dtheta, t))
     }
+}
+
+/// The minimizer on `[0, 1]` of a convex function whose slope (`slope`, piecewise linear and
+/// increasing) is given, by regula falsi with the Illinois modification; `1` when the slope is
+/// negative throughout or positive at `0` (not a descent direction: the full step is taken and
+/// judged by the caller).
+fn minimize_on_unit_interval(slope: impl Fn(f64) -> f64) -> f64 {
+    let s0 = slope(0.0);
+    let s1 = slope(1.0);
+    if s1 <= 0.0 || s0 >= 0.0 {
+        return 1.0;
+    }
+    let (mut lo, mut hi, mut flo, mut fhi) = (0.0, 1.0, s0, s1);
+    let mut side = 0i8;
+    for _ in 0..100 {
+        let t = (lo * fhi - hi * flo) / (fhi - flo);
+        let ft = slope(t);
+        if ft.abs() <= 1e-15 * s0.abs() || hi - lo <= 1e-15 {
+            return t;
+        }
+        if ft < 0.0 {
+            lo = t;
+            flo = ft;
+            if side == -1 {
+                fhi *= 0.5;
+            }
+            side = -1;
+        } else {
+            hi = t;
+            fhi = ft;
+            if side == 1 {
+                flo *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    0.5 * (lo + hi)
 }
 
 /// The answer of an exact solve, in scaled units.
@@ -305,7 +346,7 @@ pub fn solve_with_factorizer(
             z: &point.z,
             lambda: &point.lambda,
         };
-        if let Some(answer) = crossover_answer(problem, from, factorizer) {
+        if let Some(answer) = crossover_answer(problem, from, Origin::InteriorPoint, factorizer) {
             return finish(answer, interior, factorizer.count - before, &notes);
         }
         if !run.converged {
@@ -332,7 +373,7 @@ pub fn solve_with_factorizer(
 pub fn polish(problem: &Problem, start: Start<'_>, factorizer: &mut Factorizer) -> Exact {
     let before = factorizer.count;
     if start.z.len() == problem.unknowns() && start.lambda.len() == problem.rows.len() {
-        if let Some(answer) = crossover_answer(problem, start, factorizer) {
+        if let Some(answer) = crossover_answer(problem, start, Origin::Given, factorizer) {
             return finish(answer, 0, factorizer.count - before, &[]);
         }
     }
@@ -360,6 +401,7 @@ fn finish(mut answer: Exact, interior: usize, factorizations: usize, notes: &[St
 fn crossover(
     problem: &Problem,
     start: Start<'_>,
+    origin: Origin,
     factorizer: &mut Factorizer,
 ) -> Option<(Vec<f64>, Vec<f64>, usize)> {
     let m = problem.rows.len();
@@ -376,9 +418,15 @@ fn crossover(
             continue;
         }
         last = Some(support.clone());
-        if let Some((z, lambda)) =
-            crossover_from(problem, start, &theta0, support, factorizer, &mut rounds)
-        {
+        if let Some((z, lambda)) = crossover_from(
+            problem,
+            start,
+            origin,
+            &theta0,
+            support,
+            factorizer,
+            &mut rounds,
+        ) {
             return Some((z, lambda, rounds));
         }
     }
@@ -390,6 +438,7 @@ fn crossover(
 fn crossover_from(
     problem: &Problem,
     start: Start<'_>,
+    origin: Origin,
     theta0: &[f64],
     mut support: Vec<bool>,
     factorizer: &mut Factorizer,
@@ -398,7 +447,7 @@ fn crossover_from(
     let m = problem.rows.len();
     for _ in 0..CROSSOVER_ROUNDS {
         *rounds += 1;
-        let weights: Vec<f64> = support.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect();
+        let weights = indicator(&support);
         let Ok((llt, shift)) = factorizer.factor(&weights) else {
             return None;
         };
@@ -415,38 +464,39 @@ fn crossover_from(
         let dz = refined_solve(problem, &llt, &weights, &problem.rt_mul(&residual), 5);
         let z: Vec<f64> = start.z.iter().zip(&dz).map(|(a, b)| a + b).collect();
         let theta = problem.theta(&z);
-        let w: Vec<f64> = (0..m)
-            .map(|r| {
-                let lb = if support[r] { start.lambda[r] } else { 0.0 };
-                problem.kappa * theta[r] - problem.delta_scaled[r] - lb
-            })
-            .collect();
-        let c = refined_solve(problem, &llt, &weights, &problem.rt_mul(&w), 5);
+        let lambda = multiplier(problem, start.lambda, &theta, &support, &llt);
         factorizer.recycle(llt);
-        let rc = problem.r_mul(&c);
-        let lambda: Vec<f64> = (0..m)
-            .map(|r| {
-                if support[r] {
-                    start.lambda[r] + rc[r]
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        let (kkt, primal, _) = residuals(problem, &theta, &lambda);
+        let (_, primal, _) = residuals(problem, &theta, &lambda);
         let negative: Vec<usize> = (0..m).filter(|&r| lambda[r] < 0.0).collect();
         let violated: Vec<usize> = (0..m)
             .filter(|&r| !support[r] && theta[r] < -VERIFY_TOLERANCE)
             .collect();
-        if negative.is_empty()
-            && primal <= VERIFY_TOLERANCE
-            && kkt.dual <= VERIFY_TOLERANCE
-            && kkt.complementarity <= VERIFY_TOLERANCE
-        {
+        if verifies(problem, &theta, &lambda) {
             return Some((z, lambda));
         }
         if negative.is_empty() && violated.is_empty() {
             return None;
+        }
+        // This z satisfies θ_B = 0 and violates no row: only the multiplier is wrong, and any
+        // λ >= 0 on a subset of B that satisfies stationarity certifies z. Look for one with z
+        // fixed first; dropping the rows from B instead can make them come out violated and
+        // re-enter (a cycle).
+        if origin == Origin::Given
+            && violated.is_empty()
+            && primal <= NEAR_PRIMAL * VERIFY_TOLERANCE
+        {
+            let fixed = (&z[..], &theta[..]);
+            if let Some(answer) = multiplier_rounds(
+                problem,
+                start,
+                fixed,
+                &support,
+                negative.clone(),
+                factorizer,
+                rounds,
+            ) {
+                return Some(answer);
+            }
         }
         for r in negative {
             support[r] = false;
@@ -458,13 +508,252 @@ fn crossover_from(
     None
 }
 
+/// `1` on the rows of `rows`, `0` elsewhere: the weights of `R_BᵀR_B`.
+fn indicator(rows: &[bool]) -> Vec<f64> {
+    rows.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect()
+}
+
+/// The multiplier supported on `rows` nearest the start that satisfies stationarity at
+/// `theta`: `λ_D + R_D c`, `c = (R_DᵀR_D)⁻¹ (Rᵀ(κθ - δ) - R_Dᵀλ_D)`, with `llt` the factor of
+/// `R_DᵀR_D`.
+fn multiplier(
+    problem: &Problem,
+    start: &[f64],
+    theta: &[f64],
+    rows: &[bool],
+    llt: &Factor,
+) -> Vec<f64> {
+    let m = problem.rows.len();
+    let w: Vec<f64> = (0..m)
+        .map(|r| {
+            let lb = if rows[r] { start[r] } else { 0.0 };
+            problem.kappa * theta[r] - problem.delta_scaled[r] - lb
+        })
+        .collect();
+    let c = refined_solve(problem, llt, &indicator(rows), &problem.rt_mul(&w), 5);
+    let rc = problem.r_mul(&c);
+    (0..m)
+        .map(|r| if rows[r] { start[r] + rc[r] } else { 0.0 })
+        .collect()
+}
+
+/// With `theta` fixed (it satisfies `θ_B = 0` to [`NEAR_PRIMAL`] times the tolerance and
+/// violates no row), a non-negative multiplier on a subset of `B` that satisfies
+/// stationarity: [`dropped_multiplier`], then [`projected_multiplier`]. Returns `(z, λ)` once
+/// verified.
+fn multiplier_rounds(
+    problem: &Problem,
+    start: Start<'_>,
+    fixed: (&[f64], &[f64]),
+    support: &[bool],
+    negative: Vec<usize>,
+    factorizer: &mut Factorizer,
+    rounds: &mut usize,
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    dropped_multiplier(problem, start, fixed, support, negative, factorizer, rounds)
+        .or_else(|| projected_multiplier(problem, start, fixed, support, factorizer, rounds))
+}
+
+/// The rows with negative multipliers leave the multiplier's support `D ⊆ B` for good, and the
+/// multiplier nearest the start on the new `D` is computed afresh (one factorization of
+/// `R_DᵀR_D`), while their count falls. Fast from a near start (a warm load step: 35, 15, 10,
+/// 3, then 0 rows), but a row dropped on the sign of one least-squares multiplier never comes
+/// back.
+fn dropped_multiplier(
+    problem: &Problem,
+    start: Start<'_>,
+    (z, theta): (&[f64], &[f64]),
+    support: &[bool],
+    mut negative: Vec<usize>,
+    factorizer: &mut Factorizer,
+    rounds: &mut usize,
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let m = problem.rows.len();
+    let mut dual = support.to_vec();
+    let mut last = usize::MAX;
+    for _ in 0..DROPPED_ROUNDS {
+        if negative.len() >= last {
+            return None;
+        }
+        last = negative.len();
+        for &r in &negative {
+            dual[r] = false;
+        }
+        *rounds += 1;
+        let Ok((llt, shift)) = factorizer.factor(&indicator(&dual)) else {
+            return None;
+        };
+        if shift > 0.0 {
+            factorizer.recycle(llt);
+            return None;
+        }
+        let lambda = multiplier(problem, start.lambda, theta, &dual, &llt);
+        factorizer.recycle(llt);
+        negative = (0..m).filter(|&r| lambda[r] < 0.0).collect();
+        if negative.is_empty() {
+            if verifies(problem, theta, &lambda) {
+                return Some((z.to_vec(), lambda));
+            }
+            return repair_primal(problem, start, z, theta, &lambda, factorizer, rounds);
+        }
+    }
+    None
+}
+
+/// With `theta` fixed as in [`multiplier_rounds`], a non-negative multiplier on `B` that
+/// satisfies stationarity: the projection of the start onto `{λ >= 0 on B, 0 elsewhere, R_Bᵀλ = g}`, `g = Rᵀ(κθ - δ)`.
+/// Its dual is the convex, once differentiable
+///
+/// ```text
+/// φ(c) = 1/2 |max(0, λ⁰_B + R_B c)|² - gᵀc,   ∇φ(c) = R_Bᵀ max(0, λ⁰_B + R_B c) - g,
+/// ```
+///
+/// minimized by semismooth Newton steps with the generalized Hessian `R_DᵀR_D`,
+/// `D = {λ⁰_B + R_B c > 0}` (one factorization each, the pattern of `RᵀR`; a shift when `R_D`
+/// lost rank) and an exact line search; `λ = max(0, λ⁰_B + R_B c)` is non-negative by
+/// construction and `∇φ` is its stationarity residual. Rows leave and re-enter `D` freely, so
+/// no row is dropped for good on the sign of one least-squares multiplier. Returns `(z, λ)`
+/// once verified, or `None` after [`MULTIPLIER_ROUNDS`] steps.
+fn projected_multiplier(
+    problem: &Problem,
+    start: Start<'_>,
+    (z, theta): (&[f64], &[f64]),
+    support: &[bool],
+    factorizer: &mut Factorizer,
+    rounds: &mut usize,
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let m = problem.rows.len();
+    let base: Vec<f64> = (0..m)
+        .map(|r| if support[r] { start.lambda[r] } else { 0.0 })
+        .collect();
+    let g = problem.rt_mul(
+        &(0..m)
+            .map(|r| problem.kappa * theta[r] - problem.delta_scaled[r])
+            .collect::<Vec<_>>(),
+    );
+    // `λ⁰_B + R_B c`, kept as rows.
+    let mut shifted = base.clone();
+    let clip = |shifted: &[f64]| -> Vec<f64> {
+        (0..m)
+            .map(|r| if support[r] { shifted[r].max(0.0) } else { 0.0 })
+            .collect()
+    };
+    let mut best = f64::INFINITY;
+    let mut since_best = 0;
+    for _ in 0..MULTIPLIER_ROUNDS {
+        let lambda = clip(&shifted);
+        if verifies(problem, theta, &lambda) {
+            return Some((z.to_vec(), lambda));
+        }
+        // No non-negative multiplier exists when z is wrong (φ is then unbounded below): give up
+        // once the stationarity residual stops falling.
+        let (kkt, _, _) = residuals(problem, theta, &lambda);
+        if kkt.dual <= VERIFY_TOLERANCE {
+            // Stationary and non-negative: only θ_B = 0 fell short of the tolerance.
+            return repair_primal(problem, start, z, theta, &lambda, factorizer, rounds);
+        }
+        if kkt.dual < 0.5 * best {
+            best = kkt.dual;
+            since_best = 0;
+        } else {
+            since_best += 1;
+            if since_best >= MULTIPLIER_STALL {
+                return None;
+            }
+        }
+        let active: Vec<bool> = (0..m).map(|r| support[r] && shifted[r] > 0.0).collect();
+        let gradient: Vec<f64> = problem
+            .rt_mul(&lambda)
+            .iter()
+            .zip(&g)
+            .map(|(a, b)| b - a)
+            .collect();
+        *rounds += 1;
+        let weights = indicator(&active);
+        let Ok((llt, _)) = factorizer.factor(&weights) else {
+            return None;
+        };
+        let dc = refined_solve(problem, &llt, &weights, &gradient, 5);
+        factorizer.recycle(llt);
+        let rdc: Vec<f64> = problem.r_mul(&dc);
+        let gdc: f64 = g.iter().zip(&dc).map(|(a, b)| a * b).sum();
+        let t = minimize_on_unit_interval(|t| {
+            let mut s = -gdc;
+            for r in 0..m {
+                if support[r] {
+                    s += rdc[r] * (shifted[r] + t * rdc[r]).max(0.0);
+                }
+            }
+            s
+        });
+        for r in 0..m {
+            if support[r] {
+                shifted[r] += t * rdc[r];
+            }
+        }
+    }
+    let lambda = clip(&shifted);
+    if verifies(problem, theta, &lambda) {
+        return Some((z.to_vec(), lambda));
+    }
+    repair_primal(problem, start, z, theta, &lambda, factorizer, rounds)
+}
+
+/// When a non-negative multiplier is found but `θ_B = 0` held only to a few times the
+/// tolerance (`R_B` ill-conditioned): `z` from `θ_D = 0` on the multiplier's support `D` and
+/// the multiplier there, one factorization.
+fn repair_primal(
+    problem: &Problem,
+    start: Start<'_>,
+    z: &[f64],
+    theta: &[f64],
+    lambda: &[f64],
+    factorizer: &mut Factorizer,
+    rounds: &mut usize,
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let m = problem.rows.len();
+    let (kkt, _, _) = residuals(problem, theta, lambda);
+    if kkt.dual > VERIFY_TOLERANCE {
+        return None;
+    }
+    let dual: Vec<bool> = lambda.iter().map(|&l| l > 0.0).collect();
+    let weights = indicator(&dual);
+    *rounds += 1;
+    let Ok((llt, shift)) = factorizer.factor(&weights) else {
+        return None;
+    };
+    if shift > 0.0 {
+        factorizer.recycle(llt);
+        return None;
+    }
+    let residual: Vec<f64> = (0..m)
+        .map(|r| if dual[r] { -theta[r] } else { 0.0 })
+        .collect();
+    let dz = refined_solve(problem, &llt, &weights, &problem.rt_mul(&residual), 5);
+    let z: Vec<f64> = z.iter().zip(&dz).map(|(a, b)| a + b).collect();
+    let theta = problem.theta(&z);
+    let lambda = multiplier(problem, start.lambda, &theta, &dual, &llt);
+    factorizer.recycle(llt);
+    verifies(problem, &theta, &lambda).then_some((z, lambda))
+}
+
+/// Whether `(θ, λ)` passes the certificate's checks (module doc, "Verification").
+fn verifies(problem: &Problem, theta: &[f64], lambda: &[f64]) -> bool {
+    let (kkt, primal, _) = residuals(problem, theta, lambda);
+    lambda.iter().all(|&l| l >= 0.0)
+        && primal <= VERIFY_TOLERANCE
+        && kkt.dual <= VERIFY_TOLERANCE
+        && kkt.complementarity <= VERIFY_TOLERANCE
+}
+
 /// The crossover's verified answer, if any.
 fn crossover_answer(
     problem: &Problem,
     start: Start<'_>,
+    origin: Origin,
     factorizer: &mut Factorizer,
 ) -> Option<Exact> {
-    let (z, lambda, rounds) = crossover(problem, start, factorizer)?;
+    let (z, lambda, rounds) = crossover(problem, start, origin, factorizer)?;
     let theta = problem.theta(&z);
     let (kkt, primal, active) = residuals(problem, &theta, &lambda);
     let certificate = Certificate {

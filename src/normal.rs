@@ -356,6 +356,13 @@ impl Factorizer {
 /// shifted one) and up to `steps` rounds of iterative refinement against the unshifted matrix:
 /// the Newton matrices here are ill-conditioned (penalties against a small curvature), and one
 /// refinement round costs two triangular solves, not a factorization.
+///
+/// Refinement stops once a round fails to halve the residual (it has reached the rounding
+/// floor of the factor), keeping the better of the last two iterates. On the crossover's
+/// matrices `R_BᵀR_B` the residual stalls after one round or two, and the rounds after that
+/// (two triangular solves and a product with `R` and `Rᵀ` each) cost more than the
+/// factorization: the warm load steps of `examples/scenes/shear-box-100.toml` in exact mode,
+/// `steps = 4`.
 pub fn refined_solve(
     problem: &Problem,
     llt: &Factor,
@@ -366,18 +373,31 @@ pub fn refined_solve(
     let norm = crate::solve::inf_norm;
     let mut x = llt.solve(rhs);
     let target = 1e-14 * norm(rhs);
-    for _ in 0..steps {
+    // The iterate before `x` and its residual.
+    let mut previous: Option<(Vec<f64>, f64)> = None;
+    for round in 0..=steps {
         let rx = problem.r_mul(&x);
         let wrx: Vec<f64> = rx.iter().zip(weights).map(|(a, w)| a * w).collect();
         let hx = problem.rt_mul(&wrx);
         let residual: Vec<f64> = rhs.iter().zip(&hx).map(|(b, h)| b - h).collect();
-        if norm(&residual) <= target {
+        let size = norm(&residual);
+        if size <= target {
+            break;
+        }
+        if let Some((before, last)) = previous.take() {
+            if size > 0.5 * last {
+                if size > last {
+                    x = before;
+                }
+                break;
+            }
+        }
+        if round == steps {
             break;
         }
         let c = llt.solve(&residual);
-        for (xi, ci) in x.iter_mut().zip(&c) {
-            *xi += ci;
-        }
+        let next: Vec<f64> = x.iter().zip(&c).map(|(xi, ci)| xi + ci).collect();
+        previous = Some((std::mem::replace(&mut x, next), size));
     }
     x
 }
@@ -479,5 +499,42 @@ mod tests {
             fill[0],
             fill[1]
         );
+    }
+
+    /// Iterative refinement with the factor of a shifted matrix never returns an iterate worse
+    /// than the first solve, and reaches the rounding floor when the shift is small.
+    #[test]
+    fn refinement_never_makes_the_residual_worse() {
+        let p = hex_box(30);
+        // Weights spanning decades, as in the interior point's Newton matrices.
+        let weights: Vec<f64> = (0..p.rows.len())
+            .map(|r| 10f64.powi((r % 9) as i32 - 4))
+            .collect();
+        let b: Vec<f64> = (0..p.unknowns()).map(|k| (k % 7) as f64 - 3.0).collect();
+        let residual = |x: &[f64]| {
+            let rx = p.r_mul(x);
+            let wrx: Vec<f64> = rx.iter().zip(&weights).map(|(a, w)| a * w).collect();
+            let hx = p.rt_mul(&wrx);
+            hx.iter()
+                .zip(&b)
+                .fold(0.0f64, |m, (h, v)| m.max((h - v).abs()))
+                / crate::solve::inf_norm(&b)
+        };
+        let mut factorizer = Factorizer::new(&p);
+        for shift in [1e-14, 1e-8, 1e-4, 1e-1] {
+            let llt = factorizer.factor_shifted(&weights, shift).unwrap();
+            let first = residual(&llt.solve(&b));
+            let refined = residual(&refined_solve(&p, &llt, &weights, &b, 10));
+            assert!(
+                refined <= first,
+                "shift {shift:e}: {refined:.1e} against {first:.1e}"
+            );
+            // The rounding floor of these weights is about 5e-11 (measured: a shift of 1e-4
+            // starts at 3.7e-3 and ends at 4.8e-11; one of 0.1 stalls near 0.35, no worse).
+            if shift <= 1e-4 {
+                assert!(refined <= 1e-9, "shift {shift:e}: {refined:.1e}");
+            }
+            factorizer.recycle(llt);
+        }
     }
 }

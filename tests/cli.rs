@@ -185,3 +185,34 @@ fn the_embedded_default_scene_is_printed_and_reads_back() {
         granet::Scene::default_scene()
     );
 }
+
+/// `granet bench warm`: for each scene a positive factor-and-solve time, a verified cold solve
+/// and K verified load steps, every ratio its seconds over that unit; bad sizes and step
+/// counts are bad input.
+#[test]
+fn bench_warm_reports_ratios_to_one_factor_and_solve() {
+    let out = granet(&["bench", "warm", "--sizes", "64", "--steps", "3", "--json"]);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    let rows: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON rows");
+    let rows = rows.as_array().expect("an array");
+    let kinds: Vec<&str> = rows.iter().map(|r| r["scene"].as_str().unwrap()).collect();
+    assert_eq!(kinds, ["hex", "disordered"]);
+    for row in rows {
+        let unit = row["factor_solve_seconds"].as_f64().unwrap();
+        assert!(unit > 0.0, "{row}");
+        let steps = row["steps"].as_array().unwrap();
+        assert_eq!(steps.len(), 3, "{row}");
+        for solve in std::iter::once(&row["cold"]).chain(steps) {
+            assert_eq!(solve["verified"], true, "{row}");
+            assert!(solve["factorizations"].as_u64().unwrap() >= 1, "{row}");
+            let ratio = solve["ratio"].as_f64().unwrap();
+            let seconds = solve["seconds"].as_f64().unwrap();
+            assert!(
+                (ratio - seconds / unit).abs() <= 1e-9 * ratio.max(1.0),
+                "{row}"
+            );
+        }
+    }
+    assert_bad_input(&granet(&["bench", "warm", "--steps", "1"]), &["--steps"]);
+    assert_bad_input(&granet(&["bench", "warm", "--sizes", "8"]), &["--sizes"]);
+}

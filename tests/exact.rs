@@ -203,3 +203,68 @@ fn interior_point_output_is_not_verified() {
         .unwrap()
         .contains("interior-point"));
 }
+
+/// From the verified displacements with a multiplier that is not a valid one (every row that is
+/// shut gets 0.5 more, so the multiplier nearest it has negative entries), the crossover finds
+/// a non-negative multiplier with the displacements fixed: verified, the same displacements,
+/// and a multiplier this test checks itself (λ >= 0, zero on open rows, stationarity).
+#[test]
+fn a_wrong_multiplier_is_repaired_with_the_displacements_fixed() {
+    for (nx, ny) in [(16, 16), (24, 24)] {
+        let mut scene = small_box(nx, ny);
+        scene.solve.exact = true;
+        let built = granet::Built::new(&scene).unwrap();
+        let problem = built.assemble(&scene);
+        let cold = granet::exact::solve(&problem, None);
+        assert!(cold.certificate.verified, "{:?}", cold.certificate);
+        let lambda: Vec<f64> = cold
+            .theta
+            .iter()
+            .zip(&cold.lambda)
+            .map(|(&t, &l)| if t.abs() <= 1e-12 { l + 0.5 } else { l })
+            .collect();
+        let start = granet::exact::Start {
+            z: &cold.z,
+            lambda: &lambda,
+        };
+        let mut factorizer = granet::normal::Factorizer::new(&problem);
+        let warm = granet::exact::polish(&problem, start, &mut factorizer);
+        let label = format!("{nx}×{ny}");
+        assert!(warm.certificate.verified, "{label}: {:?}", warm.certificate);
+        assert_eq!(warm.certificate.method, "crossover", "{label}");
+        assert!(
+            warm.certificate.iterations >= 2,
+            "{label}: {:?}",
+            warm.certificate
+        );
+        let dz = warm
+            .z
+            .iter()
+            .zip(&cold.z)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(dz <= 1e-11, "{label}: dz = {dz:e}");
+        // The certificate recomputed from the returned pair.
+        let theta = problem.theta(&warm.z);
+        assert!(warm.lambda.iter().all(|&l| l >= 0.0), "{label}");
+        let mut g: Vec<f64> = (0..problem.rows.len())
+            .map(|r| problem.kappa * theta[r] - problem.delta_scaled[r] - warm.lambda[r])
+            .collect();
+        let scale = problem
+            .rt_mul(&problem.delta_scaled)
+            .iter()
+            .fold(1.0f64, |m, v| m.max(v.abs()));
+        g = problem.rt_mul(&g);
+        let stationarity = g.iter().fold(0.0f64, |m, v| m.max(v.abs())) / scale;
+        assert!(
+            stationarity <= 1e-11,
+            "{label}: stationarity {stationarity:e}"
+        );
+        for (r, (&t, &l)) in theta.iter().zip(&warm.lambda).enumerate() {
+            assert!(t >= -1e-12, "{label}: row {r} θ = {t:e}");
+            assert!(
+                l == 0.0 || t.abs() <= 1e-12,
+                "{label}: row {r} θ = {t:e}, λ = {l:e}"
+            );
+        }
+    }
+}

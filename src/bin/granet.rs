@@ -11,6 +11,8 @@ use granet::{Error, Scene};
 mod bench;
 #[path = "granet/ordering_bench.rs"]
 mod ordering_bench;
+#[path = "granet/warm_bench.rs"]
+mod warm_bench;
 
 #[derive(Parser)]
 #[command(
@@ -180,6 +182,19 @@ enum BenchCommand {
         /// Particle counts (comma-separated).
         #[arg(long, value_delimiter = ',', default_value = "10000,100000")]
         sizes: Vec<usize>,
+    },
+    /// The exact mode against one Cholesky factor-and-solve of RᵀR, measured in the same run:
+    /// a cold solve, and load steps whose later steps start from the previous answer.
+    Warm {
+        /// Print the rows as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Particle counts (comma-separated).
+        #[arg(long, value_delimiter = ',', default_value = "1000,10000")]
+        sizes: Vec<usize>,
+        /// Load steps (`[effects] steps`).
+        #[arg(long, default_value_t = 4)]
+        steps: usize,
     },
 }
 
@@ -364,6 +379,33 @@ fn main() -> ExitCode {
                         );
                     } else {
                         print!("{}", ordering_bench::format_rows(&rows));
+                    }
+                    true
+                })
+            }
+        }
+        Command::Bench {
+            which: BenchCommand::Warm { json, sizes, steps },
+        } => {
+            if sizes.iter().any(|&n| n < 16) {
+                Err(Error::Field {
+                    field: "--sizes".into(),
+                    message: "each size must be at least 16".into(),
+                })
+            } else if *steps < 2 {
+                Err(Error::Field {
+                    field: "--steps".into(),
+                    message: "at least 2 load steps (the first is cold)".into(),
+                })
+            } else {
+                warm_bench::warm(sizes, *steps).map(|rows| {
+                    if *json {
+                        println!(
+                            "{}",
+                            serde_json::to_string_pretty(&rows).expect("the rows serialize")
+                        );
+                    } else {
+                        print!("{}", warm_bench::format_rows(&rows));
                     }
                     true
                 })
