@@ -447,25 +447,7 @@ fn crossover_from(
     let m = problem.rows.len();
     for _ in 0..CROSSOVER_ROUNDS {
         *rounds += 1;
-        let weights = indicator(&support);
-        let Ok((llt, shift)) = factorizer.factor(&weights) else {
-            return None;
-        };
-        if shift > 0.0 {
-            // R_B is rank-deficient: θ_B = 0 does not fix z.
-            factorizer.recycle(llt);
-            return None;
-        }
-        // A correction of the start, so that the solve's relative error stays on the small
-        // correction (R_BᵀR_B is often ill-conditioned: near-collinear contacts).
-        let residual: Vec<f64> = (0..m)
-            .map(|r| if support[r] { -theta0[r] } else { 0.0 })
-            .collect();
-        let dz = refined_solve(problem, &llt, &weights, &problem.rt_mul(&residual), 5);
-        let z: Vec<f64> = start.z.iter().zip(&dz).map(|(a, b)| a + b).collect();
-        let theta = problem.theta(&z);
-        let lambda = multiplier(problem, start.lambda, &theta, &support, &llt);
-        factorizer.recycle(llt);
+        let (z, theta, lambda) = solve_on_support(problem, start, theta0, &support, factorizer)?;
         let (_, primal, _) = residuals(problem, &theta, &lambda);
         let negative: Vec<usize> = (0..m).filter(|&r| lambda[r] < 0.0).collect();
         let violated: Vec<usize> = (0..m)
@@ -711,30 +693,47 @@ fn repair_primal(
     factorizer: &mut Factorizer,
     rounds: &mut usize,
 ) -> Option<(Vec<f64>, Vec<f64>)> {
-    let m = problem.rows.len();
     let (kkt, _, _) = residuals(problem, theta, lambda);
     if kkt.dual > VERIFY_TOLERANCE {
         return None;
     }
     let dual: Vec<bool> = lambda.iter().map(|&l| l > 0.0).collect();
-    let weights = indicator(&dual);
     *rounds += 1;
-    let Ok((llt, shift)) = factorizer.factor(&weights) else {
-        return None;
+    let from = Start {
+        z,
+        lambda: start.lambda,
     };
+    let (z, theta, lambda) = solve_on_support(problem, from, theta, &dual, factorizer)?;
+    verifies(problem, &theta, &lambda).then_some((z, lambda))
+}
+
+/// One factorization of `R_BᵀR_B` for the support `rows`: `z` from `θ_B = 0` as a
+/// least-squares correction of `start.z` (whose elongations are `theta0`), so that the solve's
+/// relative error stays on the small correction (`R_BᵀR_B` is often ill-conditioned:
+/// near-collinear contacts), and the multiplier nearest `start.lambda` there ([`multiplier`]).
+/// `(z, θ, λ)`, or `None` when `R_B` is rank-deficient (`θ_B = 0` does not fix `z`).
+fn solve_on_support(
+    problem: &Problem,
+    start: Start<'_>,
+    theta0: &[f64],
+    rows: &[bool],
+    factorizer: &mut Factorizer,
+) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let weights = indicator(rows);
+    let (llt, shift) = factorizer.factor(&weights).ok()?;
     if shift > 0.0 {
         factorizer.recycle(llt);
         return None;
     }
-    let residual: Vec<f64> = (0..m)
-        .map(|r| if dual[r] { -theta[r] } else { 0.0 })
+    let residual: Vec<f64> = (0..theta0.len())
+        .map(|r| if rows[r] { -theta0[r] } else { 0.0 })
         .collect();
     let dz = refined_solve(problem, &llt, &weights, &problem.rt_mul(&residual), 5);
-    let z: Vec<f64> = z.iter().zip(&dz).map(|(a, b)| a + b).collect();
+    let z: Vec<f64> = start.z.iter().zip(&dz).map(|(a, b)| a + b).collect();
     let theta = problem.theta(&z);
-    let lambda = multiplier(problem, start.lambda, &theta, &dual, &llt);
+    let lambda = multiplier(problem, start.lambda, &theta, rows, &llt);
     factorizer.recycle(llt);
-    verifies(problem, &theta, &lambda).then_some((z, lambda))
+    Some((z, theta, lambda))
 }
 
 /// Whether `(θ, λ)` passes the certificate's checks (module doc, "Verification").
