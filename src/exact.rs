@@ -9,9 +9,10 @@
 //!    when `R_B` has full column rank, `θ_B = 0` alone fixes `z` (a least-squares correction of
 //!    the interior point with `R_BᵀR_B`), and the multiplier nearest the interior point that
 //!    satisfies stationarity comes from the same factor. Violated rows join `B`, rows with
-//!    negative multipliers leave, for a few rounds; when `z` violates no row, the rows with
-//!    negative multipliers first leave only the multiplier's support, `z` fixed (any
-//!    `λ >= 0` on a subset of `B` certifies that `z`); then the same from the next ratio
+//!    negative multipliers leave, for a few rounds (from a given start, such as the previous
+//!    load step, when `z` violates no row, a non-negative multiplier is first looked for with
+//!    `z` fixed: any `λ >= 0` on a subset of `B` certifies that `z`, `multiplier_rounds`);
+//!    then the same from the next ratio
 //!    `ρ = 10, 10⁴, 10⁶, 10⁸` ([`SUPPORT_RATIOS`]). If that does not verify, the interior point
 //!    is resumed to 1e-16 (the gap separates active from open rows) and the crossover retried.
 //! 2. Failing that, an augmented Lagrangian method from the interior point, whose subproblems
@@ -67,7 +68,8 @@ const CROSSOVER_ROUNDS: usize = 4;
 /// Rounds of [`dropped_multiplier`]. Measured on the second load step of the hex 10⁴ box of
 /// `granet bench warm`: dropping the rows with negative multipliers from `B` instead (`z`
 /// re-solved each round), the ratio 10 dropped 35, 15, 10 and 3 rows in its four rounds, the
-/// ratio 10⁴ started over, and the step took 11 factorizations; with `z` fixed, 5.
+/// ratio 10⁴ started over, and the step took 11 factorizations; with `z` fixed (this, then
+/// [`projected_multiplier`]), 7.
 const DROPPED_ROUNDS: usize = 8;
 
 /// Semismooth Newton steps of [`projected_multiplier`]. From a multiplier 0.5 too large on
