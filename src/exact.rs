@@ -67,14 +67,16 @@ const CROSSOVER_ROUNDS: usize = 4;
 
 /// Rounds of [`dropped_multiplier`]. Measured on the second load step of the hex 10⁴ box of
 /// `granet bench warm`: dropping the rows with negative multipliers from `B` instead (`z`
-/// re-solved each round), the ratio 10 dropped 35, 15, 10 and 3 rows in its four rounds, the
-/// ratio 10⁴ started over, and the step took 11 factorizations; with `z` fixed (this, then
-/// [`projected_multiplier`]), 7.
+/// re-solved each round), the step took 11 factorizations (the ratio 10 dropped 35, 15, 10
+/// and 3 rows in its four rounds and the ratio 10⁴ started over, counted with a temporary
+/// trace); with `z` fixed (this, then [`projected_multiplier`]), 7.
 const DROPPED_ROUNDS: usize = 8;
 
 /// Semismooth Newton steps of [`projected_multiplier`]. From a multiplier 0.5 too large on
-/// every shut row of the 24 × 24 box (`tests/exact.rs`), where dropping rows for good fails,
-/// they take 12.
+/// every shut row of the 24 × 24 box of
+/// `tests/exact.rs::a_wrong_multiplier_is_repaired_with_the_displacements_fixed`, where
+/// dropping rows for good fails, the whole crossover takes 13 rounds and 15 factorizations
+/// (its certificate's `iterations` and `factorizations`).
 const MULTIPLIER_ROUNDS: usize = 30;
 
 /// Steps without halving the stationarity residual before the multiplier search gives up.
@@ -450,14 +452,16 @@ fn crossover_from(
     for _ in 0..CROSSOVER_ROUNDS {
         *rounds += 1;
         let (z, theta, lambda) = solve_on_support(problem, start, theta0, &support, factorizer)?;
-        let (_, primal, _) = residuals(problem, &theta, &lambda);
+        let Check {
+            verified, primal, ..
+        } = check(problem, &theta, &lambda);
+        if verified {
+            return Some((z, lambda));
+        }
         let negative: Vec<usize> = (0..m).filter(|&r| lambda[r] < 0.0).collect();
         let violated: Vec<usize> = (0..m)
             .filter(|&r| !support[r] && theta[r] < -VERIFY_TOLERANCE)
             .collect();
-        if verifies(problem, &theta, &lambda) {
-            return Some((z, lambda));
-        }
         if negative.is_empty() && violated.is_empty() {
             return None;
         }
@@ -564,29 +568,21 @@ fn dropped_multiplier(
             dual[r] = false;
         }
         *rounds += 1;
-        let Ok((llt, shift)) = factorizer.factor(&indicator(&dual)) else {
-            return None;
-        };
-        if shift > 0.0 {
-            factorizer.recycle(llt);
-            return None;
-        }
+        let (llt, _) = factor_support(factorizer, &dual)?;
         let lambda = multiplier(problem, start.lambda, theta, &dual, &llt);
         factorizer.recycle(llt);
         negative = (0..m).filter(|&r| lambda[r] < 0.0).collect();
         if negative.is_empty() {
-            if verifies(problem, theta, &lambda) {
-                return Some((z.to_vec(), lambda));
-            }
-            return repair_primal(problem, start, z, theta, &lambda, factorizer, rounds);
+            return settle(problem, start, (z, theta), lambda, factorizer, rounds);
         }
     }
     None
 }
 
 /// With `theta` fixed as in [`multiplier_rounds`], a non-negative multiplier on `B` that
-/// satisfies stationarity: the projection of the start onto `{λ >= 0 on B, 0 elsewhere, R_Bᵀλ = g}`, `g = Rᵀ(κθ - δ)`.
-/// Its dual is the convex, once differentiable
+/// satisfies stationarity: the projection of the start onto
+/// `{λ >= 0 on B, 0 elsewhere, R_Bᵀλ = g}`, `g = Rᵀ(κθ - δ)`. Its dual is the convex, once
+/// differentiable
 ///
 /// ```text
 /// φ(c) = 1/2 |max(0, λ⁰_B + R_B c)|² - gᵀc,   ∇φ(c) = R_Bᵀ max(0, λ⁰_B + R_B c) - g,
@@ -607,16 +603,15 @@ fn projected_multiplier(
     rounds: &mut usize,
 ) -> Option<(Vec<f64>, Vec<f64>)> {
     let m = problem.rows.len();
-    let base: Vec<f64> = (0..m)
-        .map(|r| if support[r] { start.lambda[r] } else { 0.0 })
-        .collect();
     let g = problem.rt_mul(
         &(0..m)
             .map(|r| problem.kappa * theta[r] - problem.delta_scaled[r])
             .collect::<Vec<_>>(),
     );
-    // `λ⁰_B + R_B c`, kept as rows.
-    let mut shifted = base.clone();
+    // `λ⁰_B + R_B c`, kept as rows (`c = 0` first).
+    let mut shifted: Vec<f64> = (0..m)
+        .map(|r| if support[r] { start.lambda[r] } else { 0.0 })
+        .collect();
     let clip = |shifted: &[f64]| -> Vec<f64> {
         (0..m)
             .map(|r| if support[r] { shifted[r].max(0.0) } else { 0.0 })
@@ -626,18 +621,15 @@ fn projected_multiplier(
     let mut since_best = 0;
     for _ in 0..MULTIPLIER_ROUNDS {
         let lambda = clip(&shifted);
-        if verifies(problem, theta, &lambda) {
-            return Some((z.to_vec(), lambda));
+        let dual = check(problem, theta, &lambda).dual;
+        if dual <= VERIFY_TOLERANCE {
+            // Stationary and non-negative: verified, or only θ_B = 0 fell short.
+            return settle(problem, start, (z, theta), lambda, factorizer, rounds);
         }
         // No non-negative multiplier exists when z is wrong (φ is then unbounded below): give up
         // once the stationarity residual stops falling.
-        let (kkt, _, _) = residuals(problem, theta, &lambda);
-        if kkt.dual <= VERIFY_TOLERANCE {
-            // Stationary and non-negative: only θ_B = 0 fell short of the tolerance.
-            return repair_primal(problem, start, z, theta, &lambda, factorizer, rounds);
-        }
-        if kkt.dual < 0.5 * best {
-            best = kkt.dual;
+        if dual < 0.5 * best {
+            best = dual;
             since_best = 0;
         } else {
             since_best += 1;
@@ -677,26 +669,26 @@ fn projected_multiplier(
         }
     }
     let lambda = clip(&shifted);
-    if verifies(problem, theta, &lambda) {
-        return Some((z.to_vec(), lambda));
-    }
-    repair_primal(problem, start, z, theta, &lambda, factorizer, rounds)
+    settle(problem, start, (z, theta), lambda, factorizer, rounds)
 }
 
-/// When a non-negative multiplier is found but `θ_B = 0` held only to a few times the
-/// tolerance (`R_B` ill-conditioned): `z` from `θ_D = 0` on the multiplier's support `D` and
-/// the multiplier there, one factorization.
-fn repair_primal(
+/// A non-negative multiplier `lambda` for the fixed `(z, θ)`: `(z, λ)` when verified; else,
+/// when it is stationary but `θ_B = 0` held only to a few times the tolerance (`R_B`
+/// ill-conditioned), `z` from `θ_D = 0` on the multiplier's support `D` and the multiplier
+/// there (one factorization); else `None`.
+fn settle(
     problem: &Problem,
     start: Start<'_>,
-    z: &[f64],
-    theta: &[f64],
-    lambda: &[f64],
+    (z, theta): (&[f64], &[f64]),
+    lambda: Vec<f64>,
     factorizer: &mut Factorizer,
     rounds: &mut usize,
 ) -> Option<(Vec<f64>, Vec<f64>)> {
-    let (kkt, _, _) = residuals(problem, theta, lambda);
-    if kkt.dual > VERIFY_TOLERANCE {
+    let verdict = check(problem, theta, &lambda);
+    if verdict.verified {
+        return Some((z.to_vec(), lambda));
+    }
+    if verdict.dual > VERIFY_TOLERANCE {
         return None;
     }
     let dual: Vec<bool> = lambda.iter().map(|&l| l > 0.0).collect();
@@ -706,7 +698,9 @@ fn repair_primal(
         lambda: start.lambda,
     };
     let (z, theta, lambda) = solve_on_support(problem, from, theta, &dual, factorizer)?;
-    verifies(problem, &theta, &lambda).then_some((z, lambda))
+    check(problem, &theta, &lambda)
+        .verified
+        .then_some((z, lambda))
 }
 
 /// One factorization of `R_BᵀR_B` for the support `rows`: `z` from `θ_B = 0` as a
@@ -721,12 +715,7 @@ fn solve_on_support(
     rows: &[bool],
     factorizer: &mut Factorizer,
 ) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
-    let weights = indicator(rows);
-    let (llt, shift) = factorizer.factor(&weights).ok()?;
-    if shift > 0.0 {
-        factorizer.recycle(llt);
-        return None;
-    }
+    let (llt, weights) = factor_support(factorizer, rows)?;
     let residual: Vec<f64> = (0..theta0.len())
         .map(|r| if rows[r] { -theta0[r] } else { 0.0 })
         .collect();
@@ -738,13 +727,40 @@ fn solve_on_support(
     Some((z, theta, lambda))
 }
 
-/// Whether `(θ, λ)` passes the certificate's checks (module doc, "Verification").
-fn verifies(problem: &Problem, theta: &[f64], lambda: &[f64]) -> bool {
+/// The factor of `R_BᵀR_B` for the support `rows`, and its weights; `None` when the
+/// factorization fails or needs a diagonal shift (`R_B` rank-deficient).
+fn factor_support(factorizer: &mut Factorizer, rows: &[bool]) -> Option<(Factor, Vec<f64>)> {
+    let weights = indicator(rows);
+    let (llt, shift) = factorizer.factor(&weights).ok()?;
+    if shift > 0.0 {
+        factorizer.recycle(llt);
+        return None;
+    }
+    Some((llt, weights))
+}
+
+/// The certificate's checks on `(θ, λ)` (module doc, "Verification").
+struct Check {
+    /// Every check passes.
+    verified: bool,
+    /// `max(|θ_A|_∞, max(-θ))`, relative (as [`residuals`]).
+    primal: f64,
+    /// The stationarity residual, relative.
+    dual: f64,
+}
+
+/// Runs the certificate's checks on `(θ, λ)`.
+fn check(problem: &Problem, theta: &[f64], lambda: &[f64]) -> Check {
     let (kkt, primal, _) = residuals(problem, theta, lambda);
-    lambda.iter().all(|&l| l >= 0.0)
+    let verified = lambda.iter().all(|&l| l >= 0.0)
         && primal <= VERIFY_TOLERANCE
         && kkt.dual <= VERIFY_TOLERANCE
-        && kkt.complementarity <= VERIFY_TOLERANCE
+        && kkt.complementarity <= VERIFY_TOLERANCE;
+    Check {
+        verified,
+        primal,
+        dual: kkt.dual,
+    }
 }
 
 /// The crossover's verified answer, if any.

@@ -362,7 +362,9 @@ impl Factorizer {
 /// matrices `R_BᵀR_B` the residual stalls after one round or two, and the rounds after that
 /// (two triangular solves and a product with `R` and `Rᵀ` each) cost more than the
 /// factorization: the warm load steps of `examples/scenes/shear-box-100.toml` in exact mode,
-/// `steps = 4`.
+/// `steps = 4`, timed with a temporary probe (0.017 s per factorization, about 0.02 s per
+/// five-round refined solve, two of those a crossover round); the `steps` list of
+/// `granet run` on that scene shows the warm steps together at 0.17 s against 0.26 s before.
 pub fn refined_solve(
     problem: &Problem,
     llt: &Factor,

@@ -170,11 +170,7 @@ fn a_verified_answer_is_a_fixed_point() {
         "{:?}",
         warm.certificate
     );
-    let dz = warm
-        .z
-        .iter()
-        .zip(&cold.z)
-        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    let dz = max_diff(&warm.z, &cold.z);
     assert!(dz <= 1e-12, "{dz:e}");
 }
 
@@ -237,11 +233,7 @@ fn a_wrong_multiplier_is_repaired_with_the_displacements_fixed() {
             "{label}: {:?}",
             warm.certificate
         );
-        let dz = warm
-            .z
-            .iter()
-            .zip(&cold.z)
-            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        let dz = max_diff(&warm.z, &cold.z);
         assert!(dz <= 1e-11, "{label}: dz = {dz:e}");
         // The certificate recomputed from the returned pair.
         let theta = problem.theta(&warm.z);

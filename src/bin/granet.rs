@@ -212,12 +212,7 @@ fn bench_accuracy(
             });
         }
     }
-    if sizes.iter().any(|&n| n < 16) {
-        return Err(Error::Field {
-            field: "--sizes".into(),
-            message: "each size must be at least 16".into(),
-        });
-    }
+    check_sizes(sizes)?;
     let table = bench::accuracy(sizes, methods)?;
     if json {
         println!(
@@ -234,6 +229,30 @@ fn bench_accuracy(
         })?;
     }
     Ok(true)
+}
+
+/// The benches' `--sizes`: each at least 16 particles.
+fn check_sizes(sizes: &[usize]) -> Result<(), Error> {
+    if sizes.iter().any(|&n| n < 16) {
+        return Err(Error::Field {
+            field: "--sizes".into(),
+            message: "each size must be at least 16".into(),
+        });
+    }
+    Ok(())
+}
+
+/// A bench's rows as JSON (`--json`) or as its text table; `true` (done).
+fn print_rows<T: serde::Serialize>(rows: &[T], json: bool, text: fn(&[T]) -> String) -> bool {
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(rows).expect("the rows serialize")
+        );
+    } else {
+        print!("{}", text(rows));
+    }
+    true
 }
 
 /// `granet fuzz`: the campaign with a progress bar on stderr (hidden off a terminal and with
@@ -364,53 +383,22 @@ fn main() -> ExitCode {
         } => bench_accuracy(*json, sizes, methods, plot.as_ref()),
         Command::Bench {
             which: BenchCommand::Ordering { json, sizes },
-        } => {
-            if sizes.iter().any(|&n| n < 16) {
-                Err(Error::Field {
-                    field: "--sizes".into(),
-                    message: "each size must be at least 16".into(),
-                })
-            } else {
-                ordering_bench::ordering(sizes).map(|rows| {
-                    if *json {
-                        println!(
-                            "{}",
-                            serde_json::to_string_pretty(&rows).expect("the rows serialize")
-                        );
-                    } else {
-                        print!("{}", ordering_bench::format_rows(&rows));
-                    }
-                    true
-                })
-            }
-        }
+        } => check_sizes(sizes)
+            .and_then(|()| ordering_bench::ordering(sizes))
+            .map(|rows| print_rows(&rows, *json, ordering_bench::format_rows)),
         Command::Bench {
             which: BenchCommand::Warm { json, sizes, steps },
-        } => {
-            if sizes.iter().any(|&n| n < 16) {
-                Err(Error::Field {
-                    field: "--sizes".into(),
-                    message: "each size must be at least 16".into(),
-                })
-            } else if *steps < 2 {
-                Err(Error::Field {
-                    field: "--steps".into(),
-                    message: "at least 2 load steps (the first is cold)".into(),
-                })
-            } else {
-                warm_bench::warm(sizes, *steps).map(|rows| {
-                    if *json {
-                        println!(
-                            "{}",
-                            serde_json::to_string_pretty(&rows).expect("the rows serialize")
-                        );
-                    } else {
-                        print!("{}", warm_bench::format_rows(&rows));
-                    }
-                    true
-                })
-            }
-        }
+        } => check_sizes(sizes)
+            .and_then(|()| {
+                if *steps < 2 {
+                    return Err(Error::Field {
+                        field: "--steps".into(),
+                        message: "at least 2 load steps (the first is cold)".into(),
+                    });
+                }
+                warm_bench::warm(sizes, *steps)
+            })
+            .map(|rows| print_rows(&rows, *json, warm_bench::format_rows)),
         Command::Stress {
             cases,
             seed,
