@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 use common::*;
 use granet::checks::rigidity;
 use granet::fuzz::{self, FuzzSettings};
-use granet::scene::{Delta, QpForm};
+use granet::scene::{Delta, QpForm, Solver};
 use granet::strategies::{self, HYPOTHESES};
 use granet::{Built, Scene};
 use proptest::prelude::*;
@@ -64,12 +64,18 @@ proptest! {
         prop_assert!(rigidity::numerical_rank(&problem).expect("rank computed").full);
     }
 
-    /// Prop. 4.4: the minimizer is unique. Two independent routes — clarabel on the lifted
+    /// Prop. 4.4: the minimizer is unique. Independent routes — clarabel on the lifted
     /// form, clarabel on the reduced form, and the exact mode's active-set solve — give the
-    /// same displacements and states.
+    /// same displacements and states. Clarabel is named (the default `auto` would answer both
+    /// forms with granet's interior point) and runs at 1e-12: at 1e-10 granet's interior point
+    /// missed the exact displacements by 4.7e-6 of the wall scale on a box with d = 7.4e5 (a
+    /// nearly linear program; the saved case in `properties.proptest-regressions`). Over 400
+    /// cases at 1e-12 the largest miss was 9.6e-9 (lifted) and 1.9e-10 (reduced).
     #[test]
     fn prop_4_4_two_routes_agree(scene in regular()) {
-        let base = with_contacts(&scene);
+        let mut base = with_contacts(&scene);
+        base.solve.solver = Solver::Clarabel;
+        base.solve.tolerance = 1e-12;
         let mut reduced = base.clone();
         reduced.solve.form = QpForm::Reduced;
         let mut exact = base.clone();
