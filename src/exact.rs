@@ -13,7 +13,9 @@
 //!    load step, when `z` violates no row, a non-negative multiplier is first looked for with
 //!    `z` fixed: any `λ >= 0` on a subset of `B` certifies that `z`, `multiplier_rounds`);
 //!    then the same from the next ratio
-//!    `ρ = 10, 10⁴, 10⁶, 10⁸` ([`SUPPORT_RATIOS`]). If that does not verify, the interior point
+//!    `ρ = 10, 10⁴, 10⁶, 10⁸` ([`SUPPORT_RATIOS`]). From the interior point, when no ratio
+//!    verifies, the multiplier search with `z` fixed runs once, from the round that violated
+//!    no row and had the multiplier nearest valid. If that does not verify, the interior point
 //!    is resumed to 1e-16 (the gap separates active from open rows) and the crossover retried.
 //! 2. Failing that, an augmented Lagrangian method from the interior point, whose subproblems
 //!
@@ -58,9 +60,15 @@ pub const MAX_NEWTON_STEPS: usize = 60;
 /// Outer (multiplier) iterations before the attempt gives up.
 pub const MAX_OUTER_ITERATIONS: usize = 60;
 
-/// Conjugate-gradient iterations with the previous factor as preconditioner before a new
-/// factorization is preferred.
-const CG_ITERATIONS: usize = 25;
+/// The augmented Lagrangian method's Newton matrix reuses the previous factor as a
+/// conjugate-gradient preconditioner only when at most this many rows changed weight; the
+/// iterations are capped at twice that plus one (exact arithmetic needs `k + 1` for `k` rows).
+/// A solve with the factor costs a fifth to a seventh of a factorization (N = 10⁴ to 10⁵), so
+/// more iterations than that cost more than factoring afresh. With a flat cap of 25 iterations
+/// a warm load step of the hex 316 × 316 box of `granet bench warm --sizes 100000` spent
+/// 100 s of its 140 s of augmented Lagrangian steps in 1,599 solves (counted with a temporary
+/// probe), most of them in conjugate gradients that did not converge before the factorization.
+const CG_ROWS: usize = 4;
 
 /// Rounds of the crossover from one support guess.
 const CROSSOVER_ROUNDS: usize = 4;
@@ -107,10 +115,16 @@ const DRAIN_OUTER_ITERATIONS: f64 = 10.0;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Origin {
     /// granet's interior point. Its support guesses fail mostly by holding shut a row that
-    /// opens, which re-solving `z` without the rows of negative multiplier finds out; the
-    /// multiplier search with `z` fixed ([`multiplier_rounds`]) did not help there: on
-    /// `python benches/exact_sweep.py` the largest count of factorizations rose from 123 to 135,
-    /// with the same median (35) and time.
+    /// opens, which re-solving `z` without the rows of negative multiplier finds out. The
+    /// multiplier search with `z` fixed ([`multiplier_rounds`]) runs once, after every support
+    /// guess failed, from the round whose multiplier was nearest valid. In every round it did
+    /// not help: on `python benches/exact_sweep.py` the largest count of factorizations rose
+    /// from 123 to 135, with the same median (35) and time. Once at the end it leaves that
+    /// sweep as it was (89 of 89, median 35, largest 123), costs 7 and 11 factorizations on 2
+    /// of the 46 feasible boxes of the same sweep with `--sizes 64,100` (the interior point is
+    /// resumed then anyway), and verifies the hex 316 × 316 box of `granet bench warm` at half
+    /// its motion, whose ratios all ended with a few negative multipliers: before, the crossover
+    /// and the augmented Lagrangian method failed there after 306 s.
     InteriorPoint,
     /// A given start (the previous load step, clarabel's point, a caller's): `z` is near the
     /// answer and its multiplier may be far from a valid one; [`multiplier_rounds`] first.
@@ -412,6 +426,7 @@ fn crossover(
     let theta0 = problem.theta(start.z);
     let mut last: Option<Vec<bool>> = None;
     let mut rounds = 0;
+    let mut nearest: Option<WrongMultiplier> = None;
     for ratio in SUPPORT_RATIOS {
         let support: Vec<bool> = (0..m)
             .map(|r| start.lambda[r] > 0.0 && start.lambda[r] >= ratio * theta0[r])
@@ -430,15 +445,45 @@ fn crossover(
             support,
             factorizer,
             &mut rounds,
+            &mut nearest,
         ) {
             return Some((z, lambda, rounds));
         }
     }
-    None
+    // No support verified from the interior point: the multiplier search with `z` fixed from
+    // the round whose multiplier was nearest valid, before the caller resumes the interior
+    // point or gives up.
+    let w = nearest?;
+    let fixed = (&w.z[..], &w.theta[..]);
+    multiplier_rounds(
+        problem,
+        start,
+        fixed,
+        &w.support,
+        w.negative,
+        factorizer,
+        &mut rounds,
+    )
+    .map(|(z, lambda)| (z, lambda, rounds))
+}
+
+/// A crossover round from the interior point whose `z` violates no row and satisfies
+/// `θ_B = 0` to [`NEAR_PRIMAL`] times the tolerance, while its multiplier has negative entries:
+/// where [`multiplier_rounds`] can start when no support verifies.
+struct WrongMultiplier {
+    z: Vec<f64>,
+    theta: Vec<f64>,
+    support: Vec<bool>,
+    negative: Vec<usize>,
+    /// The round's dual residual, negative entries included (the smallest is kept).
+    dual: f64,
 }
 
 /// The rounds of [`crossover`] from one support guess: `(z, λ)` when a round verifies; each
-/// round (one numeric factorization) is counted in `rounds`.
+/// round (one numeric factorization) is counted in `rounds`. From the interior point, a round
+/// that only lacks a non-negative multiplier replaces `nearest` when its dual residual is
+/// smaller.
+#[allow(clippy::too_many_arguments)]
 fn crossover_from(
     problem: &Problem,
     start: Start<'_>,
@@ -447,13 +492,16 @@ fn crossover_from(
     mut support: Vec<bool>,
     factorizer: &mut Factorizer,
     rounds: &mut usize,
+    nearest: &mut Option<WrongMultiplier>,
 ) -> Option<(Vec<f64>, Vec<f64>)> {
     let m = problem.rows.len();
     for _ in 0..CROSSOVER_ROUNDS {
         *rounds += 1;
         let (z, theta, lambda) = solve_on_support(problem, start, theta0, &support, factorizer)?;
         let Check {
-            verified, primal, ..
+            verified,
+            primal,
+            dual,
         } = check(problem, &theta, &lambda);
         if verified {
             return Some((z, lambda));
@@ -466,24 +514,37 @@ fn crossover_from(
             return None;
         }
         // This z satisfies θ_B = 0 and violates no row: only the multiplier is wrong, and any
-        // λ >= 0 on a subset of B that satisfies stationarity certifies z. Look for one with z
-        // fixed first; dropping the rows from B instead can make them come out violated and
-        // re-enter (a cycle).
-        if origin == Origin::Given
-            && violated.is_empty()
-            && primal <= NEAR_PRIMAL * VERIFY_TOLERANCE
-        {
-            let fixed = (&z[..], &theta[..]);
-            if let Some(answer) = multiplier_rounds(
-                problem,
-                start,
-                fixed,
-                &support,
-                negative.clone(),
-                factorizer,
-                rounds,
-            ) {
-                return Some(answer);
+        // λ >= 0 on a subset of B that satisfies stationarity certifies z. From a given start,
+        // look for one with z fixed first; dropping the rows from B instead can make them come
+        // out violated and re-enter (a cycle). From the interior point, keep the round for a
+        // search once no support verifies ([`Origin::InteriorPoint`]).
+        if violated.is_empty() && primal <= NEAR_PRIMAL * VERIFY_TOLERANCE {
+            match origin {
+                Origin::Given => {
+                    let fixed = (&z[..], &theta[..]);
+                    if let Some(answer) = multiplier_rounds(
+                        problem,
+                        start,
+                        fixed,
+                        &support,
+                        negative.clone(),
+                        factorizer,
+                        rounds,
+                    ) {
+                        return Some(answer);
+                    }
+                }
+                Origin::InteriorPoint => {
+                    if nearest.as_ref().is_none_or(|w| dual < w.dual) {
+                        *nearest = Some(WrongMultiplier {
+                            z: z.clone(),
+                            theta: theta.clone(),
+                            support: support.clone(),
+                            negative: negative.clone(),
+                            dual,
+                        });
+                    }
+                }
             }
         }
         for r in negative {
@@ -871,12 +932,12 @@ fn augmented_lagrangian(
             // unchanged, else as the preconditioner of a short conjugate-gradient solve.
             let mut dz = None;
             if let Some((s, sg, llt)) = &cached {
-                if *sg == sigma {
-                    dz = if *s == set {
-                        Some(refined_solve(problem, llt, &weights, &minus_g, 3))
-                    } else {
-                        preconditioned_cg(problem, llt, &weights, &minus_g, CG_ITERATIONS, 1e-13)
-                    };
+                let changed = s.iter().zip(&set).filter(|(a, b)| a != b).count();
+                if *sg == sigma && changed == 0 {
+                    dz = Some(refined_solve(problem, llt, &weights, &minus_g, 3));
+                } else if *sg == sigma && changed <= CG_ROWS {
+                    let cap = 2 * changed + 1;
+                    dz = preconditioned_cg(problem, llt, &weights, &minus_g, cap, 1e-13);
                 }
             }
             let dz = match dz {
@@ -990,4 +1051,61 @@ fn active_rank(
     let full = matches!(factorizer.factor(&weights), Ok((_, shift)) if shift == 0.0);
     factorizer.count = saved;
     full.then_some(problem.unknowns())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A crossover from the interior point whose support rounds all end on a multiplier with
+    /// negative entries (the start: the verified answer with λ raised on every shut row) is
+    /// rescued by the search with `z` fixed once no ratio verifies. Without it these three
+    /// return `None` (checked); the answer must keep the displacements and satisfy the KKT
+    /// conditions recomputed by `solve::kkt_residuals`.
+    #[test]
+    fn an_interior_point_crossover_ending_on_a_wrong_multiplier_searches_with_z_fixed() {
+        for (side, bump) in [(16, 1.0), (24, 0.5), (32, 0.5)] {
+            let mut scene = crate::Scene::default_scene();
+            if let Some(crate::scene::Generator::Hex {
+                nx,
+                ny,
+                seed,
+                jitter,
+                polydispersity,
+                ..
+            }) = &mut scene.packing.generator
+            {
+                (*nx, *ny, *seed, *jitter, *polydispersity) = (side, side, 0, 0.05, 0.0);
+            }
+            let built = crate::Built::new(&scene).expect("a valid box");
+            let problem = built.assemble(&scene);
+            let cold = solve(&problem, None);
+            assert!(cold.certificate.verified, "{side}: {:?}", cold.certificate);
+            let lambda: Vec<f64> = cold
+                .theta
+                .iter()
+                .zip(&cold.lambda)
+                .map(|(&t, &l)| if t.abs() <= 1e-12 { l + bump } else { l })
+                .collect();
+            let start = Start {
+                z: &cold.z,
+                lambda: &lambda,
+            };
+            let mut factorizer = Factorizer::new(&problem);
+            let (z, lambda, _) = crossover(&problem, start, Origin::InteriorPoint, &mut factorizer)
+                .unwrap_or_else(|| panic!("{side}: no verified crossover"));
+            let dz = z
+                .iter()
+                .zip(&cold.z)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(dz <= 1e-11, "{side}: dz = {dz:e}");
+            assert!(lambda.iter().all(|&l| l >= 0.0), "{side}");
+            let theta = problem.theta(&z);
+            let kkt = crate::solve::kkt_residuals(&problem, &theta, &lambda);
+            assert!(
+                kkt.primal <= 1e-12 && kkt.dual <= 1e-12 && kkt.complementarity <= 1e-12,
+                "{side}: {kkt:?}"
+            );
+        }
+    }
 }
