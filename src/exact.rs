@@ -30,8 +30,9 @@
 //!    more active contacts than unknowns).
 //!
 //! Every matrix factored has the pattern of `RᵀR`: faer's symbolic analysis is done once per
-//! contact network ([`crate::normal`]); an active-set guess that changed in few rows reuses the
-//! previous numeric factor as a conjugate-gradient preconditioner. The pipeline adds a last
+//! contact network ([`crate::normal`]); in the augmented Lagrangian method an active-set guess
+//! that changed in at most 4 rows (`CG_ROWS`) reuses the previous numeric factor as a
+//! conjugate-gradient preconditioner. The pipeline adds a last
 //! fallback: clarabel at a hundredth of the tolerance, then [`polish`] from its point.
 //!
 //! # Verification
@@ -68,6 +69,11 @@ pub const MAX_OUTER_ITERATIONS: usize = 60;
 /// a warm load step of the hex 316 × 316 box of `granet bench warm --sizes 100000` spent
 /// 100 s of its 140 s of augmented Lagrangian steps in 1,599 solves (counted with a temporary
 /// probe), most of them in conjugate gradients that did not converge before the factorization.
+/// With this rule the fourth load step of the 100 × 100 sweep box with seed 1 and jitter 0.05
+/// (`python benches/exact_sweep.py`'s scene, `[effects] steps = 4`; its warm attempt fails in
+/// the augmented Lagrangian method and the step is solved cold) took 7.5 and 8.3 s against
+/// 10.0 and 12.0 s, alternating runs on a machine busy with two other runs (219 factorizations
+/// against 209).
 const CG_ROWS: usize = 4;
 
 /// Rounds of the crossover from one support guess.
@@ -330,9 +336,10 @@ fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usi
 /// # Runtime
 /// One symbolic factorization, then numeric sparse Cholesky factorizations of `2n × 2n`
 /// matrices with the pattern of `RᵀR`: one per interior-point iteration (20–120 on these
-/// degenerate problems), one per crossover round (at most 4 per support ratio), and one per
-/// augmented Lagrangian step with a new active-set guess (a guess that changed in few rows
-/// reuses the previous factor as a conjugate-gradient preconditioner). `O(E)` per line-search
+/// degenerate problems), one per crossover round (at most 4 per support ratio) and per step
+/// of the multiplier search with the displacements fixed, and one per augmented Lagrangian
+/// step with a new active-set guess (a guess that changed in at most 4 rows reuses the
+/// previous factor as a conjugate-gradient preconditioner). `O(E)` per line-search
 /// evaluation.
 pub fn solve(problem: &Problem, start: Option<Start<'_>>) -> Exact {
     let mut factorizer = Factorizer::new(problem);
