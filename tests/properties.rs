@@ -68,7 +68,7 @@ proptest! {
     /// form, clarabel on the reduced form, and the exact mode's active-set solve — give the
     /// same displacements and states. Clarabel is named (the default `auto` would answer both
     /// forms with granet's interior point) and runs at 1e-12: at 1e-10 granet's interior point
-    /// missed the exact displacements by 4.7e-6 of the wall scale on a box with d = 7.4e5 (a
+    /// missed the exact displacements by 4.7e-6 of the wall scale on a box with d = 3.7e5 (a
     /// nearly linear program; the saved case in `properties.proptest-regressions`). Over 400
     /// cases at 1e-12 the largest miss was 9.6e-9 (lifted) and 1.9e-10 (reduced).
     #[test]
