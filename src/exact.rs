@@ -8,7 +8,8 @@
 //!    1e-10, then the *crossover*: the rows with `λ_r >= ρ θ_r` form the support guess `B`;
 //!    when `R_B` has full column rank, `θ_B = 0` alone fixes `z` (a least-squares correction of
 //!    the interior point with `R_BᵀR_B`), and the multiplier nearest the interior point that
-//!    satisfies stationarity comes from the same factor. Violated rows join `B`, rows with
+//!    satisfies stationarity comes from the same factor (otherwise `min f` subject to
+//!    `θ_B = 0` by multiplier iterations with one factor of `κRᵀR + σR_BᵀR_B`). Violated rows join `B`, rows with
 //!    negative multipliers leave, for a few rounds (from a given start, such as the previous
 //!    load step, when `z` violates no row, a non-negative multiplier is first looked for with
 //!    `z` fixed: any `λ >= 0` on a subset of `B` certifies that `z`, `multiplier_rounds`);
@@ -78,6 +79,16 @@ const CG_ROWS: usize = 4;
 
 /// Rounds of the crossover from one support guess.
 const CROSSOVER_ROUNDS: usize = 4;
+
+/// `σ/κ` of the multiplier iterations on a rank-deficient support
+/// (`constrained_on_support`).
+const EQUALITY_PENALTY: f64 = 100.0;
+
+/// Multiplier iterations on a rank-deficient support at most (each a refined solve, one
+/// factorization in all); they stop once `|θ_B|` fails to halve. On the stress case of
+/// `constrained_on_support`, `|θ_B|` fell from 1e-9 to 8e-13 in five and then stalled at its
+/// rounding.
+const EQUALITY_ITERATIONS: usize = 12;
 
 /// Rounds of [`dropped_multiplier`]. Measured on the second load step of the hex 10⁴ box of
 /// `granet bench warm`: dropping the rows with negative multipliers from `B` instead (`z`
@@ -775,7 +786,8 @@ fn settle(
 /// least-squares correction of `start.z` (whose elongations are `theta0`), so that the solve's
 /// relative error stays on the small correction (`R_BᵀR_B` is often ill-conditioned:
 /// near-collinear contacts), and the multiplier nearest `start.lambda` there ([`multiplier`]).
-/// `(z, θ, λ)`, or `None` when `R_B` is rank-deficient (`θ_B = 0` does not fix `z`).
+/// `(z, θ, λ)`; when `R_B` is rank-deficient (`θ_B = 0` does not fix `z`), from
+/// [`constrained_on_support`]; `None` when that factorization fails too.
 fn solve_on_support(
     problem: &Problem,
     start: Start<'_>,
@@ -783,7 +795,9 @@ fn solve_on_support(
     rows: &[bool],
     factorizer: &mut Factorizer,
 ) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
-    let (llt, weights) = factor_support(factorizer, rows)?;
+    let Some((llt, weights)) = factor_support(factorizer, rows) else {
+        return constrained_on_support(problem, start, rows, factorizer);
+    };
     let residual: Vec<f64> = (0..theta0.len())
         .map(|r| if rows[r] { -theta0[r] } else { 0.0 })
         .collect();
@@ -792,6 +806,75 @@ fn solve_on_support(
     let theta = problem.theta(&z);
     let lambda = multiplier(problem, start.lambda, &theta, rows, &llt);
     factorizer.recycle(llt);
+    Some((z, theta, lambda))
+}
+
+/// When `R_B` is rank-deficient (`θ_B = 0` does not fix `z`: with a small d the minimizer lies
+/// inside a face), the same from `min f` subject to `θ_B = 0`: multiplier iterations
+/// `z ← argmin f + μᵀθ_B + σ/2 |θ_B|²`, `μ ← μ + σθ_B`, from `μ = -λ_B` of the start, with one
+/// factor of `κRᵀR + σR_BᵀR_B` (positive definite when `R` has full column rank); `λ_B = -μ`.
+/// `σ = 100κ`: measured on the one uncertified exact run of `granet stress --cases 1000
+/// --seed 0` (case 281, every support of 209 rows for 160 unknowns rank-deficient), `σ = 10⁴κ`
+/// left the stationarity residual at 1.6e-12 and `10⁶κ`, `10⁸κ` at 1e-10 and 1e-8 (the
+/// multiplier update rounds at `σ` times the rounding of `θ`); `100κ` verifies it in one round.
+fn constrained_on_support(
+    problem: &Problem,
+    start: Start<'_>,
+    rows: &[bool],
+    factorizer: &mut Factorizer,
+) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let m = problem.rows.len();
+    let kappa = problem.kappa;
+    let sigma = EQUALITY_PENALTY * kappa;
+    let weights: Vec<f64> = rows
+        .iter()
+        .map(|&b| if b { kappa + sigma } else { kappa })
+        .collect();
+    let (llt, shift) = factorizer.factor(&weights).ok()?;
+    if shift > 0.0 {
+        factorizer.recycle(llt);
+        return None;
+    }
+    let mut z = start.z.to_vec();
+    let mut mu: Vec<f64> = (0..m)
+        .map(|r| if rows[r] { -start.lambda[r] } else { 0.0 })
+        .collect();
+    let mut theta = problem.theta(&z);
+    let mut last = f64::INFINITY;
+    for _ in 0..EQUALITY_ITERATIONS {
+        // The gradient of the augmented Lagrangian; it is quadratic in z, so one Newton step
+        // with the factor minimizes it.
+        let w: Vec<f64> = (0..m)
+            .map(|r| {
+                let base = kappa * theta[r] - problem.delta_scaled[r];
+                if rows[r] {
+                    base + mu[r] + sigma * theta[r]
+                } else {
+                    base
+                }
+            })
+            .collect();
+        let minus_g: Vec<f64> = problem.rt_mul(&w).iter().map(|v| -v).collect();
+        let dz = refined_solve(problem, &llt, &weights, &minus_g, 3);
+        for (zk, dk) in z.iter_mut().zip(&dz) {
+            *zk += dk;
+        }
+        theta = problem.theta(&z);
+        let mut worst = 0.0f64;
+        for r in 0..m {
+            if rows[r] {
+                mu[r] += sigma * theta[r];
+                worst = worst.max(theta[r].abs());
+            }
+        }
+        // Done at a thousandth of the tolerance, or once |θ_B| stops halving (its rounding).
+        if worst <= 1e-3 * VERIFY_TOLERANCE * 1.0f64.max(inf(&theta)) || worst > 0.5 * last {
+            break;
+        }
+        last = worst;
+    }
+    factorizer.recycle(llt);
+    let lambda: Vec<f64> = (0..m).map(|r| if rows[r] { -mu[r] } else { 0.0 }).collect();
     Some((z, theta, lambda))
 }
 

@@ -260,3 +260,22 @@ fn a_wrong_multiplier_is_repaired_with_the_displacements_fixed() {
         }
     }
 }
+
+/// A support that does not fix the displacements (a small d: the minimizer lies inside a face,
+/// and every support guess, 209 rows for 160 unknowns, is rank-deficient) is solved as
+/// `min f` subject to `θ_B = 0`. Case 281 of `granet stress --cases 1000 --seed 0`, the one
+/// exact run there that did not verify before (the crossover had no round to run, the
+/// augmented Lagrangian method failed, clarabel answered unverified), now verifies in the
+/// crossover, and its KKT residuals are recomputed by `common::assert_kkt`.
+#[test]
+fn a_rank_deficient_support_is_solved_with_the_displacements_free() {
+    let settings = granet::stress::StressSettings::default();
+    let (mut scene, _) =
+        granet::stress::random_scene(0, 281, settings.max_side, settings.exact_fraction);
+    assert!(scene.solve.exact, "case 281 is an exact-mode case");
+    scene.outputs.contacts = true;
+    let outcome = solve(&scene);
+    assert_verified_and_decided(&outcome, "stress case 281");
+    let certificate = &outcome.report.solver.as_ref().unwrap().certificate;
+    assert_eq!(certificate.method.as_deref(), Some("crossover"));
+}
