@@ -9,8 +9,8 @@
 //!    when `R_B` has full column rank, `θ_B = 0` alone fixes `z` (a least-squares correction of
 //!    the interior point with `R_BᵀR_B`), and the multiplier nearest the interior point that
 //!    satisfies stationarity comes from the same factor (otherwise `min f` subject to
-//!    `θ_B = 0` by multiplier iterations with one factor of `κRᵀR + σR_BᵀR_B`). Violated rows join `B`, rows with
-//!    negative multipliers leave, for a few rounds (from a given start, such as the previous
+//!    `θ_B = 0` by multiplier iterations with one factor of `κRᵀR + σR_BᵀR_B`). Violated rows
+//!    join `B`, rows with negative multipliers leave, for a few rounds (from a given start, such as the previous
 //!    load step, when `z` violates no row, a non-negative multiplier is first looked for with
 //!    `z` fixed: any `λ >= 0` on a subset of `B` certifies that `z`, `multiplier_rounds`);
 //!    then the same from the next ratio
@@ -431,9 +431,11 @@ fn finish(mut answer: Exact, interior: usize, factorizations: usize, notes: &[St
 /// the rows with `λ_r >= ρ θ_r` form the support guess `B`; when `R_B` has full column rank the
 /// constraints `θ_B = 0` alone fix `z` (a least-squares correction of the start with
 /// `R_BᵀR_B`), and the multiplier nearest the start that satisfies stationarity is
-/// `λ_B + R_B (R_BᵀR_B)⁻¹ (Rᵀ(κθ - δ) - R_Bᵀλ_B)`, with the same factor. Rows that come out
-/// violated join `B`, rows with negative multipliers leave it, for a few rounds. Returns
-/// `(z, λ, rounds)` of the first verified round (`rounds` counts those of every ratio tried).
+/// `λ_B + R_B (R_BᵀR_B)⁻¹ (Rᵀ(κθ - δ) - R_Bᵀλ_B)`, with the same factor (otherwise
+/// [`constrained_on_support`]). Rows that come out violated join `B`, rows with negative
+/// multipliers leave it, for a few rounds; from the interior point, when no ratio verifies,
+/// [`multiplier_rounds`] runs once from the round nearest valid. Returns `(z, λ, rounds)` of
+/// the first verified round (`rounds` counts those of every ratio tried).
 fn crossover(
     problem: &Problem,
     start: Start<'_>,
@@ -814,9 +816,11 @@ fn solve_on_support(
 /// `z ← argmin f + μᵀθ_B + σ/2 |θ_B|²`, `μ ← μ + σθ_B`, from `μ = -λ_B` of the start, with one
 /// factor of `κRᵀR + σR_BᵀR_B` (positive definite when `R` has full column rank); `λ_B = -μ`.
 /// `σ = 100κ`: measured on the one uncertified exact run of `granet stress --cases 1000
-/// --seed 0` (case 281, every support of 209 rows for 160 unknowns rank-deficient), `σ = 10⁴κ`
-/// left the stationarity residual at 1.6e-12 and `10⁶κ`, `10⁸κ` at 1e-10 and 1e-8 (the
-/// multiplier update rounds at `σ` times the rounding of `θ`); `100κ` verifies it in one round.
+/// --seed 0` (case 281, every support of 209 rows for 160 unknowns rank-deficient; `granet
+/// stress --seed 0 --scene 281 > case.toml && granet run case.toml`, σ set by a temporary
+/// switch), `σ = 10⁴κ` left the stationarity residual at 1.6e-12 and `10⁶κ`, `10⁸κ` at 1e-10
+/// and 1e-8 (the multiplier update rounds at `σ` times the rounding of `θ`); `100κ` verifies it
+/// in one round.
 fn constrained_on_support(
     problem: &Problem,
     start: Start<'_>,
@@ -830,11 +834,7 @@ fn constrained_on_support(
         .iter()
         .map(|&b| if b { kappa + sigma } else { kappa })
         .collect();
-    let (llt, shift) = factorizer.factor(&weights).ok()?;
-    if shift > 0.0 {
-        factorizer.recycle(llt);
-        return None;
-    }
+    let llt = factor_unshifted(factorizer, &weights)?;
     let mut z = start.z.to_vec();
     let mut mu: Vec<f64> = (0..m)
         .map(|r| if rows[r] { -start.lambda[r] } else { 0.0 })
@@ -882,12 +882,19 @@ fn constrained_on_support(
 /// factorization fails or needs a diagonal shift (`R_B` rank-deficient).
 fn factor_support(factorizer: &mut Factorizer, rows: &[bool]) -> Option<(Factor, Vec<f64>)> {
     let weights = indicator(rows);
-    let (llt, shift) = factorizer.factor(&weights).ok()?;
+    let llt = factor_unshifted(factorizer, &weights)?;
+    Some((llt, weights))
+}
+
+/// The factor of `Σ_r w_r R_rᵀR_r`; `None` when the factorization fails or needs a diagonal
+/// shift (the matrix is singular: a shifted factor would solve a different system).
+fn factor_unshifted(factorizer: &mut Factorizer, weights: &[f64]) -> Option<Factor> {
+    let (llt, shift) = factorizer.factor(weights).ok()?;
     if shift > 0.0 {
         factorizer.recycle(llt);
         return None;
     }
-    Some((llt, weights))
+    Some(llt)
 }
 
 /// The certificate's checks on `(θ, λ)` (module doc, "Verification").
