@@ -1,6 +1,6 @@
 """How often the exact mode verifies: a sweep of dilatant shear boxes, each solved by `granet run`.
 
-    python benches/exact_sweep.py [--granet target/release/granet] [--sizes 16,24,32,48]
+    python benches/exact_sweep.py [--granet target/release/granet] [--sizes 16,24,32,48] [--each]
 
 The boxes are the default scene's (the embedded shear box) with `nx = ny = size`, seeds 0-2,
 jitters 0.02, 0.05, 0.1 and 0.2, and polydispersity 0 and 0.2: 96 scenes with the default
@@ -8,7 +8,9 @@ sizes, each solved in exact mode (`[solve] exact = true`) in its own process. Pr
 per feasible scene that does not verify, the verified count (infeasible scenes, whose empty
 constraint set clarabel certifies, and scenes rejected as bad input are counted apart), the
 median and largest number of numeric factorizations of the verified ones, and the seconds of
-all solve stages. Standard library only.
+all solve stages. With `--each`, also one line per feasible scene: its verdict, numeric
+factorizations, interior-point iterations and solve seconds (to compare two builds box by box).
+Standard library only.
 """
 
 from __future__ import annotations
@@ -63,6 +65,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--granet", default="target/release/granet")
     parser.add_argument("--sizes", default="16,24,32,48")
+    parser.add_argument("--each", action="store_true", help="one line per feasible scene")
     args = parser.parse_args()
     sizes = [int(s) for s in args.sizes.split(",")]
     failures = []
@@ -102,10 +105,19 @@ def main() -> int:
                             # No optimum to certify; clarabel's Farkas certificate says so.
                             infeasible += 1
                             continue
-                        solve_seconds += sum(
+                        seconds = sum(
                             s["seconds"] for s in report.get("stages", []) if s["name"] == "solve"
                         )
+                        solve_seconds += seconds
                         certificate = (report.get("solver") or {}).get("certificate") or {}
+                        if args.each:
+                            print(
+                                f"{what}: verified {bool(certificate.get('verified'))}, "
+                                f"{certificate.get('factorizations', 0)} factorizations, "
+                                f"{certificate.get('interior_point_iterations', 0)} interior, "
+                                f"{seconds:.3f} s",
+                                flush=True,
+                            )
                         if certificate.get("verified"):
                             factorizations.append(certificate.get("factorizations", 0))
                         else:

@@ -5,7 +5,8 @@
 //! For the scaled problem `min f(z) = 1/2 κ |θ|² - δ·θ`, `θ = R z + a >= 0`, multipliers
 //! `λ >= 0` ([`solve`]):
 //! 1. granet's interior point on the normal equations ([`crate::ipm`]) to a duality gap of
-//!    1e-10, then the *crossover*: the rows with `λ_r >= ρ θ_r` form the support guess `B`;
+//!    1e-14 with the residuals at 1e-10 (or, when it stalls, the iterate nearest those
+//!    targets), then the *crossover*: the rows with `λ_r >= ρ θ_r` form the support guess `B`;
 //!    when `R_B` has full column rank, `θ_B = 0` alone fixes `z` (a least-squares correction of
 //!    the interior point with `R_BᵀR_B`), and the multiplier nearest the interior point that
 //!    satisfies stationarity comes from the same factor (otherwise `min f` subject to
@@ -17,7 +18,8 @@
 //!    `ρ = 10, 10⁴, 10⁶, 10⁸` ([`SUPPORT_RATIOS`]). From the interior point, when no ratio
 //!    verifies, the multiplier search with `z` fixed runs once, from the round that violated
 //!    no row and had the multiplier nearest valid. If that does not verify, the interior point
-//!    is resumed to 1e-16 (the gap separates active from open rows) and the crossover retried.
+//!    is resumed to a gap of 1e-16 (the gap separates active from open rows) and the crossover
+//!    retried (`INTERIOR_GAPS`).
 //! 2. Failing that, an augmented Lagrangian method from the interior point, whose subproblems
 //!
 //!    ```text
@@ -79,6 +81,28 @@ const CG_ROWS: usize = 4;
 
 /// Rounds of the crossover from one support guess.
 const CROSSOVER_ROUNDS: usize = 4;
+
+/// The duality gaps the interior point is run to before each crossover attempt (the second
+/// resumes the first when no support verifies; the gap, not the residuals, separates the
+/// active rows from the open ones). Measured with `python benches/exact_sweep.py --each`
+/// (89 boxes) and `--sizes 64,100` (46 boxes), summing the numeric factorizations of the
+/// verified boxes (each variant verified every box):
+/// - before, gaps `[1e-10, 1e-16]` with the residuals asked to the gap (down to 1e-12):
+///   4,899 and 5,205 (median 126 on the larger boxes);
+/// - with the residuals at [`INTERIOR_RESIDUAL`]: `[1e-10, 1e-16]` 4,490 and 5,194;
+///   `[1e-12, 1e-14, 1e-16]` 3,362 and 3,849; `[1e-13, 1e-15, 1e-16]` 3,271 and 3,844;
+///   these two 3,256 and 3,453 (median 71);
+/// - every decade `[1e-10, 1e-11, …, 1e-16]`: 4,381 on the 89 boxes (an attempt that fails
+///   costs 5 to 15 factorizations);
+/// - these two, with the interior point handing back its iterate nearest the targets when it
+///   does not converge ([`crate::ipm::solve_to`]): 3,210 and 3,393 (median 71, largest 141
+///   against 160 before).
+const INTERIOR_GAPS: [f64; 2] = [1e-14, 1e-16];
+
+/// The primal and dual residuals the interior point is asked to at each of
+/// [`INTERIOR_GAPS`]: below it they stop at their rounding floor (1e-12 to 1e-11 at
+/// N = 10³ to 10⁴) while the gap still falls.
+const INTERIOR_RESIDUAL: f64 = 1e-10;
 
 /// `σ/κ` of the multiplier iterations on a rank-deficient support
 /// (`constrained_on_support`).
@@ -325,10 +349,10 @@ fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usi
 /// Solves the problem exactly and verifies the answer: from `start` when given (the previous
 /// load step, an interior-point solution), else cold.
 ///
-/// Cold, the interior-point method on the normal equations ([`crate::ipm`]) runs to 1e-10 and
-/// the crossover tries its support; if that does not verify, the interior point is resumed to
-/// 1e-16 and the crossover tried again, and last the augmented Lagrangian method starts from
-/// it. Warm, the crossover and then the augmented Lagrangian method start from `start`, and the
+/// Cold, the interior-point method on the normal equations ([`crate::ipm`]) runs to a gap of
+/// 1e-14 (residuals 1e-10) and the crossover tries its support; if that does not verify, the
+/// interior point is resumed to 1e-16 and the crossover tried again, and last the augmented
+/// Lagrangian method starts from it. Warm, the crossover and then the augmented Lagrangian method start from `start`, and the
 /// cold route follows if neither verifies.
 ///
 /// # Examples
@@ -375,8 +399,9 @@ pub fn solve_with_factorizer(
     }
     let mut point = crate::ipm::Iterate::start(problem);
     let mut interior = 0;
-    for tolerance in [1e-10, 1e-16] {
-        let run = crate::ipm::solve(problem, &mut point, tolerance, 300, factorizer);
+    for gap in INTERIOR_GAPS {
+        let run =
+            crate::ipm::solve_to(problem, &mut point, gap, INTERIOR_RESIDUAL, 300, factorizer);
         interior += run.iterations as usize;
         let from = Start {
             z: &point.z,

@@ -122,6 +122,29 @@ pub fn solve(
     max_iterations: u32,
     factorizer: &mut Factorizer,
 ) -> IpmOutcome {
+    solve_to(
+        problem,
+        point,
+        tolerance,
+        tolerance,
+        max_iterations,
+        factorizer,
+    )
+}
+
+/// As [`solve`], with the duality gap asked to `gap` and the primal and dual residuals to
+/// `residual` (not below their rounding floor of 1e-12): the exact mode resumes an iterate
+/// whose residuals are at 1e-10 to smaller gaps, which is what separates the active rows from
+/// the open ones.
+pub fn solve_to(
+    problem: &Problem,
+    point: &mut Iterate,
+    gap_target: f64,
+    residual: f64,
+    max_iterations: u32,
+    factorizer: &mut Factorizer,
+) -> IpmOutcome {
+    let tolerance = gap_target;
     let m = problem.rows.len();
     let nz = problem.unknowns();
     let kappa = problem.kappa;
@@ -132,7 +155,10 @@ pub fn solve(
     let mut since_best = 0;
     let mut converged = false;
     let mut iterations = 0;
-    while iterations < max_iterations {
+    // The iterate nearest the targets so far, and its merit: where a run that does not
+    // converge ends (see `merit` below).
+    let mut kept: Option<(f64, Iterate)> = None;
+    loop {
         let theta = problem.theta(z);
         let rd_rows: Vec<f64> = (0..m)
             .map(|r| kappa * theta[r] - delta[r] - lambda[r])
@@ -151,15 +177,30 @@ pub fn solve(
             .sum();
         let gap = mu * m as f64 / 1.0f64.max(objective.abs());
         // The gap goes to the tolerance; the residuals stop at their rounding floor.
-        let floor = tolerance.max(RESIDUAL_FLOOR);
+        let floor = residual.max(RESIDUAL_FLOOR);
         if primal <= floor && dual <= floor && gap <= tolerance {
             converged = true;
             detail = "converged".into();
             break;
         }
-        let merit = gap;
-        // Progress: the gap halves within STALL_ITERATIONS once it is small enough for rounding
-        // to stop it; above that, 10 % is progress. Large boxes take slow steps well before
+        // How far from the targets, each measure against its own: the gap until the residuals
+        // grow past theirs. On hard large boxes they do: the disordered 316 × 316 box of
+        // `granet bench warm --sizes 100000` had its dual residual at 4e-12 at a gap of 3e-3,
+        // 1.5e-9 at 1e-9 and 2.9e-6 at 3e-15 (each Newton solve's rounding grows with the
+        // weights λ/s, and nothing in the step brings it back down).
+        let merit = (primal / floor).max(dual / floor).max(gap / tolerance);
+        if kept.as_ref().is_none_or(|(q, _)| merit < *q) {
+            kept = Some((
+                merit,
+                Iterate {
+                    z: z.clone(),
+                    s: s.clone(),
+                    lambda: lambda.clone(),
+                },
+            ));
+        }
+        // Progress: the merit halves within STALL_ITERATIONS once the gap is small enough for
+        // rounding to stop it; above that, 10 % is progress. Large boxes take slow steps well before
         // rounding matters: at N = 10⁶ the gap fell from 1 to 0.17 in 47 iterations, and
         // demanding a halving called that a rounding stall (`auto` then handed a million
         // particles to clarabel; `granet run examples/scenes/shear-box-1000.toml` with
@@ -181,6 +222,9 @@ pub fn solve(
                 );
                 break;
             }
+        }
+        if iterations >= max_iterations {
+            break;
         }
         // λ or s without bound: no interior point converges (an empty or unbounded feasible
         // set); the caller's fallback decides which.
@@ -284,9 +328,90 @@ pub fn solve(
             lambda[r] = (lambda[r] + alpha * dl[r]).max(f64::MIN_POSITIVE);
         }
     }
+    // A run that did not converge hands back the iterate nearest the targets, not the last.
+    if !converged {
+        if let Some((q, best)) = kept {
+            detail.push_str(&format!(
+                "; the iterate nearest the targets is handed back (merit {q:.1e})"
+            ));
+            *z = best.z;
+            *s = best.s;
+            *lambda = best.lambda;
+        }
+    }
     IpmOutcome {
         converged,
         iterations,
         detail,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The merit of `solve_to` (each measure against its target), recomputed here from the
+    /// iterate alone.
+    fn merit(problem: &Problem, point: &Iterate, gap_target: f64, residual: f64) -> f64 {
+        let m = problem.rows.len();
+        let theta = problem.theta(&point.z);
+        let kt: Vec<f64> = theta.iter().map(|t| problem.kappa * t).collect();
+        let rows: Vec<f64> = (0..m)
+            .map(|r| kt[r] - problem.delta_scaled[r] - point.lambda[r])
+            .collect();
+        let scale = crate::solve::stationarity_scale(problem, &kt, &point.lambda);
+        let dual = inf(&problem.rt_mul(&rows)) / scale;
+        let rp: Vec<f64> = (0..m).map(|r| theta[r] - point.s[r]).collect();
+        let primal = inf(&rp) / 1.0f64.max(inf(&theta));
+        let objective: f64 = (0..m)
+            .map(|r| 0.5 * problem.kappa * theta[r] * theta[r] - problem.delta_scaled[r] * theta[r])
+            .sum();
+        let sl: f64 = point.s.iter().zip(&point.lambda).map(|(a, b)| a * b).sum();
+        let gap = sl / 1.0f64.max(objective.abs());
+        let floor = residual.max(RESIDUAL_FLOOR);
+        (primal / floor).max(dual / floor).max(gap / gap_target)
+    }
+
+    /// A run that stops short hands back the iterate nearest the targets. With the gap asked
+    /// to 1e-6 and the residuals to their floor (1e-12), the dual residual of this 48 × 48
+    /// sweep box (`python benches/exact_sweep.py`: seed 0, jitter 0.05, polydispersity 0.2)
+    /// grows from 3e-12 to 4e-11 while the gap falls below 1e-6, so the last iterate of a
+    /// longer run is worse than that of a shorter one (merit 3.8 after 30 iterations, 10.5 after
+    /// 35). The merit of the returned iterate must not grow with the iteration cap. Handing
+    /// back the last iterate instead fails this (checked).
+    #[test]
+    fn a_run_that_stops_short_hands_back_its_nearest_iterate() {
+        let mut scene = crate::Scene::default_scene();
+        if let Some(crate::scene::Generator::Hex {
+            nx,
+            ny,
+            seed,
+            jitter,
+            polydispersity,
+            ..
+        }) = &mut scene.packing.generator
+        {
+            (*nx, *ny, *seed, *jitter, *polydispersity) = (48, 48, 0, 0.05, 0.2);
+        }
+        let built = crate::Built::new(&scene).expect("a valid box");
+        let problem = built.assemble(&scene);
+        let mut factorizer = Factorizer::new(&problem);
+        let (gap, residual) = (1e-6, 0.0);
+        let mut last = f64::INFINITY;
+        for cap in [20, 25, 30, 35, 40, 45, 50] {
+            let mut point = Iterate::start(&problem);
+            let out = solve_to(&problem, &mut point, gap, residual, cap, &mut factorizer);
+            let q = merit(&problem, &point, gap, residual);
+            assert!(
+                q <= last,
+                "cap {cap}: merit {q:e} after {last:e} ({})",
+                out.detail
+            );
+            last = q;
+            if out.converged {
+                assert!(q <= 1.0, "{q:e}");
+                break;
+            }
+        }
     }
 }
