@@ -410,6 +410,20 @@ fn solve_constrained(
     if cold.certificate.verified {
         return (cold.into_solution(), parts);
     }
+    let (solution, more) = exact_fallback(problem, settings, cold.certificate);
+    parts.extend(more);
+    (solution, parts)
+}
+
+/// After an exact solve that did not verify (`failed`, its certificate; the cold route was part
+/// of it): clarabel at a hundredth of the tolerance and the exact polish from clarabel's point.
+/// Returns the solution, verified or clarabel's with the reasons, and the sub-stage seconds.
+fn exact_fallback(
+    problem: &Problem,
+    settings: &crate::scene::SolveSettings,
+    failed: crate::exact::Certificate,
+) -> (Solution, Vec<(&'static str, f64)>) {
+    let mut parts = Vec::new();
     let tighter = crate::scene::SolveSettings {
         tolerance: (settings.tolerance * 1e-2).max(1e-14),
         ..settings.clone()
@@ -418,7 +432,7 @@ fn solve_constrained(
         solve::solve_qp(problem, &tighter)
     });
     if seed.status != Status::Optimal {
-        seed.certificate = Some(cold.certificate);
+        seed.certificate = Some(failed);
         return (seed, parts);
     }
     let warm = timed(&mut parts, "solve.exact", || {
@@ -436,8 +450,8 @@ fn solve_constrained(
     }
     let mut certificate = warm.certificate;
     certificate.detail = format!(
-        "not verified: cold start: {}; from clarabel at tolerance {:.0e}: {}",
-        cold.certificate.detail, tighter.tolerance, certificate.detail
+        "not verified: exact mode: {}; from clarabel at tolerance {:.0e}: {}",
+        failed.detail, tighter.tolerance, certificate.detail
     );
     seed.certificate = Some(certificate);
     (seed, parts)
@@ -445,8 +459,9 @@ fn solve_constrained(
 
 /// The wall motion in `steps` equal increments, each solve started from the previous answer
 /// (exact mode: the crossover or the augmented Lagrangian method from its extrapolation, the symbolic
-/// factorization shared by every step; clarabel and the interior point have no warm start and
-/// solve each step cold). Returns the last step's solution, the sub-stage seconds summed over
+/// factorization shared by every step, then the cold route within the same call, and only then
+/// clarabel's fallback; clarabel and the interior point have no warm start and solve each step
+/// cold). Returns the last step's solution, the sub-stage seconds summed over
 /// the steps, and one record per step.
 fn solve_in_steps(
     problem: &Problem,
@@ -486,7 +501,8 @@ fn solve_in_steps(
                 if answer.certificate.verified {
                     answer.into_solution()
                 } else {
-                    let (s, p) = solve_constrained(&step, settings);
+                    // The warm attempt ended in the cold route already: not again.
+                    let (s, p) = exact_fallback(&step, settings, answer.certificate);
                     parts.extend(p);
                     s
                 }

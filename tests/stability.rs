@@ -737,7 +737,30 @@ fn sliver_exact_mode_reports_what_it_verified() {
     } else {
         let detail = certificate.detail.as_deref().unwrap_or("");
         assert!(
-            detail.contains("cold start") && detail.contains("from clarabel"),
+            detail.contains("exact mode") && detail.contains("from clarabel"),
+            "{detail}"
+        );
+    }
+}
+
+/// The same sliver in two load steps: the second step's warm attempt ends in the cold route
+/// within the same call, so when it does not verify the pipeline goes on to clarabel's fallback
+/// and reports that attempt's reasons, without running the cold route a second time (it did
+/// before, and its certificate then said nothing of the warm start).
+#[test]
+fn sliver_in_load_steps_runs_the_cold_route_once_per_step() {
+    let mut scene = hex_box(8, 8, 0.05, 0.0, 0);
+    squeeze_onto_line(&mut scene, 27, 36, 35, 1e-7);
+    scene.solve.exact = true;
+    scene.effects.steps = 2;
+    let out = solve(&scene);
+    assert_eq!(out.report.status, "optimal");
+    assert_kkt(&out, 1e-6);
+    let certificate = &out.report.solver.as_ref().unwrap().certificate;
+    if !certificate.verified {
+        let detail = certificate.detail.as_deref().unwrap_or("");
+        assert!(
+            detail.contains("from the start") && detail.contains("from clarabel"),
             "{detail}"
         );
     }
