@@ -1187,18 +1187,7 @@ mod tests {
     #[test]
     fn an_interior_point_crossover_ending_on_a_wrong_multiplier_searches_with_z_fixed() {
         for (side, bump) in [(16, 1.0), (24, 0.5), (32, 0.5)] {
-            let mut scene = crate::Scene::default_scene();
-            if let Some(crate::scene::Generator::Hex {
-                nx,
-                ny,
-                seed,
-                jitter,
-                polydispersity,
-                ..
-            }) = &mut scene.packing.generator
-            {
-                (*nx, *ny, *seed, *jitter, *polydispersity) = (side, side, 0, 0.05, 0.0);
-            }
+            let scene = crate::Scene::shear_box(side, 0, 0.05, 0.0);
             let built = crate::Built::new(&scene).expect("a valid box");
             let problem = built.assemble(&scene);
             let cold = solve(&problem, None);

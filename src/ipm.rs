@@ -381,18 +381,7 @@ mod tests {
     /// back the last iterate instead fails this (checked).
     #[test]
     fn a_run_that_stops_short_hands_back_its_nearest_iterate() {
-        let mut scene = crate::Scene::default_scene();
-        if let Some(crate::scene::Generator::Hex {
-            nx,
-            ny,
-            seed,
-            jitter,
-            polydispersity,
-            ..
-        }) = &mut scene.packing.generator
-        {
-            (*nx, *ny, *seed, *jitter, *polydispersity) = (48, 48, 0, 0.05, 0.2);
-        }
+        let scene = crate::Scene::shear_box(48, 0, 0.05, 0.2);
         let built = crate::Built::new(&scene).expect("a valid box");
         let problem = built.assemble(&scene);
         let mut factorizer = Factorizer::new(&problem);

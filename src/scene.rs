@@ -498,6 +498,29 @@ impl Scene {
         Self::from_toml_str(DEFAULT_SCENE).expect("the embedded default scene is valid")
     }
 
+    /// The embedded default scene (a dilatant shear box) with a `side × side` hex packing of
+    /// radius 0.5 and the given seed, jitter and polydispersity: the boxes of
+    /// `benches/exact_sweep.py` and `granet bench`.
+    ///
+    /// # Examples
+    /// ```
+    /// let scene = granet::Scene::shear_box(24, 1, 0.05, 0.2);
+    /// assert_eq!(granet::Built::new(&scene)?.packing.len(), 24 * 24);
+    /// # Ok::<(), granet::Error>(())
+    /// ```
+    pub fn shear_box(side: usize, seed: u64, jitter: f64, polydispersity: f64) -> Self {
+        let mut scene = Self::default_scene();
+        scene.packing.generator = Some(Generator::Hex {
+            nx: side,
+            ny: side,
+            radius: 0.5,
+            jitter,
+            seed,
+            polydispersity,
+        });
+        scene
+    }
+
     /// Serializes the scene as TOML (the file format `from_toml_str` reads).
     pub fn to_toml_string(&self) -> String {
         toml::to_string(self).expect("scenes serialize")

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-use granet::scene::{Generator, Solver};
+use granet::scene::Solver;
 use granet::{Error, Report, Scene};
 use serde::Serialize;
 
@@ -69,20 +69,12 @@ pub const TOLERANCES: [f64; 6] = [1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12];
 /// 0.2, radii ±20 %).
 pub fn shear_box(kind: &str, n: usize) -> Scene {
     let side = ((n as f64).sqrt().round() as usize).max(4);
-    let mut scene = Scene::default_scene();
     let (jitter, poly) = if kind == "hex" {
         (0.05, 0.0)
     } else {
         (0.2, 0.2)
     };
-    scene.packing.generator = Some(Generator::Hex {
-        nx: side,
-        ny: side,
-        radius: 0.5,
-        jitter,
-        seed: 7,
-        polydispersity: poly,
-    });
+    let mut scene = Scene::shear_box(side, 7, jitter, poly);
     scene.name = Some(format!("{kind}-{}", side * side));
     scene.outputs.order_parameter.clear();
     scene.outputs.theorem = false;
