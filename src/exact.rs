@@ -352,8 +352,8 @@ fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usi
 /// Cold, the interior-point method on the normal equations ([`crate::ipm`]) runs to a gap of
 /// 1e-14 (residuals 1e-10) and the crossover tries its support; if that does not verify, the
 /// interior point is resumed to 1e-16 and the crossover tried again, and last the augmented
-/// Lagrangian method starts from it. Warm, the crossover and then the augmented Lagrangian method start from `start`, and the
-/// cold route follows if neither verifies.
+/// Lagrangian method starts from it. Warm, the crossover and then the augmented Lagrangian
+/// method start from `start`, and the cold route follows if neither verifies.
 ///
 /// # Examples
 /// ```

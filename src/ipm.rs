@@ -97,7 +97,8 @@ fn step_to_boundary(v: &[f64], dv: &[f64], fraction: f64) -> f64 {
 
 /// Runs the interior-point method to relative residuals `tolerance` (primal against the wall
 /// scale, stationarity against its largest term, the duality gap `sᵀλ` against the objective,
-/// as clarabel measures them).
+/// as clarabel measures them). A run that does not converge (a stall, the cap) leaves in
+/// `point` the iterate nearest those targets, not the last one.
 ///
 /// # Examples
 /// ```
@@ -200,8 +201,8 @@ pub fn solve_to(
             ));
         }
         // Progress: the merit halves within STALL_ITERATIONS once the gap is small enough for
-        // rounding to stop it; above that, 10 % is progress. Large boxes take slow steps well before
-        // rounding matters: at N = 10⁶ the gap fell from 1 to 0.17 in 47 iterations, and
+        // rounding to stop it; above that, 10 % is progress. Large boxes take slow steps well
+        // before rounding matters: at N = 10⁶ the gap fell from 1 to 0.17 in 47 iterations, and
         // demanding a halving called that a rounding stall (`auto` then handed a million
         // particles to clarabel; `granet run examples/scenes/shear-box-1000.toml` with
         // `solver = "ipm"`, tolerance 1e-6, before this rule).
