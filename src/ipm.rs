@@ -374,21 +374,22 @@ mod tests {
     }
 
     /// A run that stops short hands back the iterate nearest the targets. With the gap asked
-    /// to 1e-6 and the residuals to their floor (1e-12), the dual residual of this 48 × 48
-    /// sweep box (`python benches/exact_sweep.py`: seed 0, jitter 0.05, polydispersity 0.2)
-    /// grows from 3e-12 to 4e-11 while the gap falls below 1e-6, so the last iterate of a
-    /// longer run is worse than that of a shorter one (merit 3.8 after 30 iterations, 10.5 after
-    /// 35). The merit of the returned iterate must not grow with the iteration cap. Handing
-    /// back the last iterate instead fails this (checked).
+    /// to 1e-6 and the residuals to their rounding floor (1e-12), the last iterate of a longer
+    /// run on this 24 × 24 sweep box (`python benches/exact_sweep.py`: seed 2, jitter 0.05,
+    /// polydispersity 0.2) is worse than that of a shorter one: merit 1.2 after 20 iterations,
+    /// 2.5 after 22 (the dual residual at its floor moves up and down). The merit of the
+    /// returned iterate must not grow with the iteration cap. Handing back the last iterate
+    /// instead fails this (checked; of the 12 boxes of 16² to 32², seeds 0–2, tried for this
+    /// test, two showed it, 24² seed 2 and 32² seed 1).
     #[test]
     fn a_run_that_stops_short_hands_back_its_nearest_iterate() {
-        let scene = crate::Scene::shear_box(48, 0, 0.05, 0.2);
+        let scene = crate::Scene::shear_box(24, 2, 0.05, 0.2);
         let built = crate::Built::new(&scene).expect("a valid box");
         let problem = built.assemble(&scene);
         let mut factorizer = Factorizer::new(&problem);
         let (gap, residual) = (1e-6, 0.0);
         let mut last = f64::INFINITY;
-        for cap in [20, 25, 30, 35, 40, 45, 50] {
+        for cap in (16..=30).step_by(2) {
             let mut point = Iterate::start(&problem);
             let out = solve_to(&problem, &mut point, gap, residual, cap, &mut factorizer);
             let q = merit(&problem, &point, gap, residual);
