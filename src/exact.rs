@@ -410,6 +410,22 @@ pub fn solve_with_factorizer(
         if let Some(answer) = crossover_answer(problem, from, Origin::InteriorPoint, factorizer) {
             return finish(answer, interior, factorizer.count - before, &notes);
         }
+        // A stalled run left its iterate nearest the targets; its last one has the smaller gap,
+        // which can separate the rows better. With the first stage at 1e-10, the crossover from
+        // the last iterate verified the hex 316 × 316 box of `granet bench warm --sizes 100000`
+        // at half and three quarters of its motion; from the nearest iterate of the 1e-14 stage
+        // it did not (those load steps ended unverified). Whether this second attempt restores
+        // them was not measured yet (a run takes over ten minutes).
+        if let Some(last) = &run.last {
+            let from = Start {
+                z: &last.z,
+                lambda: &last.lambda,
+            };
+            if let Some(answer) = crossover_answer(problem, from, Origin::InteriorPoint, factorizer)
+            {
+                return finish(answer, interior, factorizer.count - before, &notes);
+            }
+        }
         if !run.converged {
             notes.push(format!("interior point: {}", run.detail));
             break;

@@ -59,6 +59,9 @@ pub struct IpmOutcome {
     pub iterations: u32,
     /// Why it stopped.
     pub detail: String,
+    /// The last iterate, when it is not the one left in the caller's point (a run that did not
+    /// converge leaves the iterate nearest the targets there).
+    pub last: Option<Iterate>,
 }
 
 /// The fraction of the step to the boundary of the positive orthant that is taken (0.9–0.999
@@ -330,20 +333,24 @@ pub fn solve_to(
         }
     }
     // A run that did not converge hands back the iterate nearest the targets, not the last.
+    let mut last = None;
     if !converged {
         if let Some((q, best)) = kept {
             detail.push_str(&format!(
                 "; the iterate nearest the targets is handed back (merit {q:.1e})"
             ));
-            *z = best.z;
-            *s = best.s;
-            *lambda = best.lambda;
+            last = Some(Iterate {
+                z: std::mem::replace(z, best.z),
+                s: std::mem::replace(s, best.s),
+                lambda: std::mem::replace(lambda, best.lambda),
+            });
         }
     }
     IpmOutcome {
         converged,
         iterations,
         detail,
+        last,
     }
 }
 
