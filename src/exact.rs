@@ -414,8 +414,9 @@ pub fn solve_with_factorizer(
         // which can separate the rows better. With the first stage at 1e-10, the crossover from
         // the last iterate verified the hex 316 × 316 box of `granet bench warm --sizes 100000`
         // at half and three quarters of its motion; from the nearest iterate of the 1e-14 stage
-        // it did not (those load steps ended unverified). Whether this second attempt restores
-        // them was not measured yet (a run takes over ten minutes).
+        // it did not (those load steps ended unverified). This second attempt very likely does
+        // not restore them: a cold run at half the motion with it had not finished after 11
+        // minutes, where a verified cold route takes about 100 s.
         if let Some(last) = &run.last {
             let from = Start {
                 z: &last.z,
