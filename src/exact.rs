@@ -11,8 +11,8 @@
 //!    the interior point with `R_BᵀR_B`), and the multiplier nearest the interior point that
 //!    satisfies stationarity comes from the same factor (otherwise `min f` subject to
 //!    `θ_B = 0` by multiplier iterations with one factor of `κRᵀR + σR_BᵀR_B`). Violated rows
-//!    join `B`, rows with negative multipliers leave, for a few rounds (from a given start, such as the previous
-//!    load step, when `z` violates no row, a non-negative multiplier is first looked for with
+//!    join `B`, rows with negative multipliers leave, for a few rounds (from a given start,
+//!    such as the previous load step, when `z` violates no row, a non-negative multiplier is first looked for with
 //!    `z` fixed: any `λ >= 0` on a subset of `B` certifies that `z`, `multiplier_rounds`);
 //!    then the same from the next ratio
 //!    `ρ = 10, 10⁴, 10⁶, 10⁸` ([`SUPPORT_RATIOS`]). From the interior point, when no ratio
@@ -403,25 +403,14 @@ pub fn solve_with_factorizer(
         let run =
             crate::ipm::solve_to(problem, &mut point, gap, INTERIOR_RESIDUAL, 300, factorizer);
         interior += run.iterations as usize;
-        let from = Start {
-            z: &point.z,
-            lambda: &point.lambda,
-        };
-        if let Some(answer) = crossover_answer(problem, from, Origin::InteriorPoint, factorizer) {
-            return finish(answer, interior, factorizer.count - before, &notes);
-        }
-        // A stalled run left its iterate nearest the targets; its last one has the smaller gap,
-        // which can separate the rows better. With the first stage at 1e-10, the crossover from
-        // the last iterate verified the hex 316 × 316 box of `granet bench warm --sizes 100000`
-        // at half and three quarters of its motion; from the nearest iterate of the 1e-14 stage
-        // it did not (those load steps ended unverified). This second attempt very likely does
-        // not restore them: a cold run at half the motion with it had not finished after 11
-        // minutes, where a verified cold route takes about 100 s.
-        if let Some(last) = &run.last {
-            let from = Start {
-                z: &last.z,
-                lambda: &last.lambda,
-            };
+        // A stalled run left its iterate nearest the targets in `point`; its last one, with the
+        // smaller gap, can separate the rows better and is tried next. It was added after the
+        // hex load steps at half and three quarters of the motion of `granet bench warm --sizes
+        // 100000` stopped verifying from the nearest iterate; that it restores them is not
+        // shown (docs/accuracy.md).
+        let last = run.last.as_ref().map(|l| (&l.z, &l.lambda));
+        for (z, lambda) in std::iter::once((&point.z, &point.lambda)).chain(last) {
+            let from = Start { z, lambda };
             if let Some(answer) = crossover_answer(problem, from, Origin::InteriorPoint, factorizer)
             {
                 return finish(answer, interior, factorizer.count - before, &notes);

@@ -136,7 +136,7 @@ pub fn solve(
     )
 }
 
-/// As [`solve`], with the duality gap asked to `gap` and the primal and dual residuals to
+/// As [`solve`], with the duality gap asked to `gap_target` and the primal and dual residuals to
 /// `residual` (not below their rounding floor of 1e-12): the exact mode resumes an iterate
 /// whose residuals are at 1e-10 to smaller gaps, which is what separates the active rows from
 /// the open ones.
@@ -148,7 +148,6 @@ pub fn solve_to(
     max_iterations: u32,
     factorizer: &mut Factorizer,
 ) -> IpmOutcome {
-    let tolerance = gap_target;
     let m = problem.rows.len();
     let nz = problem.unknowns();
     let kappa = problem.kappa;
@@ -180,19 +179,20 @@ pub fn solve_to(
             .map(|r| 0.5 * kappa * theta[r] * theta[r] - delta[r] * theta[r])
             .sum();
         let gap = mu * m as f64 / 1.0f64.max(objective.abs());
-        // The gap goes to the tolerance; the residuals stop at their rounding floor.
+        // The gap goes to its target; the residuals stop at their rounding floor.
         let floor = residual.max(RESIDUAL_FLOOR);
-        if primal <= floor && dual <= floor && gap <= tolerance {
+        if primal <= floor && dual <= floor && gap <= gap_target {
             converged = true;
             detail = "converged".into();
             break;
         }
         // How far from the targets, each measure against its own: the gap until the residuals
         // grow past theirs. On hard large boxes they do: the disordered 316 × 316 box of
-        // `granet bench warm --sizes 100000` had its dual residual at 4e-12 at a gap of 3e-3,
+        // `granet bench warm --sizes 100000` (`granet run` on it with `exact = true`, traced
+        // with a temporary probe) had its dual residual at 4e-12 at a gap of 3e-3,
         // 1.5e-9 at 1e-9 and 2.9e-6 at 3e-15 (each Newton solve's rounding grows with the
         // weights λ/s, and nothing in the step brings it back down).
-        let merit = (primal / floor).max(dual / floor).max(gap / tolerance);
+        let merit = (primal / floor).max(dual / floor).max(gap / gap_target);
         if kept.as_ref().is_none_or(|(q, _)| merit < *q) {
             kept = Some((
                 merit,
