@@ -128,6 +128,11 @@ const DROPPED_ROUNDS: usize = 8;
 /// (its certificate's `iterations` and `factorizations`).
 const MULTIPLIER_ROUNDS: usize = 30;
 
+/// Rounds of the crossover from the interior point that the multiplier search starts from,
+/// in turn, when no support verifies (those that violate no row, smallest dual residual
+/// first).
+const MULTIPLIER_STARTS: usize = 3;
+
 /// Steps without halving the stationarity residual before the multiplier search gives up.
 const MULTIPLIER_STALL: usize = 6;
 
@@ -477,7 +482,7 @@ fn crossover(
     let theta0 = problem.theta(start.z);
     let mut last: Option<Vec<bool>> = None;
     let mut rounds = 0;
-    let mut nearest: Option<WrongMultiplier> = None;
+    let mut nearest: Vec<WrongMultiplier> = Vec::new();
     for ratio in SUPPORT_RATIOS {
         let support: Vec<bool> = (0..m)
             .map(|r| start.lambda[r] > 0.0 && start.lambda[r] >= ratio * theta0[r])
@@ -502,20 +507,23 @@ fn crossover(
         }
     }
     // No support verified from the interior point: the multiplier search with `z` fixed from
-    // the round whose multiplier was nearest valid, before the caller resumes the interior
-    // point or gives up.
-    let w = nearest?;
-    let fixed = (&w.z[..], &w.theta[..]);
-    multiplier_rounds(
-        problem,
-        start,
-        fixed,
-        &w.support,
-        w.negative,
-        factorizer,
-        &mut rounds,
-    )
-    .map(|(z, lambda)| (z, lambda, rounds))
+    // the rounds whose multipliers were nearest valid, nearest first, before the caller
+    // resumes the interior point or gives up.
+    for w in nearest {
+        let fixed = (&w.z[..], &w.theta[..]);
+        if let Some((z, lambda)) = multiplier_rounds(
+            problem,
+            start,
+            fixed,
+            &w.support,
+            w.negative,
+            factorizer,
+            &mut rounds,
+        ) {
+            return Some((z, lambda, rounds));
+        }
+    }
+    None
 }
 
 /// A crossover round from the interior point whose `z` violates no row and satisfies
@@ -532,8 +540,8 @@ struct WrongMultiplier {
 
 /// The rounds of [`crossover`] from one support guess: `(z, λ)` when a round verifies; each
 /// round (one numeric factorization) is counted in `rounds`. From the interior point, a round
-/// that only lacks a non-negative multiplier replaces `nearest` when its dual residual is
-/// smaller.
+/// that only lacks a non-negative multiplier joins `nearest` (the [`MULTIPLIER_STARTS`] of
+/// smallest dual residual, in that order).
 #[allow(clippy::too_many_arguments)]
 fn crossover_from(
     problem: &Problem,
@@ -543,7 +551,7 @@ fn crossover_from(
     mut support: Vec<bool>,
     factorizer: &mut Factorizer,
     rounds: &mut usize,
-    nearest: &mut Option<WrongMultiplier>,
+    nearest: &mut Vec<WrongMultiplier>,
 ) -> Option<(Vec<f64>, Vec<f64>)> {
     let m = problem.rows.len();
     for _ in 0..CROSSOVER_ROUNDS {
@@ -586,14 +594,19 @@ fn crossover_from(
                     }
                 }
                 Origin::InteriorPoint => {
-                    if nearest.as_ref().is_none_or(|w| dual < w.dual) {
-                        *nearest = Some(WrongMultiplier {
-                            z: z.clone(),
-                            theta: theta.clone(),
-                            support: support.clone(),
-                            negative: negative.clone(),
-                            dual,
-                        });
+                    let at = nearest.partition_point(|w| w.dual <= dual);
+                    if at < MULTIPLIER_STARTS {
+                        nearest.insert(
+                            at,
+                            WrongMultiplier {
+                                z: z.clone(),
+                                theta: theta.clone(),
+                                support: support.clone(),
+                                negative: negative.clone(),
+                                dual,
+                            },
+                        );
+                        nearest.truncate(MULTIPLIER_STARTS);
                     }
                 }
             }

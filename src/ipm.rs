@@ -332,10 +332,12 @@ pub fn solve_to(
             lambda[r] = (lambda[r] + alpha * dl[r]).max(f64::MIN_POSITIVE);
         }
     }
-    // A run that did not converge hands back the iterate nearest the targets, not the last.
+    // A run that did not converge hands back the iterate nearest the targets, not the last
+    // (when the last is the nearest, there is nothing else to hand back).
     let mut last = None;
     if !converged {
-        if let Some((q, best)) = kept {
+        if let Some((q, best)) = kept.filter(|(_, b)| b.z != *z || b.s != *s || b.lambda != *lambda)
+        {
             detail.push_str(&format!(
                 "; the iterate nearest the targets is handed back (merit {q:.1e})"
             ));
@@ -387,7 +389,8 @@ mod tests {
     /// 2.5 after 22 (the dual residual at its floor moves up and down). The merit of the
     /// returned iterate must not grow with the iteration cap. Handing back the last iterate
     /// instead fails this (checked; of the 12 boxes of 16² to 32², seeds 0–2, tried for this
-    /// test, two showed it, 24² seed 2 and 32² seed 1).
+    /// test, two showed it, 24² seed 2 and 32² seed 1). The last iterate, handed back apart,
+    /// is another one and no nearer.
     #[test]
     fn a_run_that_stops_short_hands_back_its_nearest_iterate() {
         let scene = crate::Scene::shear_box(24, 2, 0.05, 0.2);
@@ -406,6 +409,14 @@ mod tests {
                 out.detail
             );
             last = q;
+            // The last iterate comes back apart only when it is not the nearest one.
+            if let Some(other) = &out.last {
+                assert!(
+                    other != &point,
+                    "cap {cap}: the nearest iterate handed back twice"
+                );
+                assert!(merit(&problem, other, gap, residual) >= q, "cap {cap}");
+            }
             if out.converged {
                 assert!(q <= 1.0, "{q:e}");
                 break;
