@@ -16,8 +16,9 @@
 //!    `z` fixed: any `λ >= 0` on a subset of `B` certifies that `z`, `multiplier_rounds`);
 //!    then the same from the next ratio
 //!    `ρ = 10, 10⁴, 10⁶, 10⁸` ([`SUPPORT_RATIOS`]). From the interior point, when no ratio
-//!    verifies, the multiplier search with `z` fixed runs once, from the round that violated
-//!    no row and had the multiplier nearest valid. If that does not verify, the interior point
+//!    verifies, the multiplier search with `z` fixed runs from the rounds that violated no
+//!    row and had the multipliers nearest valid (up to three, nearest first). If that does
+//!    not verify, the interior point
 //!    is resumed to a gap of 1e-16 (the gap separates active from open rows) and the crossover
 //!    retried (`INTERIOR_GAPS`).
 //! 2. Failing that, an augmented Lagrangian method from the interior point, whose subproblems
@@ -131,6 +132,15 @@ const MULTIPLIER_ROUNDS: usize = 30;
 /// Rounds of the crossover from the interior point that the multiplier search starts from,
 /// in turn, when no support verifies (those that violate no row, smallest dual residual
 /// first).
+///
+/// On the hex 316 × 316 box of `granet bench warm --sizes 100000` at half its motion the
+/// first start fails from each of the interior point's iterates 162, 174 and 205 (dumped by a
+/// temporary probe, the crossover run from each); the second start verifies from 174, the
+/// third from 205 (5 to 7 factorizations a start). The sweeps of `python
+/// benches/exact_sweep.py --each` are unchanged (3,210 factorizations) but for two boxes of
+/// `--sizes 64,100`: 135 → 101 (the first crossover verifies, no resume) and 141 → 146. On the
+/// 64 × 64 box of `tests/exact.rs::a_box_whose_nearest_multiplier_search_fails_verifies` one
+/// start left the exact route unverified; the third start of the resume verifies it.
 const MULTIPLIER_STARTS: usize = 3;
 
 /// Steps without halving the stationarity residual before the multiplier search gives up.
@@ -162,8 +172,9 @@ const DRAIN_OUTER_ITERATIONS: f64 = 10.0;
 enum Origin {
     /// granet's interior point. Its support guesses fail mostly by holding shut a row that
     /// opens, which re-solving `z` without the rows of negative multiplier finds out. The
-    /// multiplier search with `z` fixed ([`multiplier_rounds`]) runs once, after every support
-    /// guess failed, from the round whose multiplier was nearest valid. In every round it did
+    /// multiplier search with `z` fixed ([`multiplier_rounds`]) runs after every support guess
+    /// failed, from the rounds whose multipliers were nearest valid ([`MULTIPLIER_STARTS`]).
+    /// In every round it did
     /// not help: on `python benches/exact_sweep.py` the largest count of factorizations rose
     /// from 123 to 135, with the same median (35) and time. Once at the end it leaves that
     /// sweep as it was (89 of 89, median 35, largest 123), costs 7 and 11 factorizations on 2
@@ -409,10 +420,11 @@ pub fn solve_with_factorizer(
             crate::ipm::solve_to(problem, &mut point, gap, INTERIOR_RESIDUAL, 300, factorizer);
         interior += run.iterations as usize;
         // A stalled run left its iterate nearest the targets in `point`; its last one, with the
-        // smaller gap, can separate the rows better and is tried next. It was added after the
-        // hex load steps at half and three quarters of the motion of `granet bench warm --sizes
-        // 100000` stopped verifying from the nearest iterate; that it restores them is not
-        // shown (docs/accuracy.md).
+        // smaller gap, can separate the rows better and is tried next. On the hex box of
+        // `granet bench warm --sizes 100000` at half its motion the 1e-14 stage stalls at
+        // iteration 174 with its nearest iterate at 162; from 162 no support and no start of
+        // the multiplier search verifies, from 174 the second start does (each iterate dumped
+        // by a temporary probe and the crossover run from it; docs/accuracy.md).
         let last = run.last.as_ref().map(|l| (&l.z, &l.lambda));
         for (z, lambda) in std::iter::once((&point.z, &point.lambda)).chain(last) {
             let from = Start { z, lambda };
@@ -470,7 +482,7 @@ fn finish(mut answer: Exact, interior: usize, factorizations: usize, notes: &[St
 /// `λ_B + R_B (R_BᵀR_B)⁻¹ (Rᵀ(κθ - δ) - R_Bᵀλ_B)`, with the same factor (otherwise
 /// [`constrained_on_support`]). Rows that come out violated join `B`, rows with negative
 /// multipliers leave it, for a few rounds; from the interior point, when no ratio verifies,
-/// [`multiplier_rounds`] runs once from the round nearest valid. Returns `(z, λ, rounds)` of
+/// [`multiplier_rounds`] runs from the rounds nearest valid. Returns `(z, λ, rounds)` of
 /// the first verified round (`rounds` counts those of every ratio tried).
 fn crossover(
     problem: &Problem,

@@ -147,6 +147,22 @@ fn boxes_that_need_a_higher_support_ratio_verify() {
     }
 }
 
+/// A 64 × 64 sweep box (`python benches/exact_sweep.py --sizes 64`: seed 5, jitter 0.02) where
+/// no support ratio verifies and the multiplier search with the displacements fixed fails from
+/// the round nearest valid, after the first interior-point stage and after the resume to 1e-16
+/// alike; from the third nearest round of the resume it verifies (121 factorizations). With
+/// one start only the whole exact route failed there and the pipeline fell back to clarabel
+/// (checked on the code before `exact::MULTIPLIER_STARTS`).
+#[test]
+fn a_box_whose_nearest_multiplier_search_fails_verifies() {
+    let mut scene = small_box_variant(64, 64, 5, 0.02, 0.0);
+    scene.solve.exact = true;
+    let exact = solve(&scene);
+    assert_verified_and_decided(&exact, "64x64, seed 5, jitter 0.02");
+    let certificate = &exact.report.solver.as_ref().unwrap().certificate;
+    assert_eq!(certificate.method.as_deref(), Some("crossover"));
+}
+
 /// Started from its own verified answer, the exact solve verifies again at once: one crossover
 /// round, no interior-point iteration (the warm start of load steps).
 #[test]
