@@ -18,9 +18,8 @@
 //!    `ρ = 10, 10⁴, 10⁶, 10⁸` ([`SUPPORT_RATIOS`]). From the interior point, when no ratio
 //!    verifies, the multiplier search with `z` fixed runs from the rounds that violated no
 //!    row and had the multipliers nearest valid (up to three, nearest first). If that does
-//!    not verify, the interior point
-//!    is resumed to a gap of 1e-16 (the gap separates active from open rows) and the crossover
-//!    retried (`INTERIOR_GAPS`).
+//!    not verify, the interior point is resumed to a gap of 1e-16 (the gap separates active
+//!    from open rows) and the crossover retried (`INTERIOR_GAPS`).
 //! 2. Failing that, an augmented Lagrangian method from the interior point, whose subproblems
 //!
 //!    ```text
@@ -174,9 +173,9 @@ enum Origin {
     /// opens, which re-solving `z` without the rows of negative multiplier finds out. The
     /// multiplier search with `z` fixed ([`multiplier_rounds`]) runs after every support guess
     /// failed, from the rounds whose multipliers were nearest valid ([`MULTIPLIER_STARTS`]).
-    /// In every round it did
-    /// not help: on `python benches/exact_sweep.py` the largest count of factorizations rose
-    /// from 123 to 135, with the same median (35) and time. Once at the end it leaves that
+    /// In every round it did not help: on `python benches/exact_sweep.py` the largest count
+    /// of factorizations rose from 123 to 135, with the same median (35) and time. Once at
+    /// the end (from the nearest round only, before `MULTIPLIER_STARTS`) it leaves that
     /// sweep as it was (89 of 89, median 35, largest 123), costs 7 and 11 factorizations on 2
     /// of the 46 feasible boxes of the same sweep with `--sizes 64,100` (the interior point is
     /// resumed then anyway), and verifies the hex 316 × 316 box of `granet bench warm` at half
