@@ -367,8 +367,9 @@ fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usi
 /// Cold, the interior-point method on the normal equations ([`crate::ipm`]) runs to a gap of
 /// 1e-14 (residuals 1e-10) and the crossover tries its support; if that does not verify, the
 /// interior point is resumed to 1e-16 and the crossover tried again, and last the augmented
-/// Lagrangian method starts from it. Warm, the crossover and then the augmented Lagrangian
-/// method start from `start`, and the cold route follows if neither verifies.
+/// Lagrangian method starts from it. Warm, the crossover starts from `start`, and the cold
+/// route follows if it does not verify (`polish` adds the augmented Lagrangian method from the
+/// start, for clarabel's point).
 ///
 /// # Examples
 /// ```
@@ -405,12 +406,19 @@ pub fn solve_with_factorizer(
 ) -> Exact {
     let before = factorizer.count;
     let mut notes = Vec::new();
+    // From a given start, the crossover only, then the cold route. The augmented Lagrangian
+    // method from the start, which ran between the two before, never verified: over the boxes of `python benches/exact_sweep.py --sizes 16,24,32,48` and
+    // `64,100`, each in four load steps (`[effects] steps = 4`), it ran 8 times, each time 60
+    // Newton steps (41–52 factorizations) without verifying (traced with a temporary probe);
+    // on the hex box of `granet bench warm --sizes 100000` it failed in every warm step,
+    // which spent 31–75 s before the cold route (the step's seconds less the cold solve's).
     if let Some(start) = start {
-        let answer = polish(problem, start, factorizer);
-        if answer.certificate.verified {
-            return answer;
+        if start.z.len() == problem.unknowns() && start.lambda.len() == problem.rows.len() {
+            if let Some(answer) = crossover_answer(problem, start, Origin::Given, factorizer) {
+                return finish(answer, 0, factorizer.count - before, &[]);
+            }
         }
-        notes.push(format!("from the start: {}", answer.certificate.detail));
+        notes.push("from the start: the crossover did not verify".into());
     }
     let mut point = crate::ipm::Iterate::start(problem);
     let mut interior = 0;
