@@ -407,11 +407,12 @@ pub fn solve_with_factorizer(
     let before = factorizer.count;
     let mut notes = Vec::new();
     // From a given start, the crossover only, then the cold route. The augmented Lagrangian
-    // method from the start, which ran between the two before, never verified: over the boxes of `python benches/exact_sweep.py --sizes 16,24,32,48` and
-    // `64,100`, each in four load steps (`[effects] steps = 4`), it ran 8 times, each time 60
-    // Newton steps (41–52 factorizations) without verifying (traced with a temporary probe);
-    // on the hex box of `granet bench warm --sizes 100000` it failed in every warm step,
-    // which spent 31–75 s before the cold route (the step's seconds less the cold solve's).
+    // method from the start, which ran between the two before, never verified: over the boxes
+    // of `python benches/exact_sweep.py --sizes 16,24,32,48` and `64,100`, each in four load
+    // steps (`[effects] steps = 4`), it ran 8 times, each time 60 Newton steps (41–52
+    // factorizations) without verifying (traced with a temporary probe); on the hex box of
+    // `granet bench warm --sizes 100000` it failed in every warm step, which spent 31–75 s
+    // before the cold route (the step's seconds less the cold solve's).
     if let Some(start) = start {
         if start.z.len() == problem.unknowns() && start.lambda.len() == problem.rows.len() {
             if let Some(answer) = crossover_answer(problem, start, Origin::Given, factorizer) {
