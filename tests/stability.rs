@@ -757,7 +757,11 @@ fn sliver_in_load_steps_runs_the_cold_route_once_per_step() {
     assert_eq!(out.report.status, "optimal");
     assert_kkt(&out, 1e-6);
     let certificate = &out.report.solver.as_ref().unwrap().certificate;
-    if !certificate.verified {
+    if certificate.verified {
+        assert!(states_of(&out.report)
+            .iter()
+            .all(|s| s == "solid" || s == "broken"));
+    } else {
         let detail = certificate.detail.as_deref().unwrap_or("");
         assert!(
             detail.contains("from the start") && detail.contains("from clarabel"),
