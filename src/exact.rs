@@ -414,10 +414,8 @@ pub fn solve_with_factorizer(
     // `granet bench warm --sizes 100000` it failed in every warm step, which spent 31–75 s
     // before the cold route (the step's seconds less the cold solve's).
     if let Some(start) = start {
-        if start.z.len() == problem.unknowns() && start.lambda.len() == problem.rows.len() {
-            if let Some(answer) = crossover_answer(problem, start, Origin::Given, factorizer) {
-                return finish(answer, 0, factorizer.count - before, &[]);
-            }
+        if let Some(answer) = crossover_from_start(problem, start, factorizer) {
+            return answer;
         }
         notes.push("from the start: the crossover did not verify".into());
     }
@@ -464,13 +462,25 @@ pub fn solve_with_factorizer(
 /// crossover, then the augmented Lagrangian method.
 pub fn polish(problem: &Problem, start: Start<'_>, factorizer: &mut Factorizer) -> Exact {
     let before = factorizer.count;
-    if start.z.len() == problem.unknowns() && start.lambda.len() == problem.rows.len() {
-        if let Some(answer) = crossover_answer(problem, start, Origin::Given, factorizer) {
-            return finish(answer, 0, factorizer.count - before, &[]);
-        }
+    if let Some(answer) = crossover_from_start(problem, start, factorizer) {
+        return answer;
     }
     let answer = augmented_lagrangian(problem, Some(start), factorizer);
     finish(answer, 0, factorizer.count - before, &[])
+}
+
+/// The crossover from a given start (of the problem's sizes), when it verifies.
+fn crossover_from_start(
+    problem: &Problem,
+    start: Start<'_>,
+    factorizer: &mut Factorizer,
+) -> Option<Exact> {
+    let before = factorizer.count;
+    if start.z.len() != problem.unknowns() || start.lambda.len() != problem.rows.len() {
+        return None;
+    }
+    let answer = crossover_answer(problem, start, Origin::Given, factorizer)?;
+    Some(finish(answer, 0, factorizer.count - before, &[]))
 }
 
 /// Stamps the counts of the whole route on an answer.
