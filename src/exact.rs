@@ -12,14 +12,14 @@
 //!    satisfies stationarity comes from the same factor (otherwise `min f` subject to
 //!    `θ_B = 0` by multiplier iterations with one factor of `κRᵀR + σR_BᵀR_B`). Violated rows
 //!    join `B`, rows with negative multipliers leave, for a few rounds (from a given start,
-//!    such as the previous load step, when `z` violates no row, a non-negative multiplier is first looked for with
-//!    `z` fixed: any `λ >= 0` on a subset of `B` certifies that `z`, `multiplier_rounds`);
-//!    then the same from the next ratio
-//!    `ρ = 10, 10⁴, 10⁶, 10⁸` ([`SUPPORT_RATIOS`]). From the interior point, when no ratio
-//!    verifies, the multiplier search with `z` fixed runs from the rounds that violated no
-//!    row and had the multipliers nearest valid (up to three, nearest first). If that does
-//!    not verify, the interior point is resumed to a gap of 1e-16 (the gap separates active
-//!    from open rows) and the crossover retried (`INTERIOR_GAPS`).
+//!    such as the previous load step, when `z` violates no row, a non-negative multiplier is
+//!    first looked for with `z` fixed: any `λ >= 0` on a subset of `B` certifies that `z`,
+//!    `multiplier_rounds`); then the same from the next ratio `ρ = 10, 10⁴, 10⁶, 10⁸`
+//!    ([`SUPPORT_RATIOS`]). From the interior point, when no ratio verifies, the multiplier
+//!    search with `z` fixed runs from the rounds that violated no row and had the multipliers
+//!    nearest valid (up to three, nearest first). If that does not verify, the interior point
+//!    is resumed to a gap of 1e-16 (the gap separates active from open rows) and the
+//!    crossover retried (`INTERIOR_GAPS`).
 //! 2. Failing that, an augmented Lagrangian method from the interior point, whose subproblems
 //!
 //!    ```text

@@ -189,9 +189,9 @@ pub fn solve_to(
         // How far from the targets, each measure against its own: the gap until the residuals
         // grow past theirs. On hard large boxes they do: the disordered 316 × 316 box of
         // `granet bench warm --sizes 100000` (`granet run` on it with `exact = true`, traced
-        // with a temporary probe) had its dual residual at 4e-12 at a gap of 3e-3,
-        // 1.5e-9 at 1e-9 and 2.9e-6 at 3e-15 (each Newton solve's rounding grows with the
-        // weights λ/s, and nothing in the step brings it back down).
+        // with a temporary probe) had its dual residual at 4e-12 at a gap of 3e-3, 1.5e-9 at
+        // 1e-9 and 2.9e-6 at 3e-15 (each Newton solve's rounding grows with the weights λ/s,
+        // and nothing in the step brings it back down).
         let merit = (primal / floor).max(dual / floor).max(gap / gap_target);
         if kept.as_ref().is_none_or(|(q, _)| merit < *q) {
             kept = Some((

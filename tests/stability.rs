@@ -758,9 +758,7 @@ fn sliver_in_load_steps_runs_the_cold_route_once_per_step() {
     assert_kkt(&out, 1e-6);
     let certificate = &out.report.solver.as_ref().unwrap().certificate;
     if certificate.verified {
-        assert!(states_of(&out.report)
-            .iter()
-            .all(|s| s == "solid" || s == "broken"));
+        assert_verified_and_decided(&out, "sliver in two load steps");
     } else {
         let detail = certificate.detail.as_deref().unwrap_or("");
         assert!(
