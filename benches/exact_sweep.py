@@ -1,6 +1,7 @@
 """How often the exact mode verifies: a sweep of dilatant shear boxes, each solved by `granet run`.
 
     python benches/exact_sweep.py [--granet target/release/granet] [--sizes 16,24,32,48] [--each]
+                                  [--steps K]
 
 The boxes are the default scene's (the embedded shear box) with `nx = ny = size`, seeds 0-2,
 jitters 0.02, 0.05, 0.1 and 0.2, and polydispersity 0 and 0.2: 96 scenes with the default
@@ -10,6 +11,9 @@ constraint set clarabel certifies, and scenes rejected as bad input are counted 
 median and largest number of numeric factorizations of the verified ones, and the seconds of
 all solve stages. With `--each`, also one line per feasible scene: its verdict, numeric
 factorizations, interior-point iterations and solve seconds (to compare two builds box by box).
+With `--steps K` every box is solved in K load steps (`[effects] steps = K`): the counts are then
+the whole run's, and the warm steps (2 to K, each started from the step before) are summed apart:
+their factorizations, how many verified, and how many took more than two factorizations.
 Standard library only.
 """
 
@@ -56,6 +60,9 @@ translate = [0.025, 0.025]
 d = 1.0e4
 delta = {{ uniform = [0.5, 1.0], seed = 1 }}
 
+[effects]
+steps = {steps}
+
 [solve]
 exact = true
 """
@@ -66,6 +73,7 @@ def main() -> int:
     parser.add_argument("--granet", default="target/release/granet")
     parser.add_argument("--sizes", default="16,24,32,48")
     parser.add_argument("--each", action="store_true", help="one line per feasible scene")
+    parser.add_argument("--steps", type=int, default=1, help="load steps per box")
     args = parser.parse_args()
     sizes = [int(s) for s in args.sizes.split(",")]
     failures = []
@@ -74,6 +82,8 @@ def main() -> int:
     infeasible = 0
     rejected = []
     total = 0
+    # The warm load steps (2..K): factorizations, count, verified, more than two factorizations.
+    warm = {"factorizations": 0, "steps": 0, "verified": 0, "costly": 0}
     started = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         for size in sizes:
@@ -83,7 +93,9 @@ def main() -> int:
                         total += 1
                         path = Path(tmp) / "scene.toml"
                         path.write_text(
-                            SCENE.format(size=size, seed=seed, jitter=jitter, poly=poly)
+                            SCENE.format(
+                                size=size, seed=seed, jitter=jitter, poly=poly, steps=args.steps
+                            )
                         )
                         out = Path(tmp) / "result.json"
                         run = subprocess.run(
@@ -110,16 +122,27 @@ def main() -> int:
                         )
                         solve_seconds += seconds
                         certificate = (report.get("solver") or {}).get("certificate") or {}
+                        steps = report.get("steps") or []
+                        count = certificate.get("factorizations", 0)
+                        if steps:
+                            count = sum(s.get("factorizations") or 0 for s in steps)
+                        warm_counts = [s.get("factorizations") or 0 for s in steps[1:]]
+                        for s, c in zip(steps[1:], warm_counts):
+                            warm["factorizations"] += c
+                            warm["steps"] += 1
+                            warm["verified"] += bool(s.get("verified"))
+                            warm["costly"] += c > 2
                         if args.each:
                             print(
                                 f"{what}: verified {bool(certificate.get('verified'))}, "
-                                f"{certificate.get('factorizations', 0)} factorizations, "
+                                f"{count} factorizations, "
                                 f"{certificate.get('interior_point_iterations', 0)} interior, "
-                                f"{seconds:.3f} s",
+                                f"{seconds:.3f} s"
+                                + (f", warm steps {warm_counts}" if steps else ""),
                                 flush=True,
                             )
                         if certificate.get("verified"):
-                            factorizations.append(certificate.get("factorizations", 0))
+                            factorizations.append(count)
                         else:
                             failures.append(
                                 f"{what}: status {report.get('status')}, "
@@ -139,7 +162,12 @@ def main() -> int:
     if factorizations:
         print(
             f"factorizations of the verified ones: median {statistics.median(factorizations):.0f}, "
-            f"largest {max(factorizations)}"
+            f"largest {max(factorizations)}, {sum(factorizations)} in all"
+        )
+    if warm["steps"]:
+        print(
+            f"warm steps: {warm['steps']}, {warm['verified']} verified, "
+            f"{warm['factorizations']} factorizations, {warm['costly']} with more than two"
         )
     return 0
 

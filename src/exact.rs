@@ -183,7 +183,16 @@ enum Origin {
     /// and the augmented Lagrangian method failed there after 306 s.
     InteriorPoint,
     /// A given start (the previous load step, clarabel's point, a caller's): `z` is near the
-    /// answer and its multiplier may be far from a valid one; [`multiplier_rounds`] first.
+    /// answer and its multiplier may be far from a valid one; [`multiplier_rounds`] first,
+    /// from a round whose `θ_B = 0` holds to the tolerance. A round short of it (within
+    /// [`NEAR_PRIMAL`] times) waits, as from the interior point, until every ratio failed: its
+    /// search can then verify only by solving `θ_D = 0` again on a smaller support, which the
+    /// next ratio's smaller support usually does at once. Measured with `python
+    /// benches/exact_sweep.py --steps 4`: the warm steps took 394 factorizations against 406
+    /// (267 steps, every one verified, none dearer), with `--sizes 64,100` 1,345 against 1,536
+    /// (138 steps; 14 cheaper, none dearer); the fourth load step of the hex 10⁴ box of
+    /// `granet bench warm` 3 against 8 (its ratio 10 ended at `θ_B = 0` to 1.2e-12, and the
+    /// search from there spent 5 factorizations before the ratio 10⁴ verified).
     Given,
 }
 
@@ -603,41 +612,38 @@ fn crossover_from(
             return None;
         }
         // This z satisfies θ_B = 0 and violates no row: only the multiplier is wrong, and any
-        // λ >= 0 on a subset of B that satisfies stationarity certifies z. From a given start,
-        // look for one with z fixed first; dropping the rows from B instead can make them come
-        // out violated and re-enter (a cycle). From the interior point, keep the round for a
-        // search once no support verifies ([`Origin::InteriorPoint`]).
+        // λ >= 0 on a subset of B that satisfies stationarity certifies z. From a given start
+        // whose θ_B = 0 holds to the tolerance, look for one with z fixed first; dropping the
+        // rows from B instead can make them come out violated and re-enter (a cycle). Else
+        // keep the round for a search once no support verifies ([`Origin`]).
         if violated.is_empty() && primal <= NEAR_PRIMAL * VERIFY_TOLERANCE {
-            match origin {
-                Origin::Given => {
-                    let fixed = (&z[..], &theta[..]);
-                    if let Some(answer) = multiplier_rounds(
-                        problem,
-                        start,
-                        fixed,
-                        &support,
-                        negative.clone(),
-                        factorizer,
-                        rounds,
-                    ) {
-                        return Some(answer);
-                    }
+            if origin == Origin::Given && primal <= VERIFY_TOLERANCE {
+                let fixed = (&z[..], &theta[..]);
+                if let Some(answer) = multiplier_rounds(
+                    problem,
+                    start,
+                    fixed,
+                    &support,
+                    negative.clone(),
+                    factorizer,
+                    rounds,
+                ) {
+                    return Some(answer);
                 }
-                Origin::InteriorPoint => {
-                    let at = nearest.partition_point(|w| w.dual <= dual);
-                    if at < MULTIPLIER_STARTS {
-                        nearest.insert(
-                            at,
-                            WrongMultiplier {
-                                z: z.clone(),
-                                theta: theta.clone(),
-                                support: support.clone(),
-                                negative: negative.clone(),
-                                dual,
-                            },
-                        );
-                        nearest.truncate(MULTIPLIER_STARTS);
-                    }
+            } else {
+                let at = nearest.partition_point(|w| w.dual <= dual);
+                if at < MULTIPLIER_STARTS {
+                    nearest.insert(
+                        at,
+                        WrongMultiplier {
+                            z: z.clone(),
+                            theta: theta.clone(),
+                            support: support.clone(),
+                            negative: negative.clone(),
+                            dual,
+                        },
+                    );
+                    nearest.truncate(MULTIPLIER_STARTS);
                 }
             }
         }
