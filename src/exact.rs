@@ -238,6 +238,14 @@ pub struct Start<'a> {
     pub lambda: &'a [f64],
 }
 
+impl Start<'_> {
+    /// Whether the start has the problem's sizes (one displacement per unknown, one multiplier
+    /// per row).
+    fn fits(&self, problem: &Problem) -> bool {
+        self.z.len() == problem.unknowns() && self.lambda.len() == problem.rows.len()
+    }
+}
+
 /// The state of one augmented Lagrangian subproblem.
 struct Subproblem<'a> {
     problem: &'a Problem,
@@ -423,10 +431,20 @@ pub fn solve_with_factorizer(
     // `granet bench warm --sizes 100000` it failed in every warm step, which spent 31–75 s
     // before the cold route (the step's seconds less the cold solve's).
     if let Some(start) = start {
-        if let Some(answer) = crossover_from_start(problem, start, factorizer) {
+        if !start.fits(problem) {
+            notes.push(format!(
+                "the start was ignored: {} displacements and {} multipliers for {} unknowns \
+                 and {} rows",
+                start.z.len(),
+                start.lambda.len(),
+                problem.unknowns(),
+                problem.rows.len()
+            ));
+        } else if let Some(answer) = crossover_from_start(problem, start, factorizer) {
             return answer;
+        } else {
+            notes.push("from the start: the crossover did not verify".into());
         }
-        notes.push("from the start: the crossover did not verify".into());
     }
     let mut point = crate::ipm::Iterate::start(problem);
     let mut interior = 0;
@@ -485,7 +503,7 @@ fn crossover_from_start(
     factorizer: &mut Factorizer,
 ) -> Option<Exact> {
     let before = factorizer.count;
-    if start.z.len() != problem.unknowns() || start.lambda.len() != problem.rows.len() {
+    if !start.fits(problem) {
         return None;
     }
     let answer = crossover_answer(problem, start, Origin::Given, factorizer)?;
@@ -493,11 +511,18 @@ fn crossover_from_start(
 }
 
 /// Stamps the counts of the whole route on an answer.
+/// A verified answer keeps the notes of what failed before it (a warm start that did not
+/// verify, one that was ignored) after `verified; `.
 fn finish(mut answer: Exact, interior: usize, factorizations: usize, notes: &[String]) -> Exact {
     answer.certificate.interior_point_iterations = interior;
     answer.certificate.factorizations = factorizations;
-    if !answer.certificate.verified && !notes.is_empty() {
-        answer.certificate.detail = format!("not verified: {}", notes.join("; "));
+    if !notes.is_empty() {
+        let verdict = if answer.certificate.verified {
+            "verified; "
+        } else {
+            "not verified: "
+        };
+        answer.certificate.detail = format!("{verdict}{}", notes.join("; "));
     }
     answer
 }
@@ -1047,9 +1072,7 @@ fn augmented_lagrangian(
     let kappa = problem.kappa;
     let before = factorizer.count;
     let (mut z, mut lambda) = match start {
-        Some(s) if s.z.len() == nz && s.lambda.len() == m => {
-            (s.z.to_vec(), s.lambda.iter().map(|l| l.max(0.0)).collect())
-        }
+        Some(s) if s.fits(problem) => (s.z.to_vec(), s.lambda.iter().map(|l| l.max(0.0)).collect()),
         _ => (vec![0.0; nz], vec![0.0; m]),
     };
     let mut theta = problem.theta(&z);
@@ -1239,6 +1262,36 @@ mod tests {
     /// rescued by the search with `z` fixed once no ratio verifies. Without it these three
     /// return `None` (checked); the answer must keep the displacements and satisfy the KKT
     /// conditions recomputed by `solve::kkt_residuals`.
+    /// A start of the wrong size (a caller's mistake; the pipeline never passes one) is
+    /// ignored, the cold route verifies, and the certificate says the start was ignored rather
+    /// than that its crossover failed.
+    #[test]
+    fn a_start_of_the_wrong_size_is_ignored_and_said_so() {
+        let scene = crate::Scene::shear_box(8, 0, 0.05, 0.0);
+        let built = crate::Built::new(&scene).expect("a valid box");
+        let problem = built.assemble(&scene);
+        let cold = solve(&problem, None);
+        assert!(cold.certificate.verified, "{:?}", cold.certificate);
+        assert_eq!(cold.certificate.detail, "verified");
+        let short = Start {
+            z: &cold.z[1..],
+            lambda: &cold.lambda,
+        };
+        let answer = solve(&problem, Some(short));
+        let certificate = &answer.certificate;
+        assert!(certificate.verified, "{certificate:?}");
+        assert!(certificate.interior_point_iterations > 0, "{certificate:?}");
+        assert!(
+            certificate
+                .detail
+                .starts_with("verified; the start was ignored")
+                && !certificate.detail.contains("crossover did not verify"),
+            "{}",
+            certificate.detail
+        );
+        assert_eq!(answer.z, cold.z);
+    }
+
     #[test]
     fn an_interior_point_crossover_ending_on_a_wrong_multiplier_searches_with_z_fixed() {
         for (side, bump) in [(16, 1.0), (24, 0.5), (32, 0.5)] {
