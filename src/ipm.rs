@@ -158,10 +158,13 @@ pub fn solve_to(
     let mut since_best = 0;
     let mut converged = false;
     let mut iterations = 0;
-    // The iterate nearest the targets so far, and its merit: where a run that does not
-    // converge ends (see `merit` below).
-    let mut kept: Option<(f64, Iterate)> = None;
+    // The iterate nearest the targets so far, its merit and the pass of the loop it was
+    // evaluated in: where a run that does not converge ends (see `merit` below). The last
+    // iterate is the one evaluated in the last pass (every update ends a pass).
+    let mut kept: Option<(f64, Iterate, u32)> = None;
+    let mut pass = 0u32;
     loop {
+        pass += 1;
         let theta = problem.theta(z);
         let rd_rows: Vec<f64> = (0..m)
             .map(|r| kappa * theta[r] - delta[r] - lambda[r])
@@ -193,7 +196,7 @@ pub fn solve_to(
         // 1e-9 and 2.9e-6 at 3e-15 (each Newton solve's rounding grows with the weights λ/s,
         // and nothing in the step brings it back down).
         let merit = (primal / floor).max(dual / floor).max(gap / gap_target);
-        if kept.as_ref().is_none_or(|(q, _)| merit < *q) {
+        if kept.as_ref().is_none_or(|(q, _, _)| merit < *q) {
             kept = Some((
                 merit,
                 Iterate {
@@ -201,6 +204,7 @@ pub fn solve_to(
                     s: s.clone(),
                     lambda: lambda.clone(),
                 },
+                pass,
             ));
         }
         // Progress: the merit halves within STALL_ITERATIONS once the gap is small enough for
@@ -336,8 +340,7 @@ pub fn solve_to(
     // (when the last is the nearest, there is nothing else to hand back).
     let mut last = None;
     if !converged {
-        if let Some((q, best)) = kept.filter(|(_, b)| b.z != *z || b.s != *s || b.lambda != *lambda)
-        {
+        if let Some((q, best, _)) = kept.filter(|&(_, _, at)| at != pass) {
             detail.push_str(&format!(
                 "; the iterate nearest the targets is handed back (merit {q:.1e})"
             ));
