@@ -510,9 +510,9 @@ fn crossover_from_start(
     Some(finish(answer, 0, factorizer.count - before, &[]))
 }
 
-/// Stamps the counts of the whole route on an answer.
-/// A verified answer keeps the notes of what failed before it (a warm start that did not
-/// verify, one that was ignored) after `verified; `.
+/// Stamps the counts of the whole route on an answer, and the notes of what failed before it
+/// on its detail (after `verified; ` when it is verified: a warm start that did not verify or
+/// was ignored, an interior point that stalled).
 fn finish(mut answer: Exact, interior: usize, factorizations: usize, notes: &[String]) -> Exact {
     answer.certificate.interior_point_iterations = interior;
     answer.certificate.factorizations = factorizations;
@@ -1257,11 +1257,6 @@ fn active_rank(
 mod tests {
     use super::*;
 
-    /// A crossover from the interior point whose support rounds all end on a multiplier with
-    /// negative entries (the start: the verified answer with λ raised on every shut row) is
-    /// rescued by the search with `z` fixed once no ratio verifies. Without it these three
-    /// return `None` (checked); the answer must keep the displacements and satisfy the KKT
-    /// conditions recomputed by `solve::kkt_residuals`.
     /// A start of the wrong size (a caller's mistake; the pipeline never passes one) is
     /// ignored, the cold route verifies, and the certificate says the start was ignored rather
     /// than that its crossover failed.
@@ -1292,6 +1287,11 @@ mod tests {
         assert_eq!(answer.z, cold.z);
     }
 
+    /// A crossover from the interior point whose support rounds all end on a multiplier with
+    /// negative entries (the start: the verified answer with λ raised on every shut row) is
+    /// rescued by the search with `z` fixed once no ratio verifies. Without it these three
+    /// return `None` (checked); the answer must keep the displacements and satisfy the KKT
+    /// conditions recomputed by `solve::kkt_residuals`.
     #[test]
     fn an_interior_point_crossover_ending_on_a_wrong_multiplier_searches_with_z_fixed() {
         for (side, bump) in [(16, 1.0), (24, 0.5), (32, 0.5)] {
