@@ -98,3 +98,22 @@ fn zero_steps_are_rejected() {
     let err = granet::run(&scene).unwrap_err().to_string();
     assert!(err.contains("effects.steps"), "{err}");
 }
+
+/// A warm step whose first support round holds `θ_B = 0` only to a few times the tolerance
+/// does not search for a multiplier from it (that search can only verify by re-solving on a
+/// smaller support): the next support ratio verifies at once. On this sweep box of
+/// `python benches/exact_sweep.py --steps 4` (24², seed 1, jitter 0.02, polydispersity 0.2)
+/// the third step took 3 factorizations with the search at once, 2 without (checked).
+#[test]
+fn a_warm_round_short_of_the_tolerance_waits_for_the_next_ratio() {
+    let mut scene = granet::Scene::shear_box(24, 1, 0.02, 0.2);
+    scene.solve.exact = true;
+    scene.effects.steps = 4;
+    let stepped = solve(&scene);
+    let steps = stepped.report.steps.as_ref().expect("steps are reported");
+    assert!(steps.iter().all(|s| s.verified == Some(true)), "{steps:?}");
+    for s in &steps[1..] {
+        assert!(s.factorizations.unwrap() <= 2, "{steps:?}");
+    }
+    assert_kkt(&stepped, 1e-9);
+}
