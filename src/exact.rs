@@ -489,23 +489,23 @@ pub fn solve_with_factorizer(
 /// crossover, then the augmented Lagrangian method.
 pub fn polish(problem: &Problem, start: Start<'_>, factorizer: &mut Factorizer) -> Exact {
     let before = factorizer.count;
-    if let Some(answer) = crossover_from_start(problem, start, factorizer) {
-        return answer;
+    if start.fits(problem) {
+        if let Some(answer) = crossover_from_start(problem, start, factorizer) {
+            return answer;
+        }
     }
     let answer = augmented_lagrangian(problem, Some(start), factorizer);
     finish(answer, 0, factorizer.count - before, &[])
 }
 
-/// The crossover from a given start (of the problem's sizes), when it verifies.
+/// The crossover from a given start, when it verifies; the callers check that the start
+/// [`Start::fits`] the problem.
 fn crossover_from_start(
     problem: &Problem,
     start: Start<'_>,
     factorizer: &mut Factorizer,
 ) -> Option<Exact> {
     let before = factorizer.count;
-    if !start.fits(problem) {
-        return None;
-    }
     let answer = crossover_answer(problem, start, Origin::Given, factorizer)?;
     Some(finish(answer, 0, factorizer.count - before, &[]))
 }
