@@ -1,7 +1,7 @@
 """How often the exact mode verifies: a sweep of dilatant shear boxes, each solved by `granet run`.
 
     python benches/exact_sweep.py [--granet target/release/granet] [--sizes 16,24,32,48] [--each]
-                                  [--steps K]
+                                  [--steps K] [--interior] [--d D]
 
 The boxes are the default scene's (the embedded shear box) with `nx = ny = size`, seeds 0-2,
 jitters 0.02, 0.05, 0.1 and 0.2, and polydispersity 0 and 0.2: 96 scenes with the default
@@ -13,8 +13,12 @@ all solve stages. With `--each`, also one line per feasible scene: its verdict, 
 factorizations, interior-point iterations and solve seconds (to compare two builds box by box).
 With `--steps K` every box is solved in K load steps (`[effects] steps = K`): the counts are then
 the whole run's, and the warm steps (2 to K, each started from the step before) are summed apart:
-their factorizations, how many verified, and how many took more than two factorizations.
-Standard library only.
+their factorizations, how many verified, and how many took more than two factorizations. With
+`--interior` the boxes are solved without the exact mode, by the default solver (`auto`: granet's
+interior point at tolerance 1e-10, clarabel when that does not converge): the counts are then the
+interior point's iterations of the boxes it solved, and the boxes that needed clarabel are listed.
+`--d D` sets the model's `d` (1e4 by default; at `d = 1` the pre-stress is of the order of the
+wall motion). Standard library only.
 """
 
 from __future__ import annotations
@@ -57,14 +61,15 @@ side = "right"
 translate = [0.025, 0.025]
 
 [model]
-d = 1.0e4
+d = {d}
 delta = {{ uniform = [0.5, 1.0], seed = 1 }}
 
 [effects]
 steps = {steps}
 
 [solve]
-exact = true
+exact = {exact}
+tolerance = 1e-10
 """
 
 
@@ -74,6 +79,10 @@ def main() -> int:
     parser.add_argument("--sizes", default="16,24,32,48")
     parser.add_argument("--each", action="store_true", help="one line per feasible scene")
     parser.add_argument("--steps", type=int, default=1, help="load steps per box")
+    parser.add_argument(
+        "--interior", action="store_true", help="the default solver instead of the exact mode"
+    )
+    parser.add_argument("--d", type=float, default=1.0e4, help="the model's d")
     args = parser.parse_args()
     sizes = [int(s) for s in args.sizes.split(",")]
     failures = []
@@ -94,7 +103,13 @@ def main() -> int:
                         path = Path(tmp) / "scene.toml"
                         path.write_text(
                             SCENE.format(
-                                size=size, seed=seed, jitter=jitter, poly=poly, steps=args.steps
+                                size=size,
+                                seed=seed,
+                                jitter=jitter,
+                                poly=poly,
+                                steps=args.steps,
+                                d=repr(args.d),
+                                exact=str(not args.interior).lower(),
                             )
                         )
                         out = Path(tmp) / "result.json"
@@ -121,7 +136,24 @@ def main() -> int:
                             s["seconds"] for s in report.get("stages", []) if s["name"] == "solve"
                         )
                         solve_seconds += seconds
-                        certificate = (report.get("solver") or {}).get("certificate") or {}
+                        solver = report.get("solver") or {}
+                        if args.interior:
+                            # Converged in granet's interior point, or clarabel after it.
+                            ours = solver.get("name") == "ipm"
+                            if args.each:
+                                print(
+                                    f"{what}: {solver.get('name')}, "
+                                    f"{solver.get('iterations')} iterations, {seconds:.3f} s",
+                                    flush=True,
+                                )
+                            if ours and report.get("status") == "optimal":
+                                factorizations.append(solver.get("iterations", 0))
+                            else:
+                                failures.append(
+                                    f"{what}: status {report.get('status')}, {solver.get('detail')}"
+                                )
+                            continue
+                        certificate = solver.get("certificate") or {}
                         steps = report.get("steps") or []
                         count = certificate.get("factorizations", 0)
                         if steps:
@@ -151,17 +183,21 @@ def main() -> int:
     for line in rejected:
         print("rejected:", line)
     for line in failures:
-        print("not verified:", line)
+        print("not solved by the interior point:" if args.interior else "not verified:", line)
     feasible = total - infeasible - len(rejected)
     verified = feasible - len(failures)
     print(
-        f"verified {verified} of {feasible} feasible scenes, {infeasible} infeasible, "
+        f"{'interior point converged on' if args.interior else 'verified'} {verified} of "
+        f"{feasible} feasible scenes, {infeasible} infeasible, "
         f"{len(rejected)} rejected as bad input ({time.perf_counter() - started:.1f} s in all, "
         f"{solve_seconds:.1f} s in the solve stages)"
     )
     if factorizations:
+        what = "interior-point iterations of those" if args.interior else (
+            "factorizations of the verified ones"
+        )
         print(
-            f"factorizations of the verified ones: median {statistics.median(factorizations):.0f}, "
+            f"{what}: median {statistics.median(factorizations):.0f}, "
             f"largest {max(factorizations)}, {sum(factorizations)} in all"
         )
     if warm["steps"]:

@@ -15,6 +15,29 @@
 //! weights `λ/s` span many decades; a factorization that fails is retried with a small diagonal
 //! shift (see [`crate::normal::Factorizer::factor`]), which only changes the step, not the
 //! residuals that decide convergence.
+//!
+//! # Step lengths
+//! The primal `(z, s)` and the dual `λ` each move by the largest length (times 0.99) that keeps
+//! their own vector positive, as in linear programming: the rows that must open (`λ → 0`) no
+//! longer hold back the primal step, nor the rows that must shut the dual one. The primal
+//! residual still falls by `1 - α_p`; the dual one by `1 - α_d` up to `(α_p - α_d) κ RᵀR dz`,
+//! which vanishes as `κ = s/d → 0` (the problem's LP limit) and is kept within the residual a
+//! common step would leave plus the current gap by cutting the longer step. Measured with the
+//! floor below against the code before both (one common length, no floor): `python
+//! benches/exact_sweep.py --interior --sizes 16,24,32` 1,519 iterations against 1,666 (every
+//! box converged either way); `python benches/exact_sweep.py` (exact mode, 89 boxes, all
+//! verified either way) 2,836 factorizations against 3,210 (2,898 with separate lengths and
+//! no floor).
+//!
+//! # The target's floor
+//! The centring target `σμ` is kept at or above a tenth of the `μ` of the gap asked for. Without
+//! the floor the last steps overshot that gap by decades while the rounding of each Newton
+//! solve, which grows with the weights `λ/s ~ 1/μ`, drove the dual residual up: on the default
+//! scene with `d = 1`, asked for 1e-10, the gap fell from 1.4e-10 to 1.5e-12 in one step and
+//! on to 1e-16 while the dual residual rose from 2e-11 to 2e-5, and the run stalled (`auto`
+//! then went on in clarabel). `python benches/exact_sweep.py --interior` at `--d 1e4`, `1`
+//! and `0.01`: the interior point converges on all 89 feasible boxes at each, against 87, 76
+//! and 65 before both changes.
 
 use crate::normal::Factorizer;
 use crate::problem::Problem;
@@ -83,6 +106,10 @@ const STALL_ITERATIONS: u32 = 15;
 /// The relative gap below which rounding can stop its decrease (well above double precision:
 /// the weights `λ/s` already span many decades there).
 const ROUNDING_GAP: f64 = 1e-6;
+
+/// The centring target `σμ` is kept at or above this fraction of the `μ` of the gap asked for
+/// (module doc, "The target's floor").
+const GAP_FLOOR: f64 = 0.1;
 
 /// Iterates beyond this (scaled units, where the data are O(1)) count as diverging.
 const DIVERGED: f64 = 1e12;
@@ -269,24 +296,35 @@ pub fn solve_to(
         let rc_aff: Vec<f64> = (0..m).map(|r| s[r] * lambda[r]).collect();
         let direction = |rc: &[f64]| solve_for(rc, true);
         let (_, ds_a, dl_a) = direction(&rc_aff);
-        let alpha_aff = step_to_boundary(s, &ds_a, 1.0).min(step_to_boundary(lambda, &dl_a, 1.0));
+        // The primal (z, s) and the dual (λ) take steps of their own lengths, each to its own
+        // boundary (module doc, "Step lengths").
+        let steps = |ds: &[f64], dl: &[f64], fraction: f64| {
+            (
+                step_to_boundary(s, ds, fraction),
+                step_to_boundary(lambda, dl, fraction),
+            )
+        };
+        let (aff_p, aff_d) = steps(&ds_a, &dl_a, 1.0);
         let mu_aff = (0..m)
-            .map(|r| (s[r] + alpha_aff * ds_a[r]) * (lambda[r] + alpha_aff * dl_a[r]))
+            .map(|r| (s[r] + aff_p * ds_a[r]) * (lambda[r] + aff_d * dl_a[r]))
             .sum::<f64>()
             / m.max(1) as f64;
         let centring = (mu_aff / mu).clamp(0.0, 1.0).powi(3);
+        // The centring target, not below a tenth of the gap asked for (module doc, "The
+        // target's floor").
+        let target = (centring * mu)
+            .max(GAP_FLOOR * gap_target * 1.0f64.max(objective.abs()) / m.max(1) as f64);
         let rc: Vec<f64> = (0..m)
-            .map(|r| s[r] * lambda[r] + ds_a[r] * dl_a[r] - centring * mu)
+            .map(|r| s[r] * lambda[r] + ds_a[r] * dl_a[r] - target)
             .collect();
         let (mut dz, mut ds, mut dl) = direction(&rc);
-        let step = |ds: &[f64], dl: &[f64]| {
-            step_to_boundary(s, ds, STEP_FRACTION).min(step_to_boundary(lambda, dl, STEP_FRACTION))
-        };
-        let mut alpha = step(&ds, &dl);
+        let step = |ds: &[f64], dl: &[f64]| steps(ds, dl, STEP_FRACTION);
+        let (mut alpha_p, mut alpha_d) = step(&ds, &dl);
         // Gondzio's centrality correctors: push the products (s + α̃ ds)(λ + α̃ dλ) of a longer
         // trial step back into [0.1, 10] σμ; each costs two triangular solves, kept when the
         // step grows.
         for _ in 0..CORRECTORS {
+            let alpha = alpha_p.min(alpha_d);
             if alpha >= 0.999 {
                 break;
             }
@@ -294,11 +332,10 @@ pub fn solve_to(
             // 1.5 α: 101 iterations against 117 at N = 10⁵ (58.8 s against 61.7 s whole run,
             // more correctors kept), 51 against 55 on the hex 10⁴ box, 59 against 60 on the
             // disordered one; `α + 0.2` gave 54 and 59.
-            let trial = (2.0 * alpha).min(1.0);
-            let target = centring * mu;
+            let (trial_p, trial_d) = ((2.0 * alpha_p).min(1.0), (2.0 * alpha_d).min(1.0));
             let t: Vec<f64> = (0..m)
                 .map(|r| {
-                    let v = (s[r] + trial * ds[r]) * (lambda[r] + trial * dl[r]);
+                    let v = (s[r] + trial_p * ds[r]) * (lambda[r] + trial_d * dl[r]);
                     if v < 0.1 * target {
                         0.1 * target - v
                     } else if v > 10.0 * target {
@@ -312,28 +349,44 @@ pub fn solve_to(
             let (cz, cs, cl) = solve_for(&minus_t, false);
             let nds: Vec<f64> = ds.iter().zip(&cs).map(|(a, b)| a + b).collect();
             let ndl: Vec<f64> = dl.iter().zip(&cl).map(|(a, b)| a + b).collect();
-            let next = step(&nds, &ndl);
-            if next < 1.01 * alpha {
+            let (next_p, next_d) = step(&nds, &ndl);
+            if next_p.min(next_d) < 1.01 * alpha {
                 break;
             }
+            (alpha_p, alpha_d) = (next_p, next_d);
             for k in 0..nz {
                 dz[k] += cz[k];
             }
             ds = nds;
             dl = ndl;
-            alpha = next;
         }
+        // With κ > 0 unequal lengths leave `(α_p - α_d) κ RᵀR dz` in the dual residual: the
+        // longer step is cut so that this term stays within the residual a common step would
+        // leave plus the current gap (the dual residual need not fall faster than the gap; at
+        // least a tenth of the residual asked for), each against the stationarity scale.
+        let coupling = problem.rt_mul(&(0..m).map(|r| kappa * (ds[r] - rp[r])).collect::<Vec<_>>());
+        let allowed = (1.0 - alpha_p.min(alpha_d)) * inf(&rd) + gap.max(0.1 * floor) * term;
+        let spread = inf(&coupling) * (alpha_p - alpha_d).abs();
+        if spread > allowed {
+            let cut = allowed / inf(&coupling);
+            if alpha_p > alpha_d {
+                alpha_p = alpha_d + cut;
+            } else {
+                alpha_d = alpha_p + cut;
+            }
+        }
+        let alpha = alpha_p.min(alpha_d);
         if alpha.is_nan() || alpha <= 0.0 || !dz.iter().all(|v| v.is_finite()) {
             detail = "the step length fell to zero".into();
             break;
         }
         factorizer.recycle(llt);
         for k in 0..nz {
-            z[k] += alpha * dz[k];
+            z[k] += alpha_p * dz[k];
         }
         for r in 0..m {
-            s[r] = (s[r] + alpha * ds[r]).max(f64::MIN_POSITIVE);
-            lambda[r] = (lambda[r] + alpha * dl[r]).max(f64::MIN_POSITIVE);
+            s[r] = (s[r] + alpha_p * ds[r]).max(f64::MIN_POSITIVE);
+            lambda[r] = (lambda[r] + alpha_d * dl[r]).max(f64::MIN_POSITIVE);
         }
     }
     // A run that did not converge hands back the iterate nearest the targets, not the last
@@ -385,18 +438,57 @@ mod tests {
         (primal / floor).max(dual / floor).max(gap / gap_target)
     }
 
+    /// Iterations of the interior point to 1e-10 on `scene`.
+    fn iterations_to_converge(scene: &crate::Scene) -> u32 {
+        let built = crate::Built::new(scene).expect("a valid box");
+        let problem = built.assemble(scene);
+        let mut point = Iterate::start(&problem);
+        let out = solve(
+            &problem,
+            &mut point,
+            1e-10,
+            200,
+            &mut Factorizer::new(&problem),
+        );
+        assert!(out.converged, "{}", out.detail);
+        out.iterations
+    }
+
+    /// The centring target's floor. On the default scene with `d = 1` the gap fell from
+    /// 1.4e-10 to 1.5e-12 in one step with the target unbounded, and on to 1e-16, while the
+    /// dual residual rose from 2e-11 to 2e-5 (each solve's rounding grows with the weights
+    /// `λ/s`): the run stalled after 29 iterations and `auto` went on in clarabel. With the
+    /// floor it converges in 16 (checked with `GAP_FLOOR = 0`: it stalls again).
+    #[test]
+    fn the_gap_does_not_overshoot_while_the_dual_residual_grows() {
+        let mut scene = crate::Scene::default_scene();
+        scene.model.d = 1.0;
+        assert!(iterations_to_converge(&scene) <= 20);
+    }
+
+    /// Primal and dual step lengths of their own: the hex 32² box of the sweep (seed 0,
+    /// jitter 0.02) converges in 32 iterations, against 36 with one common length (checked).
+    /// Over the 96 boxes of `python benches/exact_sweep.py --interior --sizes 16,24,32` the
+    /// iterations fell from 1,666 to 1,519 (module doc, "Step lengths").
+    #[test]
+    fn separate_step_lengths_save_iterations() {
+        let scene = crate::Scene::shear_box(32, 0, 0.02, 0.0);
+        let iterations = iterations_to_converge(&scene);
+        assert!(iterations <= 33, "{iterations} iterations");
+    }
+
     /// A run that stops short hands back the iterate nearest the targets. With the gap asked
     /// to 1e-6 and the residuals to their rounding floor (1e-12), the last iterate of a longer
-    /// run on this 24 × 24 sweep box (`python benches/exact_sweep.py`: seed 2, jitter 0.05,
-    /// polydispersity 0.2) is worse than that of a shorter one: merit 1.2 after 20 iterations,
-    /// 2.5 after 22 (the dual residual at its floor moves up and down). The merit of the
-    /// returned iterate must not grow with the iteration cap. Handing back the last iterate
-    /// instead fails this (checked; of the 12 boxes of 16² to 32², seeds 0–2, tried for this
-    /// test, two showed it, 24² seed 2 and 32² seed 1). The last iterate, handed back apart,
-    /// is another one and no nearer.
+    /// run on this 20 × 20 box (the sweep's scene, seed 0, jitter 0.1, no polydispersity) is
+    /// often worse than that of a shorter one: merit 6.4 after 22 iterations, 230 after 24, 7.5
+    /// after 28 and 177 after 30, before the run stalls at 6 (the dual residual at its floor
+    /// moves up and down). The merit of the returned iterate must not grow with the iteration
+    /// cap. Handing back the last iterate instead fails this (checked; the box was chosen for
+    /// it among boxes of 16² to 32², seeds 0–2, many of which show it). The last iterate,
+    /// handed back apart, is another one and no nearer.
     #[test]
     fn a_run_that_stops_short_hands_back_its_nearest_iterate() {
-        let scene = crate::Scene::shear_box(24, 2, 0.05, 0.2);
+        let scene = crate::Scene::shear_box(20, 0, 0.1, 0.0);
         let built = crate::Built::new(&scene).expect("a valid box");
         let problem = built.assemble(&scene);
         let mut factorizer = Factorizer::new(&problem);
