@@ -364,7 +364,9 @@ pub fn solve_to(
         // longer step is cut so that this term stays within the residual a common step would
         // leave plus the current gap (the dual residual need not fall faster than the gap; at
         // least a tenth of the residual asked for), each against the stationarity scale.
-        let coupling = problem.rt_mul(&(0..m).map(|r| kappa * (ds[r] - rp[r])).collect::<Vec<_>>());
+        // `ds - r_p = R dz` (the correctors' `ds` carry no `r_p`).
+        let kappa_rdz: Vec<f64> = (0..m).map(|r| kappa * (ds[r] - rp[r])).collect();
+        let coupling = problem.rt_mul(&kappa_rdz);
         let allowed = (1.0 - alpha_p.min(alpha_d)) * inf(&rd) + gap.max(0.1 * floor) * term;
         let spread = inf(&coupling) * (alpha_p - alpha_d).abs();
         if spread > allowed {
