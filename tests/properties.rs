@@ -111,15 +111,24 @@ proptest! {
     }
 
     /// Invariances: translating the scene leaves u unchanged, relabelling the particles
-    /// relabels u, scaling every length by 2 scales u by 2.
+    /// relabels u, scaling every length by 2 scales u by 2. The answers compared are the exact
+    /// mode's (z is unique and verified to rounding, so they agree to 1e-9 of the wall scale).
+    /// Interior-point answers at a tolerance τ are only determined to about √τ of the wall
+    /// scale on these degenerate problems (without strict complementarity the distance to the
+    /// optimum goes as the square root of the gap): relabelling alone, through the rounding of
+    /// another elimination order, moved one such answer at τ = 1e-10 by 8e-6 of the wall
+    /// scale once its gap no longer overshot τ by decades (`ipm`, "The target's floor").
     #[test]
     fn invariances(scene in regular(), shift in (-64i32..=64, -64i32..=64), perm_seed in any::<u64>()) {
         let mut base = with_contacts(&scene);
+        base.solve.exact = true;
         let n = base.packing.particles.as_ref().unwrap().len();
         // A δ list, so that relabelling can carry it along.
         let built = Built::new(&base).unwrap();
         base.model.delta = Delta::List(built.delta.clone());
         let a = solve(&base);
+        let certificate = &a.report.solver.as_ref().expect("solved").certificate;
+        prop_assert!(certificate.verified, "not verified: {:?}", certificate.detail);
         let s = wall_scale(&a);
         // Translation by a short dyadic vector (exact in floating point).
         let v = [f64::from(shift.0) / 8.0, f64::from(shift.1) / 8.0];
@@ -132,7 +141,7 @@ proptest! {
             g.about = g.about.map(|c| [c[0] + v[0], c[1] + v[1]]);
         }
         let b = solve(&moved);
-        prop_assert!(max_diff2(&u_of(&a.report), &u_of(&b.report)) <= 1e-6 * s, "translation");
+        prop_assert!(max_diff2(&u_of(&a.report), &u_of(&b.report)) <= 1e-9 * s, "translation");
         // Relabelling.
         let mut perm: Vec<usize> = (0..n).collect();
         let mut x = perm_seed | 1;
@@ -144,7 +153,7 @@ proptest! {
         let uc = u_of(&c.report);
         let ua = u_of(&a.report);
         let back: Vec<[f64; 2]> = (0..n).map(|i| uc[perm[i]]).collect();
-        prop_assert!(max_diff2(&ua, &back) <= 1e-6 * s, "relabelling");
+        prop_assert!(max_diff2(&ua, &back) <= 1e-9 * s, "relabelling");
         // Scaling every length (positions, radii, wall motions, d) by 2.
         let mut big = base.clone();
         for p in big.packing.particles.as_mut().unwrap() {
@@ -157,7 +166,7 @@ proptest! {
         big.model.d *= 2.0;
         let d = solve(&big);
         let half: Vec<[f64; 2]> = u_of(&d.report).iter().map(|u| [u[0] / 2.0, u[1] / 2.0]).collect();
-        prop_assert!(max_diff2(&ua, &half) <= 1e-6 * s, "scaling");
+        prop_assert!(max_diff2(&ua, &half) <= 1e-9 * s, "scaling");
     }
 }
 
