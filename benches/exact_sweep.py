@@ -86,7 +86,8 @@ def main() -> int:
     args = parser.parse_args()
     sizes = [int(s) for s in args.sizes.split(",")]
     failures = []
-    factorizations = []
+    # Per box: factorizations (exact mode) or interior-point iterations (`--interior`).
+    counts = []
     solve_seconds = 0.0
     infeasible = 0
     rejected = []
@@ -147,7 +148,7 @@ def main() -> int:
                                     flush=True,
                                 )
                             if ours and report.get("status") == "optimal":
-                                factorizations.append(solver.get("iterations", 0))
+                                counts.append(solver.get("iterations", 0))
                             else:
                                 failures.append(
                                     f"{what}: status {report.get('status')}, {solver.get('detail')}"
@@ -174,7 +175,7 @@ def main() -> int:
                                 flush=True,
                             )
                         if certificate.get("verified"):
-                            factorizations.append(count)
+                            counts.append(count)
                         else:
                             failures.append(
                                 f"{what}: status {report.get('status')}, "
@@ -192,13 +193,13 @@ def main() -> int:
         f"{len(rejected)} rejected as bad input ({time.perf_counter() - started:.1f} s in all, "
         f"{solve_seconds:.1f} s in the solve stages)"
     )
-    if factorizations:
+    if counts:
         what = "interior-point iterations of those" if args.interior else (
             "factorizations of the verified ones"
         )
         print(
-            f"{what}: median {statistics.median(factorizations):.0f}, "
-            f"largest {max(factorizations)}, {sum(factorizations)} in all"
+            f"{what}: median {statistics.median(counts):.0f}, "
+            f"largest {max(counts)}, {sum(counts)} in all"
         )
     if warm["steps"]:
         print(

@@ -27,7 +27,7 @@
 //! benches/exact_sweep.py --interior --sizes 16,24,32` 1,519 iterations against 1,666 (every
 //! box converged either way); `python benches/exact_sweep.py` (exact mode, 89 boxes, all
 //! verified either way) 2,836 factorizations against 3,210 (2,898 with separate lengths and
-//! no floor).
+//! no floor, a temporary build).
 //!
 //! # The target's floor
 //! The centring target `σμ` is kept at or above a tenth of the `μ` of the gap asked for. Without
@@ -364,17 +364,18 @@ pub fn solve_to(
         // longer step is cut so that this term stays within the residual a common step would
         // leave plus the current gap (the dual residual need not fall faster than the gap; at
         // least a tenth of the residual asked for), each against the stationarity scale.
-        // `ds - r_p = R dz` (the correctors' `ds` carry no `r_p`).
-        let kappa_rdz: Vec<f64> = (0..m).map(|r| kappa * (ds[r] - rp[r])).collect();
-        let coupling = problem.rt_mul(&kappa_rdz);
-        let allowed = (1.0 - alpha_p.min(alpha_d)) * inf(&rd) + gap.max(0.1 * floor) * term;
-        let spread = inf(&coupling) * (alpha_p - alpha_d).abs();
-        if spread > allowed {
-            let cut = allowed / inf(&coupling);
-            if alpha_p > alpha_d {
-                alpha_p = alpha_d + cut;
-            } else {
-                alpha_d = alpha_p + cut;
+        // `ds - r_p = R dz` (the correctors' `ds` carry no `r_p`). Equal lengths leave nothing.
+        if alpha_p != alpha_d {
+            let kappa_rdz: Vec<f64> = (0..m).map(|r| kappa * (ds[r] - rp[r])).collect();
+            let coupling = inf(&problem.rt_mul(&kappa_rdz));
+            let allowed = (1.0 - alpha_p.min(alpha_d)) * inf(&rd) + gap.max(0.1 * floor) * term;
+            if coupling * (alpha_p - alpha_d).abs() > allowed {
+                let cut = allowed / coupling;
+                if alpha_p > alpha_d {
+                    alpha_p = alpha_d + cut;
+                } else {
+                    alpha_d = alpha_p + cut;
+                }
             }
         }
         let alpha = alpha_p.min(alpha_d);
