@@ -12,8 +12,9 @@ median and largest number of numeric factorizations of the verified ones, and th
 all solve stages. With `--each`, also one line per feasible scene: its verdict, numeric
 factorizations, interior-point iterations and solve seconds (to compare two builds box by box).
 With `--steps K` every box is solved in K load steps (`[effects] steps = K`): the counts are then
-the whole run's, and the warm steps (2 to K, each started from the step before) are summed apart:
-their factorizations, how many verified, and how many took more than two factorizations. With
+the whole run's, a box counts as verified only when every step verified, and the warm steps (2 to
+K, each started from the step before) are summed apart: their factorizations, how many verified,
+and how many took more than two factorizations. With
 `--interior` the boxes are solved without the exact mode, by the default solver (`auto`: granet's
 interior point at tolerance 1e-10, clarabel when that does not converge): the counts are then the
 interior point's iterations of the boxes it solved, and the boxes that needed clarabel are listed.
@@ -174,8 +175,14 @@ def main() -> int:
                                 + (f", warm steps {warm_counts}" if steps else ""),
                                 flush=True,
                             )
-                        if certificate.get("verified"):
+                        # A box in load steps counts as verified when every step verified
+                        # (the last step's certificate is the run's; an earlier step that
+                        # did not verify is named).
+                        unverified = [s.get("step") for s in steps if not s.get("verified")]
+                        if certificate.get("verified") and not unverified:
                             counts.append(count)
+                        elif certificate.get("verified"):
+                            failures.append(f"{what}: load steps {unverified} not verified")
                         else:
                             failures.append(
                                 f"{what}: status {report.get('status')}, "

@@ -449,9 +449,13 @@ fn exact_fallback(
         return (warm.into_solution(), parts);
     }
     let mut certificate = warm.certificate;
+    // Each attempt's detail says "not verified: " first; the whole says it once.
+    let reasons = |detail: &str| detail.trim_start_matches("not verified: ").to_string();
     certificate.detail = format!(
         "not verified: exact mode: {}; from clarabel at tolerance {:.0e}: {}",
-        failed.detail, tighter.tolerance, certificate.detail
+        reasons(&failed.detail),
+        tighter.tolerance,
+        reasons(&certificate.detail)
     );
     seed.certificate = Some(certificate);
     (seed, parts)

@@ -740,6 +740,7 @@ fn sliver_exact_mode_reports_what_it_verified() {
             detail.contains("exact mode") && detail.contains("from clarabel"),
             "{detail}"
         );
+        assert_eq!(detail.matches("not verified").count(), 1, "{detail}");
     }
 }
 
@@ -765,6 +766,7 @@ fn sliver_in_load_steps_runs_the_cold_route_once_per_step() {
             detail.contains("from the start") && detail.contains("from clarabel"),
             "{detail}"
         );
+        assert_eq!(detail.matches("not verified").count(), 1, "{detail}");
     }
 }
 
