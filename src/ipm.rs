@@ -38,6 +38,14 @@
 //! then went on in clarabel). `python benches/exact_sweep.py --interior` at `--d 1e4`, `1`
 //! and `0.01`: the interior point converges on all 89 feasible boxes at each, against 87, 76
 //! and 65 before both changes.
+//!
+//! # Iterations and size
+//! The iterations grow with the box (49 on `examples/scenes/shear-box-100.toml`, 93 on
+//! `-316`, more than 200 on `-1000`): one to ten nearly shut rows at a time cut each step, and
+//! they lie on a front that moves in from the walls. It comes from the degenerate multipliers
+//! (the central path goes to the analytic centre of the many valid ones), not from the start:
+//! with the dual regularized (`½ρ|λ|²`, another problem) the iterations fell threefold.
+//! docs/accuracy.md, eleventh session, has the trace and what was tried.
 
 use crate::normal::Factorizer;
 use crate::problem::Problem;
