@@ -50,7 +50,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::normal::{preconditioned_cg, refined_solve, Factor, Factorizer};
+use crate::normal::{preconditioned_cg, refined_solve, Factor, Factorizer, Solve, Updated};
 use crate::problem::Problem;
 use crate::solve::inf_norm as inf;
 use crate::solve::{kkt_residuals, Kkt, Solution, Status};
@@ -78,6 +78,12 @@ pub const MAX_OUTER_ITERATIONS: usize = 60;
 /// 10.0 and 12.0 s, alternating runs on a machine busy with two other runs (219 factorizations
 /// against 209).
 const CG_ROWS: usize = 4;
+
+/// A support that differs from the last one factored (kept by the factorizer) in at most this
+/// many rows is solved with that factor updated ([`Updated`]) instead of a new factorization:
+/// the crossover's rounds and the multiplier search drop or add a few rows at a time (a warm
+/// load step: 6, then 2 rows).
+const UPDATED_ROWS: usize = 16;
 
 /// Rounds of the crossover from one support guess.
 const CROSSOVER_ROUNDS: usize = 4;
@@ -695,7 +701,7 @@ fn multiplier(
     start: &[f64],
     theta: &[f64],
     rows: &[bool],
-    llt: &Factor,
+    llt: &dyn Solve,
 ) -> Vec<f64> {
     let m = problem.rows.len();
     let w: Vec<f64> = (0..m)
@@ -754,9 +760,9 @@ fn dropped_multiplier(
             dual[r] = false;
         }
         *rounds += 1;
-        let (llt, _) = factor_support(factorizer, &dual)?;
-        let lambda = multiplier(problem, start.lambda, theta, &dual, &llt);
-        factorizer.recycle(llt);
+        let lambda = on_support(problem, factorizer, &dual, |llt, _| {
+            multiplier(problem, start.lambda, theta, &dual, llt)
+        })?;
         negative = (0..m).filter(|&r| lambda[r] < 0.0).collect();
         if negative.is_empty() {
             return settle(problem, start, (z, theta), lambda, factorizer, rounds);
@@ -902,18 +908,42 @@ fn solve_on_support(
     rows: &[bool],
     factorizer: &mut Factorizer,
 ) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
-    let Some((llt, weights)) = factor_support(factorizer, rows) else {
-        return constrained_on_support(problem, start, rows, factorizer);
-    };
     let residual: Vec<f64> = (0..theta0.len())
         .map(|r| if rows[r] { -theta0[r] } else { 0.0 })
         .collect();
-    let dz = refined_solve(problem, &llt, &weights, &problem.rt_mul(&residual), 5);
-    let z: Vec<f64> = start.z.iter().zip(&dz).map(|(a, b)| a + b).collect();
-    let theta = problem.theta(&z);
-    let lambda = multiplier(problem, start.lambda, &theta, rows, &llt);
-    factorizer.recycle(llt);
-    Some((z, theta, lambda))
+    let solved = on_support(problem, factorizer, rows, |llt, weights| {
+        let dz = refined_solve(problem, llt, weights, &problem.rt_mul(&residual), 5);
+        let z: Vec<f64> = start.z.iter().zip(&dz).map(|(a, b)| a + b).collect();
+        let theta = problem.theta(&z);
+        let lambda = multiplier(problem, start.lambda, &theta, rows, llt);
+        (z, theta, lambda)
+    });
+    match solved {
+        Some(answer) => Some(answer),
+        None => constrained_on_support(problem, start, rows, factorizer),
+    }
+}
+
+/// Runs `f` with a solver of `R_BᵀR_B` for the support `rows` and its weights: the factor kept
+/// from the last support updated in the rows that changed, when at most [`UPDATED_ROWS`] did
+/// and the update holds ([`Updated::new`]); else a new factorization, which is kept for the
+/// next support. `None` when that factorization fails or needs a shift (`R_B` rank-deficient).
+fn on_support<T>(
+    problem: &Problem,
+    factorizer: &mut Factorizer,
+    rows: &[bool],
+    f: impl FnOnce(&dyn Solve, &[f64]) -> T,
+) -> Option<T> {
+    let weights = indicator(rows);
+    if let Some((base, base_weights)) = factorizer.kept() {
+        if let Some(updated) = Updated::new(problem, base, base_weights, &weights, UPDATED_ROWS) {
+            return Some(f(&updated, &weights));
+        }
+    }
+    let llt = factor_unshifted(factorizer, &weights)?;
+    let out = f(&llt, &weights);
+    factorizer.keep(llt, weights);
+    Some(out)
 }
 
 /// When `R_B` is rank-deficient (`θ_B = 0` does not fix `z`: with a small d the minimizer lies
@@ -983,14 +1013,6 @@ fn constrained_on_support(
     Some((z, theta, lambda))
 }
 
-/// The factor of `R_BᵀR_B` for the support `rows`, and its weights; `None` when the
-/// factorization fails or needs a diagonal shift (`R_B` rank-deficient).
-fn factor_support(factorizer: &mut Factorizer, rows: &[bool]) -> Option<(Factor, Vec<f64>)> {
-    let weights = indicator(rows);
-    let llt = factor_unshifted(factorizer, &weights)?;
-    Some((llt, weights))
-}
-
 /// The factor of `Σ_r w_r R_rᵀR_r`; `None` when the factorization fails or needs a diagonal
 /// shift (the matrix is singular: a shifted factor would solve a different system).
 fn factor_unshifted(factorizer: &mut Factorizer, weights: &[f64]) -> Option<Factor> {
@@ -1033,7 +1055,9 @@ fn crossover_answer(
     origin: Origin,
     factorizer: &mut Factorizer,
 ) -> Option<Exact> {
-    let (z, lambda, rounds) = crossover(problem, start, origin, factorizer)?;
+    let found = crossover(problem, start, origin, factorizer);
+    factorizer.release_kept();
+    let (z, lambda, rounds) = found?;
     let theta = problem.theta(&z);
     let (kkt, primal, active) = residuals(problem, &theta, &lambda);
     let certificate = Certificate {

@@ -209,6 +209,180 @@ impl Factor {
     pub fn factor_entries(&self) -> usize {
         self.values.len()
     }
+
+    /// Solves `A X = B` for the columns of `B` in one pass over `L` (each column as
+    /// [`Factor::solve`]).
+    pub fn solve_columns(&self, columns: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        let k = columns.len();
+        let Some(n) = columns.first().map(Vec::len) else {
+            return Vec::new();
+        };
+        if n == 0 {
+            return columns.to_vec();
+        }
+        let mut x = Vec::with_capacity(n * k);
+        for c in columns {
+            match &self.forward {
+                Some(forward) => x.extend(forward.iter().map(|&u| c[u])),
+                None => x.extend_from_slice(c),
+            }
+        }
+        let par = parallelism();
+        let mut buffer = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(k, par));
+        LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(&mut x, n, k),
+            par,
+            MemStack::new(&mut buffer),
+        );
+        x.chunks(n)
+            .map(|column| match &self.forward {
+                Some(forward) => {
+                    let mut out = vec![0.0; n];
+                    for (j, &u) in forward.iter().enumerate() {
+                        out[u] = column[j];
+                    }
+                    out
+                }
+                None => column.to_vec(),
+            })
+            .collect()
+    }
+}
+
+/// Something that solves `Σ_r w_r R_rᵀR_r x = rhs` for one set of weights: a [`Factor`] of
+/// that matrix, or an [`Updated`] factor of a matrix that differs from it in a few rows.
+pub trait Solve {
+    /// `x` with `Σ_r w_r R_rᵀR_r x = rhs` (up to rounding).
+    fn solve(&self, rhs: &[f64]) -> Vec<f64>;
+}
+
+impl Solve for Factor {
+    fn solve(&self, rhs: &[f64]) -> Vec<f64> {
+        Factor::solve(self, rhs)
+    }
+}
+
+/// The factor of `A = Σ_r w_r R_rᵀR_r` updated for new weights `w_r + c_r` on a few rows `r`
+/// without a new factorization (Sherman–Morrison–Woodbury): with `U` the changed rows of `R`
+/// as columns and `C = diag(c_r)`, `(A + U C Uᵀ)⁻¹ b = y - W S⁻¹ Uᵀy`, `y = A⁻¹b`,
+/// `W = A⁻¹U`, `S = C⁻¹ + UᵀW` (`k × k` for `k` changed rows, factored by LU: rows that leave
+/// make `C` negative). Building it costs one `k`-column solve with the factor and a probe
+/// solve; each solve after that, one solve with the factor and `O(k n)`. Rows that leave can
+/// make the new matrix singular (the rest no longer fix `z`): then `S` is singular or the
+/// probe misses, and [`Updated::new`] gives none.
+pub struct Updated<'a> {
+    problem: &'a Problem,
+    base: &'a Factor,
+    /// The changed rows.
+    rows: Vec<usize>,
+    /// `A⁻¹ u_i`, one per changed row.
+    w: Vec<Vec<f64>>,
+    lu: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+}
+
+/// `u_r · x` for the row `r` of `R` (`R_r x`).
+fn row_dot(problem: &Problem, r: usize, x: &[f64]) -> f64 {
+    let row = &problem.rows[r];
+    let mut t = 0.0;
+    if let Some(k) = row.to {
+        t += row.q.x * x[2 * k] + row.q.y * x[2 * k + 1];
+    }
+    if let Some(k) = row.from {
+        t -= row.q.x * x[2 * k] + row.q.y * x[2 * k + 1];
+    }
+    t
+}
+
+impl<'a> Updated<'a> {
+    /// The factor `base` of `Σ_r w_r R_rᵀR_r` (weights `base_weights`) updated to `weights`.
+    /// `None` when more than `max_rows` rows changed, or when the updated matrix is singular or
+    /// too ill-conditioned for the update (a probe solve misses by more than 1e-8 relative).
+    pub fn new(
+        problem: &'a Problem,
+        base: &'a Factor,
+        base_weights: &[f64],
+        weights: &[f64],
+        max_rows: usize,
+    ) -> Option<Self> {
+        let mut rows = Vec::new();
+        for (r, (a, b)) in base_weights.iter().zip(weights).enumerate() {
+            if a != b {
+                if rows.len() == max_rows {
+                    return None;
+                }
+                rows.push(r);
+            }
+        }
+        let n = problem.unknowns();
+        let columns: Vec<Vec<f64>> = rows
+            .iter()
+            .map(|&r| {
+                let mut u = vec![0.0; n];
+                let row = &problem.rows[r];
+                if let Some(k) = row.to {
+                    u[2 * k] += row.q.x;
+                    u[2 * k + 1] += row.q.y;
+                }
+                if let Some(k) = row.from {
+                    u[2 * k] -= row.q.x;
+                    u[2 * k + 1] -= row.q.y;
+                }
+                u
+            })
+            .collect();
+        let w = base.solve_columns(&columns);
+        let k = rows.len();
+        let s = nalgebra::DMatrix::from_fn(k, k, |i, j| {
+            let diagonal = if i == j {
+                1.0 / (weights[rows[i]] - base_weights[rows[i]])
+            } else {
+                0.0
+            };
+            diagonal + row_dot(problem, rows[i], &w[j])
+        });
+        let updated = Updated {
+            problem,
+            base,
+            rows,
+            w,
+            lu: s.lu(),
+        };
+        // The probe: x = 1 against the new matrix.
+        let ones = vec![1.0; n];
+        let rx = problem.r_mul(&ones);
+        let wrx: Vec<f64> = rx.iter().zip(weights).map(|(a, w)| a * w).collect();
+        let rhs = problem.rt_mul(&wrx);
+        let x = updated.try_solve(&rhs)?;
+        let miss = x.iter().map(|v| (v - 1.0).abs()).fold(0.0, f64::max);
+        (miss <= 1e-8).then_some(updated)
+    }
+
+    fn try_solve(&self, rhs: &[f64]) -> Option<Vec<f64>> {
+        let mut y = self.base.solve(rhs);
+        if self.rows.is_empty() {
+            return Some(y);
+        }
+        let t = nalgebra::DVector::from_iterator(
+            self.rows.len(),
+            self.rows.iter().map(|&r| row_dot(self.problem, r, &y)),
+        );
+        let v = self.lu.solve(&t)?;
+        for (wi, vi) in self.w.iter().zip(v.iter()) {
+            for (yk, wk) in y.iter_mut().zip(wi) {
+                *yk -= vi * wk;
+            }
+        }
+        Some(y)
+    }
+}
+
+impl Solve for Updated<'_> {
+    fn solve(&self, rhs: &[f64]) -> Vec<f64> {
+        // `new` solved with this `S` already: it is not singular.
+        self.try_solve(rhs)
+            .unwrap_or_else(|| vec![f64::NAN; rhs.len()])
+    }
 }
 
 /// Numeric Cholesky factorizations sharing one symbolic analysis.
@@ -223,6 +397,8 @@ pub struct Factorizer {
     /// pages (15 % of a whole N = 10⁵ run in page faults and zeroing, `perf`).
     spare: Option<Vec<f64>>,
     workspace: Option<MemBuffer>,
+    /// A factor kept for [`Updated`] solves, with its weights ([`Factorizer::keep`]).
+    kept: Option<(Factor, Vec<f64>)>,
     /// Numeric factorizations done.
     pub count: usize,
 }
@@ -245,6 +421,7 @@ impl Factorizer {
             symbolic: None,
             spare: None,
             workspace: None,
+            kept: None,
             count: 0,
         }
     }
@@ -307,6 +484,26 @@ impl Factorizer {
         self.spare = Some(factor.values);
     }
 
+    /// Keeps `factor` (of the matrix with `weights`) for [`Updated`] solves of nearby matrices,
+    /// in place of the one kept before (whose memory the next factorization reuses).
+    pub fn keep(&mut self, factor: Factor, weights: Vec<f64>) {
+        if let Some((old, _)) = self.kept.replace((factor, weights)) {
+            self.recycle(old);
+        }
+    }
+
+    /// The kept factor and its weights.
+    pub fn kept(&self) -> Option<(&Factor, &[f64])> {
+        self.kept.as_ref().map(|(f, w)| (f, &w[..]))
+    }
+
+    /// Lets the kept factor go (its memory is reused by the next factorization).
+    pub fn release_kept(&mut self) {
+        if let Some((old, _)) = self.kept.take() {
+            self.recycle(old);
+        }
+    }
+
     fn factor_current(&mut self) -> Result<Factor, String> {
         let symbolic = self.symbolic()?;
         self.count += 1;
@@ -365,9 +562,9 @@ impl Factorizer {
 /// `steps = 4`, timed with a temporary probe (0.017 s per factorization, about 0.02 s per
 /// five-round refined solve, two of those a crossover round); the `steps` list of
 /// `granet run` on that scene shows the warm steps together at 0.17 s against 0.26 s before.
-pub fn refined_solve(
+pub fn refined_solve<S: Solve + ?Sized>(
     problem: &Problem,
-    llt: &Factor,
+    llt: &S,
     weights: &[f64],
     rhs: &[f64],
     steps: usize,
@@ -501,6 +698,44 @@ mod tests {
             fill[0],
             fill[1]
         );
+    }
+
+    /// A factor updated in a few rows solves like a new factorization of the changed matrix
+    /// (rows that leave, rows that join, a weight that changes); more changed rows than asked
+    /// for, or an update that leaves the matrix singular, gives no update.
+    #[test]
+    fn an_updated_factor_solves_like_a_new_one() {
+        let p = hex_box(12);
+        let m = p.rows.len();
+        let base_weights: Vec<f64> = (0..m).map(|r| if r % 5 == 0 { 0.0 } else { 1.0 }).collect();
+        let mut weights = base_weights.clone();
+        for r in [1, 2, 3] {
+            weights[r] = 0.0; // leave
+        }
+        for r in [5, 10] {
+            weights[r] = 1.0; // join
+        }
+        weights[7] = 4.0;
+        let mut factorizer = Factorizer::new(&p);
+        let (base, _) = factorizer.factor(&base_weights).unwrap();
+        let (fresh, _) = factorizer.factor(&weights).unwrap();
+        let b: Vec<f64> = (0..p.unknowns()).map(|k| (k % 7) as f64 - 3.0).collect();
+        let updated = Updated::new(&p, &base, &base_weights, &weights, 6).expect("an update");
+        let (x, y) = (Solve::solve(&updated, &b), fresh.solve(&b));
+        let off = x
+            .iter()
+            .zip(&y)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(off <= 1e-10 * crate::solve::inf_norm(&y), "{off:.1e}");
+        assert!(Updated::new(&p, &base, &base_weights, &weights, 5).is_none());
+        // Every row of interior particle 0 leaves: its two columns of the matrix vanish.
+        let mut singular = base_weights.clone();
+        for (r, row) in p.rows.iter().enumerate() {
+            if row.to == Some(0) || row.from == Some(0) {
+                singular[r] = 0.0;
+            }
+        }
+        assert!(Updated::new(&p, &base, &base_weights, &singular, 16).is_none());
     }
 
     /// Iterative refinement with the factor of a shifted matrix never returns an iterate worse

@@ -117,3 +117,21 @@ fn a_warm_round_short_of_the_tolerance_waits_for_the_next_ratio() {
     }
     assert_kkt(&stepped, 1e-9);
 }
+
+/// A warm step whose support changes in a few rows solves with the factor of the support before
+/// updated in those rows (`exact::UPDATED_ROWS`), not with a new factorization: on this sweep
+/// box of `python benches/exact_sweep.py --steps 4` (24², seed 0, jitter 0.05) every warm step
+/// takes one factorization (the second took two with new factorizations only, checked).
+#[test]
+fn a_warm_step_updates_the_factor_for_the_rows_that_change() {
+    let mut scene = granet::Scene::shear_box(24, 0, 0.05, 0.0);
+    scene.solve.exact = true;
+    scene.effects.steps = 4;
+    let stepped = solve(&scene);
+    let steps = stepped.report.steps.as_ref().expect("steps are reported");
+    assert!(steps.iter().all(|s| s.verified == Some(true)), "{steps:?}");
+    for s in &steps[1..] {
+        assert_eq!(s.factorizations, Some(1), "{steps:?}");
+    }
+    assert_kkt(&stepped, 1e-9);
+}
