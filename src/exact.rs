@@ -50,7 +50,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::normal::{preconditioned_cg, refined_solve, Factor, Factorizer, Solve, Updated};
+use crate::normal::{preconditioned_cg, refined_solve, Factor, Factorizer, Solve};
 use crate::problem::Problem;
 use crate::solve::inf_norm as inf;
 use crate::solve::{kkt_residuals, Kkt, Solution, Status};
@@ -80,7 +80,7 @@ pub const MAX_OUTER_ITERATIONS: usize = 60;
 const CG_ROWS: usize = 4;
 
 /// A support that differs from the last one factored (kept by the factorizer) in at most this
-/// many rows is solved with that factor updated ([`Updated`]) instead of a new factorization:
+/// many rows is solved with that factor updated ([`crate::normal::Updated`]) instead of a new factorization:
 /// the crossover's rounds and the multiplier search drop or add a few rows at a time (a warm
 /// load step: 6, then 2 rows).
 const UPDATED_ROWS: usize = 16;
@@ -926,7 +926,7 @@ fn solve_on_support(
 
 /// Runs `f` with a solver of `R_BᵀR_B` for the support `rows` and its weights: the factor kept
 /// from the last support updated in the rows that changed, when at most [`UPDATED_ROWS`] did
-/// and the update holds ([`Updated::new`]); else a new factorization, which is kept for the
+/// and the update holds ([`crate::normal::Updated::new`]); else a new factorization, which is kept for the
 /// next support. `None` when that factorization fails or needs a shift (`R_B` rank-deficient).
 fn on_support<T>(
     problem: &Problem,
@@ -935,10 +935,8 @@ fn on_support<T>(
     f: impl FnOnce(&dyn Solve, &[f64]) -> T,
 ) -> Option<T> {
     let weights = indicator(rows);
-    if let Some((base, base_weights)) = factorizer.kept() {
-        if let Some(updated) = Updated::new(problem, base, base_weights, &weights, UPDATED_ROWS) {
-            return Some(f(&updated, &weights));
-        }
+    if let Some(updated) = factorizer.updated(problem, &weights, UPDATED_ROWS) {
+        return Some(f(&updated, &weights));
     }
     let llt = factor_unshifted(factorizer, &weights)?;
     let out = f(&llt, &weights);

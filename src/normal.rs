@@ -298,12 +298,17 @@ impl<'a> Updated<'a> {
     /// The factor `base` of `Σ_r w_r R_rᵀR_r` (weights `base_weights`) updated to `weights`.
     /// `None` when more than `max_rows` rows changed, or when the updated matrix is singular or
     /// too ill-conditioned for the update (a probe solve misses by more than 1e-8 relative).
+    ///
+    /// `columns` holds `A⁻¹u_r` of rows solved for before with this `base` (and gains the new
+    /// ones): a support that changes again relative to the same base solves only for the rows
+    /// not seen yet.
     pub fn new(
         problem: &'a Problem,
         base: &'a Factor,
         base_weights: &[f64],
         weights: &[f64],
         max_rows: usize,
+        columns: &mut std::collections::HashMap<usize, Vec<f64>>,
     ) -> Option<Self> {
         let mut rows = Vec::new();
         for (r, (a, b)) in base_weights.iter().zip(weights).enumerate() {
@@ -315,7 +320,12 @@ impl<'a> Updated<'a> {
             }
         }
         let n = problem.unknowns();
-        let columns: Vec<Vec<f64>> = rows
+        let missing: Vec<usize> = rows
+            .iter()
+            .copied()
+            .filter(|r| !columns.contains_key(r))
+            .collect();
+        let units: Vec<Vec<f64>> = missing
             .iter()
             .map(|&r| {
                 let mut u = vec![0.0; n];
@@ -331,7 +341,21 @@ impl<'a> Updated<'a> {
                 u
             })
             .collect();
-        let w = base.solve_columns(&columns);
+        // The cache stays within a few supports' worth of columns.
+        if columns.len() + missing.len() > 4 * max_rows {
+            columns.clear();
+        }
+        for (r, w) in missing.iter().zip(base.solve_columns(&units)) {
+            columns.insert(*r, w);
+        }
+        let Some(w) = rows
+            .iter()
+            .map(|r| columns.get(r).cloned())
+            .collect::<Option<Vec<_>>>()
+        else {
+            // Cleared above with some of these rows in it: solve for them all.
+            return Self::new(problem, base, base_weights, weights, max_rows, columns);
+        };
         let k = rows.len();
         let s = nalgebra::DMatrix::from_fn(k, k, |i, j| {
             let diagonal = if i == j {
@@ -397,8 +421,9 @@ pub struct Factorizer {
     /// pages (15 % of a whole N = 10⁵ run in page faults and zeroing, `perf`).
     spare: Option<Vec<f64>>,
     workspace: Option<MemBuffer>,
-    /// A factor kept for [`Updated`] solves, with its weights ([`Factorizer::keep`]).
-    kept: Option<(Factor, Vec<f64>)>,
+    /// A factor kept for [`Updated`] solves, with its weights and the columns `A⁻¹u_r` solved
+    /// for with it ([`Factorizer::keep`]).
+    kept: Option<(Factor, Vec<f64>, std::collections::HashMap<usize, Vec<f64>>)>,
     /// Numeric factorizations done.
     pub count: usize,
 }
@@ -487,19 +512,27 @@ impl Factorizer {
     /// Keeps `factor` (of the matrix with `weights`) for [`Updated`] solves of nearby matrices,
     /// in place of the one kept before (whose memory the next factorization reuses).
     pub fn keep(&mut self, factor: Factor, weights: Vec<f64>) {
-        if let Some((old, _)) = self.kept.replace((factor, weights)) {
+        let fresh = (factor, weights, std::collections::HashMap::new());
+        if let Some((old, _, _)) = self.kept.replace(fresh) {
             self.recycle(old);
         }
     }
 
-    /// The kept factor and its weights.
-    pub fn kept(&self) -> Option<(&Factor, &[f64])> {
-        self.kept.as_ref().map(|(f, w)| (f, &w[..]))
+    /// The kept factor updated to `weights` ([`Updated::new`]), if one is kept and the update
+    /// holds.
+    pub fn updated<'a>(
+        &'a mut self,
+        problem: &'a Problem,
+        weights: &[f64],
+        max_rows: usize,
+    ) -> Option<Updated<'a>> {
+        let (base, base_weights, columns) = self.kept.as_mut()?;
+        Updated::new(problem, base, base_weights, weights, max_rows, columns)
     }
 
     /// Lets the kept factor go (its memory is reused by the next factorization).
     pub fn release_kept(&mut self) {
-        if let Some((old, _)) = self.kept.take() {
+        if let Some((old, _, _)) = self.kept.take() {
             self.recycle(old);
         }
     }
@@ -720,14 +753,16 @@ mod tests {
         let (base, _) = factorizer.factor(&base_weights).unwrap();
         let (fresh, _) = factorizer.factor(&weights).unwrap();
         let b: Vec<f64> = (0..p.unknowns()).map(|k| (k % 7) as f64 - 3.0).collect();
-        let updated = Updated::new(&p, &base, &base_weights, &weights, 6).expect("an update");
+        let mut columns = std::collections::HashMap::new();
+        let updated =
+            Updated::new(&p, &base, &base_weights, &weights, 6, &mut columns).expect("an update");
         let (x, y) = (Solve::solve(&updated, &b), fresh.solve(&b));
         let off = x
             .iter()
             .zip(&y)
             .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
         assert!(off <= 1e-10 * crate::solve::inf_norm(&y), "{off:.1e}");
-        assert!(Updated::new(&p, &base, &base_weights, &weights, 5).is_none());
+        assert!(Updated::new(&p, &base, &base_weights, &weights, 5, &mut columns).is_none());
         // Every row of interior particle 0 leaves: its two columns of the matrix vanish.
         let mut singular = base_weights.clone();
         for (r, row) in p.rows.iter().enumerate() {
@@ -735,7 +770,7 @@ mod tests {
                 singular[r] = 0.0;
             }
         }
-        assert!(Updated::new(&p, &base, &base_weights, &singular, 16).is_none());
+        assert!(Updated::new(&p, &base, &base_weights, &singular, 16, &mut columns).is_none());
     }
 
     /// Iterative refinement with the factor of a shifted matrix never returns an iterate worse
