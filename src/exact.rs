@@ -33,7 +33,10 @@
 //!    more active contacts than unknowns).
 //!
 //! Every matrix factored has the pattern of `RᵀR`: faer's symbolic analysis is done once per
-//! contact network ([`crate::normal`]); in the augmented Lagrangian method an active-set guess
+//! contact network ([`crate::normal`]); in the crossover a support that differs from the last
+//! one factored in at most 16 rows (`UPDATED_ROWS`: the rounds that drop rows with negative
+//! multipliers or add violated ones) is solved with that factor updated for those rows
+//! ([`crate::normal::Updated`]); in the augmented Lagrangian method an active-set guess
 //! that changed in at most 4 rows (`CG_ROWS`) reuses the previous numeric factor as a
 //! conjugate-gradient preconditioner. The pipeline adds a last
 //! fallback: clarabel at a hundredth of the tolerance, then [`polish`] from its point.
@@ -80,9 +83,16 @@ pub const MAX_OUTER_ITERATIONS: usize = 60;
 const CG_ROWS: usize = 4;
 
 /// A support that differs from the last one factored (kept by the factorizer) in at most this
-/// many rows is solved with that factor updated ([`crate::normal::Updated`]) instead of a new factorization:
-/// the crossover's rounds and the multiplier search drop or add a few rows at a time (a warm
-/// load step: 6, then 2 rows).
+/// many rows is solved with that factor updated ([`crate::normal::Updated`]) instead of a new
+/// factorization: the crossover's rounds and the multiplier search drop or add a few rows at a
+/// time (a warm load step of the hex 10⁴ box of `granet bench warm`: 6, then 2 rows). Each
+/// updated solve costs a solve with the factor and `O(k n)` for `k` rows, building the update
+/// a `k`-column solve (a fifth to a seventh of a factorization per column at N = 10⁴ to 10⁵),
+/// so the bound keeps an update cheaper than a factorization. Measured with it against new
+/// factorizations only (`granet bench warm`, alternately, the same unit of 0.021 s): warm
+/// steps at N = 10⁴ 1 factorization each, hex 4.2, 2.9, 4.4× against 4.6, 4.1, 5.3× (3 each),
+/// disordered 1.9, 2.6, 3.5× against 2.0, 3.0, 4.5× (1, 2, 3); the solves with the factor are
+/// most of what is left.
 const UPDATED_ROWS: usize = 16;
 
 /// Rounds of the crossover from one support guess.
@@ -411,7 +421,8 @@ fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usi
 /// One symbolic factorization, then numeric sparse Cholesky factorizations of `2n × 2n`
 /// matrices with the pattern of `RᵀR`: one per interior-point iteration (20–120 on these
 /// degenerate problems), one per crossover round (at most 4 per support ratio) and per step
-/// of the multiplier search with the displacements fixed, and one per augmented Lagrangian
+/// of the multiplier search with the displacements fixed whose support is more than 16 rows
+/// from the last one factored (nearer ones update that factor), and one per augmented Lagrangian
 /// step with a new active-set guess (a guess that changed in at most 4 rows reuses the
 /// previous factor as a conjugate-gradient preconditioner). `O(E)` per line-search
 /// evaluation.
