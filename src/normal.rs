@@ -320,6 +320,10 @@ impl<'a> Updated<'a> {
             }
         }
         let n = problem.unknowns();
+        // The cache stays within a few supports' worth of columns.
+        if columns.len() + rows.len() > 4 * max_rows {
+            columns.clear();
+        }
         let missing: Vec<usize> = rows
             .iter()
             .copied()
@@ -341,21 +345,10 @@ impl<'a> Updated<'a> {
                 u
             })
             .collect();
-        // The cache stays within a few supports' worth of columns.
-        if columns.len() + missing.len() > 4 * max_rows {
-            columns.clear();
-        }
         for (r, w) in missing.iter().zip(base.solve_columns(&units)) {
             columns.insert(*r, w);
         }
-        let Some(w) = rows
-            .iter()
-            .map(|r| columns.get(r).cloned())
-            .collect::<Option<Vec<_>>>()
-        else {
-            // Cleared above with some of these rows in it: solve for them all.
-            return Self::new(problem, base, base_weights, weights, max_rows, columns);
-        };
+        let w: Vec<Vec<f64>> = rows.iter().map(|r| columns[r].clone()).collect();
         let k = rows.len();
         let s = nalgebra::DMatrix::from_fn(k, k, |i, j| {
             let diagonal = if i == j {
@@ -409,6 +402,14 @@ impl Solve for Updated<'_> {
     }
 }
 
+/// A factor kept for [`Updated`] solves: its weights, and the columns `A⁻¹u_r` solved for with
+/// it so far (by row).
+struct Kept {
+    factor: Factor,
+    weights: Vec<f64>,
+    columns: std::collections::HashMap<usize, Vec<f64>>,
+}
+
 /// Numeric Cholesky factorizations sharing one symbolic analysis.
 pub struct Factorizer {
     matrix: NormalMatrix,
@@ -421,9 +422,8 @@ pub struct Factorizer {
     /// pages (15 % of a whole N = 10⁵ run in page faults and zeroing, `perf`).
     spare: Option<Vec<f64>>,
     workspace: Option<MemBuffer>,
-    /// A factor kept for [`Updated`] solves, with its weights and the columns `A⁻¹u_r` solved
-    /// for with it ([`Factorizer::keep`]).
-    kept: Option<(Factor, Vec<f64>, std::collections::HashMap<usize, Vec<f64>>)>,
+    /// A factor kept for [`Updated`] solves ([`Factorizer::keep`]).
+    kept: Option<Kept>,
     /// Numeric factorizations done.
     pub count: usize,
 }
@@ -512,9 +512,13 @@ impl Factorizer {
     /// Keeps `factor` (of the matrix with `weights`) for [`Updated`] solves of nearby matrices,
     /// in place of the one kept before (whose memory the next factorization reuses).
     pub fn keep(&mut self, factor: Factor, weights: Vec<f64>) {
-        let fresh = (factor, weights, std::collections::HashMap::new());
-        if let Some((old, _, _)) = self.kept.replace(fresh) {
-            self.recycle(old);
+        let fresh = Kept {
+            factor,
+            weights,
+            columns: Default::default(),
+        };
+        if let Some(old) = self.kept.replace(fresh) {
+            self.recycle(old.factor);
         }
     }
 
@@ -526,14 +530,18 @@ impl Factorizer {
         weights: &[f64],
         max_rows: usize,
     ) -> Option<Updated<'a>> {
-        let (base, base_weights, columns) = self.kept.as_mut()?;
-        Updated::new(problem, base, base_weights, weights, max_rows, columns)
+        let Kept {
+            factor,
+            weights: base_weights,
+            columns,
+        } = self.kept.as_mut()?;
+        Updated::new(problem, factor, base_weights, weights, max_rows, columns)
     }
 
     /// Lets the kept factor go (its memory is reused by the next factorization).
     pub fn release_kept(&mut self) {
-        if let Some((old, _, _)) = self.kept.take() {
-            self.recycle(old);
+        if let Some(old) = self.kept.take() {
+            self.recycle(old.factor);
         }
     }
 

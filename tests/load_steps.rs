@@ -106,16 +106,23 @@ fn zero_steps_are_rejected() {
 /// the third step took 3 factorizations with the search at once, 2 without (checked).
 #[test]
 fn a_warm_round_short_of_the_tolerance_waits_for_the_next_ratio() {
-    let mut scene = granet::Scene::shear_box(24, 1, 0.02, 0.2);
+    let warm = warm_factorizations(granet::Scene::shear_box(24, 1, 0.02, 0.2));
+    assert!(warm.iter().all(|&f| f <= 2), "{warm:?}");
+}
+
+/// The factorizations of the warm steps of `scene` solved in exact mode in four load steps,
+/// each step checked verified and the whole answer's KKT residuals bounded.
+fn warm_factorizations(mut scene: granet::Scene) -> Vec<usize> {
     scene.solve.exact = true;
     scene.effects.steps = 4;
     let stepped = solve(&scene);
     let steps = stepped.report.steps.as_ref().expect("steps are reported");
     assert!(steps.iter().all(|s| s.verified == Some(true)), "{steps:?}");
-    for s in &steps[1..] {
-        assert!(s.factorizations.unwrap() <= 2, "{steps:?}");
-    }
     assert_kkt(&stepped, 1e-9);
+    steps[1..]
+        .iter()
+        .map(|s| s.factorizations.unwrap())
+        .collect()
 }
 
 /// A warm step whose support changes in a few rows solves with the factor of the support before
@@ -124,14 +131,6 @@ fn a_warm_round_short_of_the_tolerance_waits_for_the_next_ratio() {
 /// takes one factorization (the second took two with new factorizations only, checked).
 #[test]
 fn a_warm_step_updates_the_factor_for_the_rows_that_change() {
-    let mut scene = granet::Scene::shear_box(24, 0, 0.05, 0.0);
-    scene.solve.exact = true;
-    scene.effects.steps = 4;
-    let stepped = solve(&scene);
-    let steps = stepped.report.steps.as_ref().expect("steps are reported");
-    assert!(steps.iter().all(|s| s.verified == Some(true)), "{steps:?}");
-    for s in &steps[1..] {
-        assert_eq!(s.factorizations, Some(1), "{steps:?}");
-    }
-    assert_kkt(&stepped, 1e-9);
+    let warm = warm_factorizations(granet::Scene::shear_box(24, 0, 0.05, 0.0));
+    assert_eq!(warm, [1, 1, 1]);
 }
