@@ -937,8 +937,9 @@ fn solve_on_support(
 
 /// Runs `f` with a solver of `R_BᵀR_B` for the support `rows` and its weights: the factor kept
 /// from the last support updated in the rows that changed, when at most [`UPDATED_ROWS`] did
-/// and the update holds ([`crate::normal::Updated::new`]); else a new factorization, which is kept for the
-/// next support. `None` when that factorization fails or needs a shift (`R_B` rank-deficient).
+/// and the update holds ([`crate::normal::Updated::new`]); else a new factorization, which is
+/// kept for the next support. `None` when that factorization fails or needs a shift (`R_B`
+/// rank-deficient).
 fn on_support<T>(
     problem: &Problem,
     factorizer: &mut Factorizer,
