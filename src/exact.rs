@@ -87,8 +87,8 @@ const CG_ROWS: usize = 4;
 /// factorization: the crossover's rounds and the multiplier search drop or add a few rows at a
 /// time (a warm load step of the hex 10⁴ box of `granet bench warm`: 6, then 2 rows). Each
 /// updated solve costs a solve with the factor and `O(k n)` for `k` rows, building the update
-/// a `k`-column solve (a fifth to a seventh of a factorization per column at N = 10⁴ to 10⁵),
-/// so the bound keeps an update cheaper than a factorization. Measured with it against new
+/// a `k`-column solve (one pass over `L`, at most a solve's work per column; a solve is a fifth
+/// to a seventh of a factorization at N = 10⁴ to 10⁵, `CG_ROWS`) and a probe solve. Measured with it against new
 /// factorizations only (`granet bench warm`, alternately, the same unit of 0.021 s): warm
 /// steps at N = 10⁴ 1 factorization each, hex 4.2, 2.9, 4.4× against 4.6, 4.1, 5.3× (3 each),
 /// disordered 1.9, 2.6, 3.5× against 2.0, 3.0, 4.5× (1, 2, 3); the solves with the factor are

@@ -177,32 +177,7 @@ pub struct Factor {
 impl Factor {
     /// Solves `A x = rhs`.
     pub fn solve(&self, rhs: &[f64]) -> Vec<f64> {
-        if rhs.is_empty() {
-            return Vec::new();
-        }
-        let mut x: Vec<f64> = match &self.forward {
-            Some(forward) => forward.iter().map(|&u| rhs[u]).collect(),
-            None => rhs.to_vec(),
-        };
-        let par = parallelism();
-        let mut buffer = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(1, par));
-        let n = x.len();
-        LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(&mut x, n, 1),
-            par,
-            MemStack::new(&mut buffer),
-        );
-        match &self.forward {
-            Some(forward) => {
-                let mut out = vec![0.0; n];
-                for (k, &u) in forward.iter().enumerate() {
-                    out[u] = x[k];
-                }
-                out
-            }
-            None => x,
-        }
+        self.solve_columns(&[rhs]).pop().unwrap_or_default()
     }
 
     /// Stored entries of `L` (its fill).
@@ -210,15 +185,12 @@ impl Factor {
         self.values.len()
     }
 
-    /// Solves `A X = B` for the columns of `B` in one pass over `L` (each column as
-    /// [`Factor::solve`]).
-    pub fn solve_columns(&self, columns: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    /// Solves `A X = B` for the columns of `B` in one pass over `L` (one column: [`Factor::solve`]).
+    pub fn solve_columns(&self, columns: &[&[f64]]) -> Vec<Vec<f64>> {
         let k = columns.len();
-        let Some(n) = columns.first().map(Vec::len) else {
-            return Vec::new();
-        };
+        let n = columns.first().map_or(0, |c| c.len());
         if n == 0 {
-            return columns.to_vec();
+            return columns.iter().map(|c| c.to_vec()).collect();
         }
         let mut x = Vec::with_capacity(n * k);
         for c in columns {
@@ -235,18 +207,20 @@ impl Factor {
             par,
             MemStack::new(&mut buffer),
         );
-        x.chunks(n)
-            .map(|column| match &self.forward {
-                Some(forward) => {
+        match &self.forward {
+            Some(forward) => x
+                .chunks(n)
+                .map(|column| {
                     let mut out = vec![0.0; n];
                     for (j, &u) in forward.iter().enumerate() {
                         out[u] = column[j];
                     }
                     out
-                }
-                None => column.to_vec(),
-            })
-            .collect()
+                })
+                .collect(),
+            None if k == 1 => vec![x],
+            None => x.chunks(n).map(<[f64]>::to_vec).collect(),
+        }
     }
 }
 
@@ -279,19 +253,6 @@ pub struct Updated<'a> {
     /// `A⁻¹ u_i`, one per changed row.
     w: Vec<Vec<f64>>,
     lu: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
-}
-
-/// `u_r · x` for the row `r` of `R` (`R_r x`).
-fn row_dot(problem: &Problem, r: usize, x: &[f64]) -> f64 {
-    let row = &problem.rows[r];
-    let mut t = 0.0;
-    if let Some(k) = row.to {
-        t += row.q.x * x[2 * k] + row.q.y * x[2 * k + 1];
-    }
-    if let Some(k) = row.from {
-        t -= row.q.x * x[2 * k] + row.q.y * x[2 * k + 1];
-    }
-    t
 }
 
 impl<'a> Updated<'a> {
@@ -333,18 +294,11 @@ impl<'a> Updated<'a> {
             .iter()
             .map(|&r| {
                 let mut u = vec![0.0; n];
-                let row = &problem.rows[r];
-                if let Some(k) = row.to {
-                    u[2 * k] += row.q.x;
-                    u[2 * k + 1] += row.q.y;
-                }
-                if let Some(k) = row.from {
-                    u[2 * k] -= row.q.x;
-                    u[2 * k + 1] -= row.q.y;
-                }
+                problem.rows[r].add_to(1.0, &mut u);
                 u
             })
             .collect();
+        let units: Vec<&[f64]> = units.iter().map(Vec::as_slice).collect();
         for (r, w) in missing.iter().zip(base.solve_columns(&units)) {
             columns.insert(*r, w);
         }
@@ -356,7 +310,7 @@ impl<'a> Updated<'a> {
             } else {
                 0.0
             };
-            diagonal + row_dot(problem, rows[i], &w[j])
+            diagonal + problem.rows[rows[i]].dot(&w[j])
         });
         let updated = Updated {
             problem,
@@ -382,7 +336,7 @@ impl<'a> Updated<'a> {
         }
         let t = nalgebra::DVector::from_iterator(
             self.rows.len(),
-            self.rows.iter().map(|&r| row_dot(self.problem, r, &y)),
+            self.rows.iter().map(|&r| self.problem.rows[r].dot(&y)),
         );
         let v = self.lu.solve(&t)?;
         for (wi, vi) in self.w.iter().zip(v.iter()) {

@@ -450,12 +450,12 @@ fn exact_fallback(
     }
     let mut certificate = warm.certificate;
     // Each attempt's detail says "not verified: " first; the whole says it once.
-    let reasons = |detail: &str| detail.trim_start_matches("not verified: ").to_string();
+    let prefix = "not verified: ";
     certificate.detail = format!(
         "not verified: exact mode: {}; from clarabel at tolerance {:.0e}: {}",
-        reasons(&failed.detail),
+        failed.detail.trim_start_matches(prefix),
         tighter.tolerance,
-        reasons(&certificate.detail)
+        certificate.detail.trim_start_matches(prefix)
     );
     seed.certificate = Some(certificate);
     (seed, parts)

@@ -70,6 +70,30 @@ pub struct Row {
 }
 
 impl Row {
+    /// `R_r z`: this row of `R` applied to `z`.
+    pub fn dot(&self, z: &[f64]) -> f64 {
+        let mut t = 0.0;
+        if let Some(k) = self.to {
+            t += self.q.x * z[2 * k] + self.q.y * z[2 * k + 1];
+        }
+        if let Some(k) = self.from {
+            t -= self.q.x * z[2 * k] + self.q.y * z[2 * k + 1];
+        }
+        t
+    }
+
+    /// `out += v R_rᵀ`: this row of `R`, times `v`, added to `out`.
+    pub fn add_to(&self, v: f64, out: &mut [f64]) {
+        if let Some(k) = self.to {
+            out[2 * k] += self.q.x * v;
+            out[2 * k + 1] += self.q.y * v;
+        }
+        if let Some(k) = self.from {
+            out[2 * k] -= self.q.x * v;
+            out[2 * k + 1] -= self.q.y * v;
+        }
+    }
+
     /// The entries `(i, j, value)` of `R_rᵀR_r`, both triangles: up to 16 for a row with two
     /// interior ends.
     pub fn normal_entries(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
@@ -227,33 +251,14 @@ impl Problem {
 
     /// `R z` on the rows (without `ã`): the change of `θ̃` along `z`.
     pub fn r_mul(&self, z: &[f64]) -> Vec<f64> {
-        self.rows
-            .iter()
-            .map(|r| {
-                let mut t = 0.0;
-                if let Some(k) = r.to {
-                    t += r.q.x * z[2 * k] + r.q.y * z[2 * k + 1];
-                }
-                if let Some(k) = r.from {
-                    t -= r.q.x * z[2 * k] + r.q.y * z[2 * k + 1];
-                }
-                t
-            })
-            .collect()
+        self.rows.iter().map(|r| r.dot(z)).collect()
     }
 
     /// `Rᵀ y` for `y` on the rows.
     pub fn rt_mul(&self, y: &[f64]) -> Vec<f64> {
         let mut out = vec![0.0; self.unknowns()];
         for (r, &v) in self.rows.iter().zip(y) {
-            if let Some(k) = r.to {
-                out[2 * k] += r.q.x * v;
-                out[2 * k + 1] += r.q.y * v;
-            }
-            if let Some(k) = r.from {
-                out[2 * k] -= r.q.x * v;
-                out[2 * k + 1] -= r.q.y * v;
-            }
+            r.add_to(v, &mut out);
         }
         out
     }
