@@ -53,13 +53,21 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::normal::{preconditioned_cg, refined_solve, Factor, Factorizer, Solve};
+use crate::normal::{
+    preconditioned_cg, refine, refined_solve, Factor, Factorizer, Refinement, Solve,
+};
 use crate::problem::Problem;
 use crate::solve::inf_norm as inf;
 use crate::solve::{kkt_residuals, Kkt, Solution, Status};
 
 /// Relative tolerance of the verification.
 pub const VERIFY_TOLERANCE: f64 = 1e-12;
+
+/// The crossover's solves on a support stop refining once what the certificate checks is
+/// within this of zero (`|θ_B|`, the multiplier's stationarity residual against the
+/// certificate's scale): a hundredth of [`VERIFY_TOLERANCE`], so that the rounding of what
+/// follows (`θ` recomputed from `z`) stays well inside it.
+const REFINED: f64 = 1e-2 * VERIFY_TOLERANCE;
 
 /// Newton steps (numeric factorizations at most) before the attempt gives up.
 pub const MAX_NEWTON_STEPS: usize = 60;
@@ -704,26 +712,47 @@ fn indicator(rows: &[bool]) -> Vec<f64> {
     rows.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect()
 }
 
+/// The right-hand side `Rᵀ(κθ - δ) - R_Dᵀλ_D` of [`multiplier`]'s solve.
+fn multiplier_rhs(problem: &Problem, start: &[f64], theta: &[f64], rows: &[bool]) -> Vec<f64> {
+    let w: Vec<f64> = (0..problem.rows.len())
+        .map(|r| {
+            let lb = if rows[r] { start[r] } else { 0.0 };
+            problem.kappa * theta[r] - problem.delta_scaled[r] - lb
+        })
+        .collect();
+    problem.rt_mul(&w)
+}
+
 /// The multiplier supported on `rows` nearest the start that satisfies stationarity at
 /// `theta`: `λ_D + R_D c`, `c = (R_DᵀR_D)⁻¹ (Rᵀ(κθ - δ) - R_Dᵀλ_D)`, with `llt` the factor of
-/// `R_DᵀR_D`.
+/// `R_DᵀR_D`, `rhs` from [`multiplier_rhs`] and `first` its solve with `llt`.
 fn multiplier(
     problem: &Problem,
     start: &[f64],
     theta: &[f64],
     rows: &[bool],
     llt: &dyn Solve,
+    (rhs, first): (&[f64], Vec<f64>),
 ) -> Vec<f64> {
-    let m = problem.rows.len();
-    let w: Vec<f64> = (0..m)
-        .map(|r| {
-            let lb = if rows[r] { start[r] } else { 0.0 };
-            problem.kappa * theta[r] - problem.delta_scaled[r] - lb
-        })
-        .collect();
-    let c = refined_solve(problem, llt, &indicator(rows), &problem.rt_mul(&w), 5);
+    // The refinement residual is the stationarity residual of the multiplier; the
+    // certificate measures it against at least `max(1, |Rᵀκθ|, |Rᵀδ|)`.
+    let kt: Vec<f64> = theta.iter().map(|t| problem.kappa * t).collect();
+    let scale = 1.0f64
+        .max(inf(&problem.rt_mul(&kt)))
+        .max(inf(&problem.rt_mul(&problem.delta_scaled)));
+    let enough = |_: &[f64], residual: &[f64]| inf(residual) <= REFINED * scale;
+    let weights = indicator(rows);
+    let c = refine(
+        problem,
+        llt,
+        &weights,
+        rhs,
+        first,
+        5,
+        Refinement::Until(&enough),
+    );
     let rc = problem.r_mul(&c);
-    (0..m)
+    (0..problem.rows.len())
         .map(|r| if rows[r] { start[r] + rc[r] } else { 0.0 })
         .collect()
 }
@@ -771,8 +800,9 @@ fn dropped_multiplier(
             dual[r] = false;
         }
         *rounds += 1;
-        let lambda = on_support(problem, factorizer, &dual, |llt, _| {
-            multiplier(problem, start.lambda, theta, &dual, llt)
+        let rhs = multiplier_rhs(problem, start.lambda, theta, &dual);
+        let lambda = on_support(problem, factorizer, &dual, &rhs, |llt, _, first| {
+            multiplier(problem, start.lambda, theta, &dual, llt, (&rhs, first))
         })?;
         negative = (0..m).filter(|&r| lambda[r] < 0.0).collect();
         if negative.is_empty() {
@@ -852,7 +882,7 @@ fn projected_multiplier(
         let Ok((llt, _)) = factorizer.factor(&weights) else {
             return None;
         };
-        let dc = refined_solve(problem, &llt, &weights, &gradient, 5);
+        let dc = refined_solve(problem, &llt, &weights, &gradient, 5, Refinement::ToFloor);
         factorizer.recycle(llt);
         let rdc: Vec<f64> = problem.r_mul(&dc);
         let gdc: f64 = g.iter().zip(&dc).map(|(a, b)| a * b).sum();
@@ -922,11 +952,15 @@ fn solve_on_support(
     let residual: Vec<f64> = (0..theta0.len())
         .map(|r| if rows[r] { -theta0[r] } else { 0.0 })
         .collect();
-    let solved = on_support(problem, factorizer, rows, |llt, weights| {
-        let dz = refined_solve(problem, llt, weights, &problem.rt_mul(&residual), 5);
+    let rhs = problem.rt_mul(&residual);
+    let solved = on_support(problem, factorizer, rows, &rhs, |llt, weights, first| {
+        let enough = Refinement::WhileMoving(REFINED);
+        let dz = refine(problem, llt, weights, &rhs, first, 5, enough);
         let z: Vec<f64> = start.z.iter().zip(&dz).map(|(a, b)| a + b).collect();
         let theta = problem.theta(&z);
-        let lambda = multiplier(problem, start.lambda, &theta, rows, llt);
+        let rhs = multiplier_rhs(problem, start.lambda, &theta, rows);
+        let first = llt.solve(&rhs);
+        let lambda = multiplier(problem, start.lambda, &theta, rows, llt, (&rhs, first));
         (z, theta, lambda)
     });
     match solved {
@@ -935,23 +969,25 @@ fn solve_on_support(
     }
 }
 
-/// Runs `f` with a solver of `R_BᵀR_B` for the support `rows` and its weights: the factor kept
-/// from the last support updated in the rows that changed, when at most [`UPDATED_ROWS`] did
-/// and the update holds ([`crate::normal::Updated::new`]); else a new factorization, which is
-/// kept for the next support. `None` when that factorization fails or needs a shift (`R_B`
-/// rank-deficient).
+/// Runs `f` with a solver of `R_BᵀR_B` for the support `rows`, its weights and its solve of
+/// `rhs`: the factor kept from the last support updated in the rows that changed, when at most
+/// [`UPDATED_ROWS`] did and the update holds ([`crate::normal::Updated::new`], which solves
+/// for `rhs` in the pass that builds it); else a new factorization, which is kept for the next
+/// support. `None` when that factorization fails or needs a shift (`R_B` rank-deficient).
 fn on_support<T>(
     problem: &Problem,
     factorizer: &mut Factorizer,
     rows: &[bool],
-    f: impl FnOnce(&dyn Solve, &[f64]) -> T,
+    rhs: &[f64],
+    f: impl FnOnce(&dyn Solve, &[f64], Vec<f64>) -> T,
 ) -> Option<T> {
     let weights = indicator(rows);
-    if let Some(updated) = factorizer.updated(problem, &weights, UPDATED_ROWS) {
-        return Some(f(&updated, &weights));
+    if let Some((updated, first)) = factorizer.updated(problem, &weights, UPDATED_ROWS, rhs) {
+        return Some(f(&updated, &weights, first));
     }
     let llt = factor_unshifted(factorizer, &weights)?;
-    let out = f(&llt, &weights);
+    let first = llt.solve(rhs);
+    let out = f(&llt, &weights, first);
     factorizer.keep(llt, weights);
     Some(out)
 }
@@ -1000,7 +1036,7 @@ fn constrained_on_support(
             })
             .collect();
         let minus_g: Vec<f64> = problem.rt_mul(&w).iter().map(|v| -v).collect();
-        let dz = refined_solve(problem, &llt, &weights, &minus_g, 3);
+        let dz = refined_solve(problem, &llt, &weights, &minus_g, 3, Refinement::ToFloor);
         for (zk, dk) in z.iter_mut().zip(&dz) {
             *zk += dk;
         }
@@ -1168,7 +1204,14 @@ fn augmented_lagrangian(
             if let Some((s, sg, llt)) = &cached {
                 let changed = s.iter().zip(&set).filter(|(a, b)| a != b).count();
                 if *sg == sigma && changed == 0 {
-                    dz = Some(refined_solve(problem, llt, &weights, &minus_g, 3));
+                    dz = Some(refined_solve(
+                        problem,
+                        llt,
+                        &weights,
+                        &minus_g,
+                        3,
+                        Refinement::ToFloor,
+                    ));
                 } else if *sg == sigma && changed <= CG_ROWS {
                     let cap = 2 * changed + 1;
                     dz = preconditioned_cg(problem, llt, &weights, &minus_g, cap, 1e-13);
@@ -1179,7 +1222,14 @@ fn augmented_lagrangian(
                 None => match factorizer.factor(&weights) {
                     Ok((llt, shift)) => {
                         shifted |= shift > 0.0;
-                        let dz = refined_solve(problem, &llt, &weights, &minus_g, 3);
+                        let dz = refined_solve(
+                            problem,
+                            &llt,
+                            &weights,
+                            &minus_g,
+                            3,
+                            Refinement::ToFloor,
+                        );
                         cached = Some((set.clone(), sigma, llt));
                         dz
                     }

@@ -241,8 +241,9 @@ impl Solve for Factor {
 /// without a new factorization (Sherman–Morrison–Woodbury): with `U` the changed rows of `R`
 /// as columns and `C = diag(c_r)`, `(A + U C Uᵀ)⁻¹ b = y - W S⁻¹ Uᵀy`, `y = A⁻¹b`,
 /// `W = A⁻¹U`, `S = C⁻¹ + UᵀW` (`k × k` for `k` changed rows, factored by LU: rows that leave
-/// make `C` negative). Building it costs one `k`-column solve with the factor and a probe
-/// solve; each solve after that, one solve with the factor and `O(k n)`. Rows that leave can
+/// make `C` negative). Building it costs one pass over the factor with `k + 2` columns (the
+/// rows not cached yet, a probe and the caller's first right-hand side); each solve after
+/// that, one solve with the factor and `O(k n)`. Rows that leave can
 /// make the new matrix singular (the rest no longer fix `z`): then `S` is singular or the
 /// probe misses, and [`Updated::new`] gives none.
 pub struct Updated<'a> {
@@ -262,7 +263,8 @@ impl<'a> Updated<'a> {
     ///
     /// `columns` holds `A⁻¹u_r` of rows solved for before with this `base` (and gains the new
     /// ones): a support that changes again relative to the same base solves only for the rows
-    /// not seen yet.
+    /// not seen yet. With the update comes its solve of `rhs`, done in the same pass over `L`
+    /// as the new columns.
     pub fn new(
         problem: &'a Problem,
         base: &'a Factor,
@@ -270,7 +272,8 @@ impl<'a> Updated<'a> {
         weights: &[f64],
         max_rows: usize,
         columns: &mut std::collections::HashMap<usize, Vec<f64>>,
-    ) -> Option<Self> {
+        rhs: &[f64],
+    ) -> Option<(Self, Vec<f64>)> {
         let mut rows = Vec::new();
         for (r, (a, b)) in base_weights.iter().zip(weights).enumerate() {
             if a != b {
@@ -298,8 +301,20 @@ impl<'a> Updated<'a> {
                 u
             })
             .collect();
-        let units: Vec<&[f64]> = units.iter().map(Vec::as_slice).collect();
-        for (r, w) in missing.iter().zip(base.solve_columns(&units)) {
+        // The probe, `x = 1` against the new matrix, and `rhs`: their solves with `base` ride
+        // in the same pass over `L` as the new columns (at N = 10⁴ a pass with 3 columns
+        // costs what 2 single solves do, with 12 what 3–4 do: timed in a warm load step).
+        let ones = vec![1.0; n];
+        let rx = problem.r_mul(&ones);
+        let wrx: Vec<f64> = rx.iter().zip(weights).map(|(a, w)| a * w).collect();
+        let probe_rhs = problem.rt_mul(&wrx);
+        let mut pass: Vec<&[f64]> = units.iter().map(Vec::as_slice).collect();
+        pass.push(&probe_rhs);
+        pass.push(rhs);
+        let mut solved = base.solve_columns(&pass);
+        let asked = solved.pop().unwrap_or_default();
+        let probe = solved.pop().unwrap_or_default();
+        for (r, w) in missing.iter().zip(solved) {
             columns.insert(*r, w);
         }
         let w: Vec<Vec<f64>> = rows.iter().map(|r| columns[r].clone()).collect();
@@ -319,18 +334,21 @@ impl<'a> Updated<'a> {
             w,
             lu: s.lu(),
         };
-        // The probe: x = 1 against the new matrix.
-        let ones = vec![1.0; n];
-        let rx = problem.r_mul(&ones);
-        let wrx: Vec<f64> = rx.iter().zip(weights).map(|(a, w)| a * w).collect();
-        let rhs = problem.rt_mul(&wrx);
-        let x = updated.try_solve(&rhs)?;
+        let x = updated.correct(probe)?;
         let miss = x.iter().map(|v| (v - 1.0).abs()).fold(0.0, f64::max);
-        (miss <= 1e-8).then_some(updated)
+        if miss > 1e-8 {
+            return None;
+        }
+        let solved = updated.correct(asked)?;
+        Some((updated, solved))
     }
 
     fn try_solve(&self, rhs: &[f64]) -> Option<Vec<f64>> {
-        let mut y = self.base.solve(rhs);
+        self.correct(self.base.solve(rhs))
+    }
+
+    /// `(A + U C Uᵀ)⁻¹ b` from `y = A⁻¹ b`: `y - W S⁻¹ Uᵀy`; `None` when `S` is singular.
+    fn correct(&self, mut y: Vec<f64>) -> Option<Vec<f64>> {
         if self.rows.is_empty() {
             return Some(y);
         }
@@ -476,20 +494,29 @@ impl Factorizer {
         }
     }
 
-    /// The kept factor updated to `weights` ([`Updated::new`]), if one is kept and the update
-    /// holds.
+    /// The kept factor updated to `weights`, and its solve of `rhs` ([`Updated::new`]), if one
+    /// is kept and the update holds.
     pub fn updated<'a>(
         &'a mut self,
         problem: &'a Problem,
         weights: &[f64],
         max_rows: usize,
-    ) -> Option<Updated<'a>> {
+        rhs: &[f64],
+    ) -> Option<(Updated<'a>, Vec<f64>)> {
         let Kept {
             factor,
             weights: base_weights,
             columns,
         } = self.kept.as_mut()?;
-        Updated::new(problem, factor, base_weights, weights, max_rows, columns)
+        Updated::new(
+            problem,
+            factor,
+            base_weights,
+            weights,
+            max_rows,
+            columns,
+            rhs,
+        )
     }
 
     /// Lets the kept factor go (its memory is reused by the next factorization).
@@ -557,18 +584,38 @@ impl Factorizer {
 /// `steps = 4`, timed with a temporary probe (0.017 s per factorization, about 0.02 s per
 /// five-round refined solve, two of those a crossover round); the `steps` list of
 /// `granet run` on that scene shows the warm steps together at 0.17 s against 0.26 s before.
+///
+/// It also stops at a residual of `1e-14 |rhs|`, and as soon as `enough(R x, residual)` holds:
+/// the caller's own accuracy test (the crossover asks what its certificate checks, which
+/// often holds before the rounding floor: [`Refinement::Until`]).
 pub fn refined_solve<S: Solve + ?Sized>(
     problem: &Problem,
     llt: &S,
     weights: &[f64],
     rhs: &[f64],
     steps: usize,
+    enough: Refinement<'_>,
+) -> Vec<f64> {
+    refine(problem, llt, weights, rhs, llt.solve(rhs), steps, enough)
+}
+
+/// [`refined_solve`] from `x`, the solve of `rhs` with `llt` done already (with others in one
+/// pass over `L`).
+pub fn refine<S: Solve + ?Sized>(
+    problem: &Problem,
+    llt: &S,
+    weights: &[f64],
+    rhs: &[f64],
+    mut x: Vec<f64>,
+    steps: usize,
+    enough: Refinement<'_>,
 ) -> Vec<f64> {
     let norm = crate::solve::inf_norm;
-    let mut x = llt.solve(rhs);
     let target = 1e-14 * norm(rhs);
     // The iterate before `x` and its residual.
     let mut previous: Option<(Vec<f64>, f64)> = None;
+    // `R x` of the iterate before (for [`Refinement::WhileMoving`]).
+    let mut moved: Option<Vec<f64>> = Some(vec![0.0; problem.rows.len()]);
     for round in 0..=steps {
         let rx = problem.r_mul(&x);
         let wrx: Vec<f64> = rx.iter().zip(weights).map(|(a, w)| a * w).collect();
@@ -577,6 +624,22 @@ pub fn refined_solve<S: Solve + ?Sized>(
         let size = norm(&residual);
         if size <= target {
             break;
+        }
+        match enough {
+            Refinement::Until(enough) if enough(&rx, &residual) => break,
+            Refinement::WhileMoving(step) => {
+                if let Some(last) = &moved {
+                    let change = rx
+                        .iter()
+                        .zip(last)
+                        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                    if change <= step {
+                        break;
+                    }
+                }
+                moved = Some(rx.clone());
+            }
+            _ => {}
         }
         if let Some((before, last)) = previous.take() {
             if size > 0.5 * last {
@@ -594,6 +657,18 @@ pub fn refined_solve<S: Solve + ?Sized>(
         previous = Some((std::mem::replace(&mut x, next), size));
     }
     x
+}
+
+/// When [`refined_solve`] may stop before the rounding floor.
+#[derive(Clone, Copy)]
+pub enum Refinement<'a> {
+    /// At the rounding floor (or a residual of `1e-14 |rhs|`).
+    ToFloor,
+    /// Also once the test holds for `(R x, residual)`.
+    Until(&'a dyn Fn(&[f64], &[f64]) -> bool),
+    /// Also once a round moved `R x` by at most this (`∞`-norm): the correction no longer
+    /// changes the elongations that the caller goes on with.
+    WhileMoving(f64),
 }
 
 /// Solves `H x = rhs`, `H = Σ_r w_r R_rᵀR_r`, by conjugate gradients preconditioned with the
@@ -716,15 +791,19 @@ mod tests {
         let (fresh, _) = factorizer.factor(&weights).unwrap();
         let b: Vec<f64> = (0..p.unknowns()).map(|k| (k % 7) as f64 - 3.0).collect();
         let mut columns = std::collections::HashMap::new();
-        let updated =
-            Updated::new(&p, &base, &base_weights, &weights, 6, &mut columns).expect("an update");
-        let (x, y) = (Solve::solve(&updated, &b), fresh.solve(&b));
-        let off = x
-            .iter()
-            .zip(&y)
-            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-        assert!(off <= 1e-10 * crate::solve::inf_norm(&y), "{off:.1e}");
-        assert!(Updated::new(&p, &base, &base_weights, &weights, 5, &mut columns).is_none());
+        let (updated, first) =
+            Updated::new(&p, &base, &base_weights, &weights, 6, &mut columns, &b)
+                .expect("an update");
+        let y = fresh.solve(&b);
+        // The solve that came with the update and a later one.
+        for x in [first, Solve::solve(&updated, &b)] {
+            let off = x
+                .iter()
+                .zip(&y)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(off <= 1e-10 * crate::solve::inf_norm(&y), "{off:.1e}");
+        }
+        assert!(Updated::new(&p, &base, &base_weights, &weights, 5, &mut columns, &b).is_none());
         // Every row of interior particle 0 leaves: its two columns of the matrix vanish.
         let mut singular = base_weights.clone();
         for (r, row) in p.rows.iter().enumerate() {
@@ -732,7 +811,7 @@ mod tests {
                 singular[r] = 0.0;
             }
         }
-        assert!(Updated::new(&p, &base, &base_weights, &singular, 16, &mut columns).is_none());
+        assert!(Updated::new(&p, &base, &base_weights, &singular, 16, &mut columns, &b).is_none());
     }
 
     /// Iterative refinement with the factor of a shifted matrix never returns an iterate worse
@@ -758,7 +837,14 @@ mod tests {
         for shift in [1e-14, 1e-8, 1e-4, 1e-1] {
             let llt = factorizer.factor_shifted(&weights, shift).unwrap();
             let first = residual(&llt.solve(&b));
-            let refined = residual(&refined_solve(&p, &llt, &weights, &b, 10));
+            let refined = residual(&refined_solve(
+                &p,
+                &llt,
+                &weights,
+                &b,
+                10,
+                Refinement::ToFloor,
+            ));
             assert!(
                 refined <= first,
                 "shift {shift:e}: {refined:.1e} against {first:.1e}"

@@ -1,10 +1,11 @@
 //! `granet bench warm`: what the exact mode costs against one factor-and-solve, cold and warm.
 //!
-//! For hex and disordered shear boxes of the requested sizes, in this process: the median of
-//! three numeric Cholesky factorizations of `RᵀR` plus one solve (the symbolic analysis done
-//! before, as every factorization of the exact mode reuses it); then a cold exact solve of the
-//! whole motion; then the pipeline with `[effects] steps = K` and exact mode, whose steps after
-//! the first start from the previous step's answer. Every time is also given as a multiple of
+//! For hex and disordered shear boxes of the requested sizes, in this process: a cold exact
+//! solve of the whole motion, then the pipeline with `[effects] steps = K` and exact mode, whose
+//! steps after the first start from the previous step's answer; and the unit, the median of six
+//! numeric Cholesky factorizations of `RᵀR` plus one solve, three before the solves and three
+//! after (the symbolic analysis done before, as every factorization of the exact mode reuses
+//! it). Every time is also given as a multiple of
 //! the factor-and-solve, measured in the same run: the targets of issue #6 are those ratios
 //! (≤ 6 cold, ≤ 3 warm).
 
@@ -37,7 +38,8 @@ pub struct WarmRow {
     pub particles: usize,
     /// Unknowns `2n`.
     pub unknowns: usize,
-    /// Median seconds of one numeric factorization of `RᵀR` and one solve.
+    /// Median seconds of one numeric factorization of `RᵀR` and one solve (six of them, three
+    /// before the solves and three after).
     pub factor_solve_seconds: f64,
     /// The exact mode on the whole motion, cold.
     pub cold: Solve,
@@ -69,40 +71,49 @@ pub fn warm(sizes: &[usize], steps: usize) -> Result<Vec<WarmRow>, Error> {
             let mut factorizer = Factorizer::new(&problem);
             factorizer.factor_shifted(&weights, 0.0).map_err(&failed)?;
             let mut times = Vec::new();
-            for _ in 0..3 {
-                let started = Instant::now();
-                let factor = factorizer.factor_shifted(&weights, 0.0).map_err(&failed)?;
-                std::hint::black_box(factor.solve(&b));
-                times.push(started.elapsed().as_secs_f64());
-                factorizer.recycle(factor);
-            }
-            times.sort_by(f64::total_cmp);
-            let unit = times[1];
-            let solve = |seconds: f64, factorizations: usize, verified: bool| Solve {
-                seconds,
-                factorizations,
-                verified,
-                ratio: seconds / unit,
+            let mut time_unit = |times: &mut Vec<f64>| -> Result<(), Error> {
+                for _ in 0..3 {
+                    let started = Instant::now();
+                    let factor = factorizer.factor_shifted(&weights, 0.0).map_err(&failed)?;
+                    std::hint::black_box(factor.solve(&b));
+                    times.push(started.elapsed().as_secs_f64());
+                    factorizer.recycle(factor);
+                }
+                Ok(())
             };
+            time_unit(&mut times)?;
             let started = Instant::now();
             let answer = exact::solve(&problem, None);
-            let cold = solve(
+            let cold = (
                 started.elapsed().as_secs_f64(),
                 answer.certificate.factorizations,
                 answer.certificate.verified,
             );
             scene.effects.steps = steps;
             let report = granet::run(&scene)?;
+            // Timed again after the solves: this machine's speed drifts within a run (the
+            // same unit measured 0.023 and 0.040 s in two runs a minute apart), and the
+            // median of both sets is less at the mercy of one moment.
+            time_unit(&mut times)?;
+            times.sort_by(f64::total_cmp);
+            let unit = times[times.len() / 2];
+            let solve = |(seconds, factorizations, verified): (f64, usize, bool)| Solve {
+                seconds,
+                factorizations,
+                verified,
+                ratio: seconds / unit,
+            };
+            let cold = solve(cold);
             let steps = report
                 .steps
                 .unwrap_or_default()
                 .iter()
                 .map(|s| {
-                    solve(
+                    solve((
                         s.seconds,
                         s.factorizations.unwrap_or(0),
                         s.verified.unwrap_or(false),
-                    )
+                    ))
                 })
                 .collect();
             rows.push(WarmRow {
