@@ -585,9 +585,12 @@ impl Factorizer {
 /// five-round refined solve, two of those a crossover round); the `steps` list of
 /// `granet run` on that scene shows the warm steps together at 0.17 s against 0.26 s before.
 ///
-/// It also stops at a residual of `1e-14 |rhs|`, and as soon as `enough(R x, residual)` holds:
-/// the caller's own accuracy test (the crossover asks what its certificate checks, which
-/// often holds before the rounding floor: [`Refinement::Until`]).
+/// It also stops at a residual of `1e-14 |rhs|`, and when the caller's test `enough` holds
+/// ([`Refinement`]): the crossover's multiplier stops once its stationarity residual is well
+/// inside the certificate's tolerance, its support solve once the elongations stop moving;
+/// both often hold before the rounding floor (in a warm load step at N = 10⁴, traced: the
+/// multiplier's residual stalls at 3–5e-11 of `|rhs|`, about 5e-15 of the certificate's
+/// scale, and the support solve's first correction moves `θ` by 1e-25 to 1e-21).
 pub fn refined_solve<S: Solve + ?Sized>(
     problem: &Problem,
     llt: &S,
@@ -614,8 +617,11 @@ pub fn refine<S: Solve + ?Sized>(
     let target = 1e-14 * norm(rhs);
     // The iterate before `x` and its residual.
     let mut previous: Option<(Vec<f64>, f64)> = None;
-    // `R x` of the iterate before (for [`Refinement::WhileMoving`]).
-    let mut moved: Option<Vec<f64>> = Some(vec![0.0; problem.rows.len()]);
+    // `R x` of the iterate before, from `R 0 = 0` (for [`Refinement::WhileMoving`]).
+    let mut last_rx = match enough {
+        Refinement::WhileMoving(_) => vec![0.0; problem.rows.len()],
+        _ => Vec::new(),
+    };
     for round in 0..=steps {
         let rx = problem.r_mul(&x);
         let wrx: Vec<f64> = rx.iter().zip(weights).map(|(a, w)| a * w).collect();
@@ -628,16 +634,14 @@ pub fn refine<S: Solve + ?Sized>(
         match enough {
             Refinement::Until(enough) if enough(&rx, &residual) => break,
             Refinement::WhileMoving(step) => {
-                if let Some(last) = &moved {
-                    let change = rx
-                        .iter()
-                        .zip(last)
-                        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-                    if change <= step {
-                        break;
-                    }
+                let change = rx
+                    .iter()
+                    .zip(&last_rx)
+                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                if change <= step {
+                    break;
                 }
-                moved = Some(rx.clone());
+                last_rx = rx;
             }
             _ => {}
         }
@@ -666,8 +670,9 @@ pub enum Refinement<'a> {
     ToFloor,
     /// Also once the test holds for `(R x, residual)`.
     Until(&'a dyn Fn(&[f64], &[f64]) -> bool),
-    /// Also once a round moved `R x` by at most this (`∞`-norm): the correction no longer
-    /// changes the elongations that the caller goes on with.
+    /// Also once a round moved `R x` by at most this (`∞`-norm; the first solve moves it from
+    /// `0`): a correction, smaller than the move before it, would change the elongations the
+    /// caller goes on with by less.
     WhileMoving(f64),
 }
 
@@ -812,6 +817,59 @@ mod tests {
             }
         }
         assert!(Updated::new(&p, &base, &base_weights, &singular, 16, &mut columns, &b).is_none());
+    }
+
+    /// A [`Solve`] that counts its solves.
+    struct Counting<'a>(&'a Factor, std::cell::Cell<usize>);
+
+    impl Solve for Counting<'_> {
+        fn solve(&self, rhs: &[f64]) -> Vec<f64> {
+            self.1.set(self.1.get() + 1);
+            self.0.solve(rhs)
+        }
+    }
+
+    /// Refinement stops at the caller's test: `Until` as soon as it holds, `WhileMoving` once a
+    /// solve moves `R x` by at most its bound; with a test that never holds it runs as
+    /// `ToFloor`. Every answer stays within rounding of the refined one.
+    #[test]
+    fn refinement_stops_at_the_callers_test() {
+        let p = hex_box(30);
+        // A shifted factor: its solves miss, so refinement has rounds to run.
+        let weights: Vec<f64> = (0..p.rows.len()).map(|r| 1.0 + (r % 3) as f64).collect();
+        let llt = Factorizer::new(&p).factor_shifted(&weights, 1e-3).unwrap();
+        let b: Vec<f64> = (0..p.unknowns()).map(|k| (k % 7) as f64 - 3.0).collect();
+        let run = |enough: Refinement<'_>| {
+            let counting = Counting(&llt, Default::default());
+            let x = refined_solve(&p, &counting, &weights, &b, 10, enough);
+            (x, counting.1.get())
+        };
+        let (floor, floor_solves) = run(Refinement::ToFloor);
+        assert!(floor_solves >= 3, "{floor_solves} solves");
+        let never = |_: &[f64], _: &[f64]| false;
+        assert_eq!(run(Refinement::Until(&never)).1, floor_solves);
+        assert_eq!(run(Refinement::WhileMoving(0.0)).1, floor_solves);
+        let always = |_: &[f64], _: &[f64]| true;
+        assert_eq!(run(Refinement::Until(&always)).1, 1);
+        assert_eq!(run(Refinement::WhileMoving(f64::INFINITY)).1, 1);
+        // Stopped once the residual is within 1e-6 of |b|: fewer solves, and that residual.
+        let norm = crate::solve::inf_norm;
+        let loose = |_: &[f64], residual: &[f64]| norm(residual) <= 1e-6 * norm(&b);
+        let (x, solves) = run(Refinement::Until(&loose));
+        assert!(solves < floor_solves, "{solves} against {floor_solves}");
+        let rx = p.r_mul(&x);
+        let wrx: Vec<f64> = rx.iter().zip(&weights).map(|(a, w)| a * w).collect();
+        let off = p
+            .rt_mul(&wrx)
+            .iter()
+            .zip(&b)
+            .fold(0.0f64, |m, (h, v)| m.max((h - v).abs()));
+        assert!(off <= 1e-6 * norm(&b), "{off:.1e}");
+        let gap = x
+            .iter()
+            .zip(&floor)
+            .fold(0.0f64, |m, (a, c)| m.max((a - c).abs()));
+        assert!(gap <= 1e-3 * norm(&floor), "{gap:.1e}");
     }
 
     /// Iterative refinement with the factor of a shifted matrix never returns an iterate worse
