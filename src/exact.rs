@@ -69,6 +69,9 @@ pub const VERIFY_TOLERANCE: f64 = 1e-12;
 /// follows (`θ` recomputed from `z`) stays well inside it.
 const REFINED: f64 = 1e-2 * VERIFY_TOLERANCE;
 
+/// Refinement rounds of [`multiplier`] (one solve each) after its first solve.
+const MULTIPLIER_REFINEMENTS: usize = 5;
+
 /// Newton steps (numeric factorizations at most) before the attempt gives up.
 pub const MAX_NEWTON_STEPS: usize = 60;
 
@@ -712,11 +715,12 @@ fn indicator(rows: &[bool]) -> Vec<f64> {
     rows.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect()
 }
 
-/// The right-hand side `Rᵀ(κθ - δ) - R_Dᵀλ_D` of [`multiplier`]'s solve.
-fn multiplier_rhs(problem: &Problem, start: &[f64], theta: &[f64], rows: &[bool]) -> Vec<f64> {
+/// `Rᵀ(κθ - δ - λ_D)` for `λ_D`, `lambda` on `rows` (0 elsewhere): the right-hand side of
+/// [`multiplier`]'s solve from that multiplier, and its stationarity residual.
+fn multiplier_rhs(problem: &Problem, lambda: &[f64], theta: &[f64], rows: &[bool]) -> Vec<f64> {
     let w: Vec<f64> = (0..problem.rows.len())
         .map(|r| {
-            let lb = if rows[r] { start[r] } else { 0.0 };
+            let lb = if rows[r] { lambda[r] } else { 0.0 };
             problem.kappa * theta[r] - problem.delta_scaled[r] - lb
         })
         .collect();
@@ -726,6 +730,14 @@ fn multiplier_rhs(problem: &Problem, start: &[f64], theta: &[f64], rows: &[bool]
 /// The multiplier supported on `rows` nearest the start that satisfies stationarity at
 /// `theta`: `λ_D + R_D c`, `c = (R_DᵀR_D)⁻¹ (Rᵀ(κθ - δ) - R_Dᵀλ_D)`, with `llt` the factor of
 /// `R_DᵀR_D`, `rhs` from [`multiplier_rhs`] and `first` its solve with `llt`.
+///
+/// Refined on the multiplier itself, not on `c`: each round solves for the stationarity
+/// residual of the multiplier so far and adds `R_D c` of the correction. When `D` nearly
+/// leaves a mechanism free, `c` is large along it (`|c|` 3e4 against `|λ|` 40 in a warm load
+/// step at N = 10⁵, traced) while `R_D c` stays small, and a residual formed from `c`
+/// (`rhs - R_DᵀR_D c`) rounds at `ε |R|² |c|`: there it stalled at 1.2e-11 of the
+/// certificate's scale, which refused the step's one valid multiplier. Formed from `λ`, it
+/// rounds at `ε |R| |λ|`.
 fn multiplier(
     problem: &Problem,
     start: &[f64],
@@ -734,27 +746,51 @@ fn multiplier(
     llt: &dyn Solve,
     (rhs, first): (&[f64], Vec<f64>),
 ) -> Vec<f64> {
-    // The refinement residual is the stationarity residual of the multiplier; the
-    // certificate measures it against at least `max(1, |Rᵀκθ|, |Rᵀδ|)`.
+    // The certificate measures the stationarity residual against at least
+    // `max(1, |Rᵀκθ|, |Rᵀδ|)`.
     let kt: Vec<f64> = theta.iter().map(|t| problem.kappa * t).collect();
-    let scale = 1.0f64
-        .max(inf(&problem.rt_mul(&kt)))
-        .max(inf(&problem.rt_mul(&problem.delta_scaled)));
-    let enough = |_: &[f64], residual: &[f64]| inf(residual) <= REFINED * scale;
-    let weights = indicator(rows);
-    let c = refine(
-        problem,
-        llt,
-        &weights,
-        rhs,
-        first,
-        5,
-        Refinement::Until(&enough),
-    );
-    let rc = problem.r_mul(&c);
-    (0..problem.rows.len())
-        .map(|r| if rows[r] { start[r] + rc[r] } else { 0.0 })
-        .collect()
+    let target = REFINED
+        * 1.0f64
+            .max(inf(&problem.rt_mul(&kt)))
+            .max(inf(&problem.rt_mul(&problem.delta_scaled)));
+    let m = problem.rows.len();
+    let mut lambda: Vec<f64> = (0..m)
+        .map(|r| if rows[r] { start[r] } else { 0.0 })
+        .collect();
+    let (mut residual, mut c) = (rhs.to_vec(), first);
+    // The multiplier before the last correction and its residual.
+    let mut previous: Option<(Vec<f64>, f64)> = None;
+    for round in 0..=MULTIPLIER_REFINEMENTS {
+        if round > 0 {
+            residual = multiplier_rhs(problem, &lambda, theta, rows);
+            c = Vec::new();
+        }
+        let size = inf(&residual);
+        if size <= target {
+            break;
+        }
+        if let Some((before, last)) = previous.take() {
+            // The rounding floor: keep the better of the last two.
+            if size > 0.5 * last {
+                if size > last {
+                    lambda = before;
+                }
+                break;
+            }
+        }
+        if round == MULTIPLIER_REFINEMENTS {
+            break;
+        }
+        if c.is_empty() {
+            c = llt.solve(&residual);
+        }
+        let rc = problem.r_mul(&c);
+        let next: Vec<f64> = (0..m)
+            .map(|r| if rows[r] { lambda[r] + rc[r] } else { 0.0 })
+            .collect();
+        previous = Some((std::mem::replace(&mut lambda, next), size));
+    }
+    lambda
 }
 
 /// With `theta` fixed (it satisfies `θ_B = 0` to [`NEAR_PRIMAL`] times the tolerance and

@@ -283,6 +283,19 @@ impl<'a> Updated<'a> {
                 rows.push(r);
             }
         }
+        if rows.is_empty() {
+            // The matrix factored: no update and no probe (the factor is what a new
+            // factorization would give; at N = 10⁵ its own probe misses by 6e-6, traced, which
+            // refused it and factored the same matrix again).
+            let updated = Updated {
+                problem,
+                base,
+                rows,
+                w: Vec::new(),
+                lu: nalgebra::DMatrix::<f64>::zeros(0, 0).lu(),
+            };
+            return Some((updated, base.solve(rhs)));
+        }
         let n = problem.unknowns();
         // The cache stays within a few supports' worth of columns.
         if columns.len() + rows.len() > 4 * max_rows {
@@ -585,19 +598,17 @@ impl Factorizer {
 /// five-round refined solve, two of those a crossover round); the `steps` list of
 /// `granet run` on that scene shows the warm steps together at 0.17 s against 0.26 s before.
 ///
-/// It also stops at a residual of `1e-14 |rhs|`, and when the caller's test `enough` holds
-/// ([`Refinement`]): the crossover's multiplier stops once its stationarity residual is well
-/// inside the certificate's tolerance, its support solve once the elongations stop moving;
-/// both often hold before the rounding floor (in a warm load step at N = 10⁴, traced: the
-/// multiplier's residual stalls at 3–5e-11 of `|rhs|`, about 5e-15 of the certificate's
-/// scale, and the support solve's first correction moves `θ` by 1e-25 to 1e-21).
+/// It also stops at a residual of `1e-14 |rhs|`, and, with [`Refinement::WhileMoving`], once
+/// a solve no longer moves the elongations `R x`: the crossover's support solve, whose first
+/// correction moved `θ` by 1e-25 to 1e-21 in a warm load step at N = 10⁴ (traced), two
+/// solves spent for nothing before the rounding floor stopped it.
 pub fn refined_solve<S: Solve + ?Sized>(
     problem: &Problem,
     llt: &S,
     weights: &[f64],
     rhs: &[f64],
     steps: usize,
-    enough: Refinement<'_>,
+    enough: Refinement,
 ) -> Vec<f64> {
     refine(problem, llt, weights, rhs, llt.solve(rhs), steps, enough)
 }
@@ -611,7 +622,7 @@ pub fn refine<S: Solve + ?Sized>(
     rhs: &[f64],
     mut x: Vec<f64>,
     steps: usize,
-    enough: Refinement<'_>,
+    enough: Refinement,
 ) -> Vec<f64> {
     let norm = crate::solve::inf_norm;
     let target = 1e-14 * norm(rhs);
@@ -631,19 +642,15 @@ pub fn refine<S: Solve + ?Sized>(
         if size <= target {
             break;
         }
-        match enough {
-            Refinement::Until(enough) if enough(&rx, &residual) => break,
-            Refinement::WhileMoving(step) => {
-                let change = rx
-                    .iter()
-                    .zip(&last_rx)
-                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-                if change <= step {
-                    break;
-                }
-                last_rx = rx;
+        if let Refinement::WhileMoving(step) = enough {
+            let change = rx
+                .iter()
+                .zip(&last_rx)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            if change <= step {
+                break;
             }
-            _ => {}
+            last_rx = rx;
         }
         if let Some((before, last)) = previous.take() {
             if size > 0.5 * last {
@@ -665,11 +672,9 @@ pub fn refine<S: Solve + ?Sized>(
 
 /// When [`refined_solve`] may stop before the rounding floor.
 #[derive(Clone, Copy)]
-pub enum Refinement<'a> {
+pub enum Refinement {
     /// At the rounding floor (or a residual of `1e-14 |rhs|`).
     ToFloor,
-    /// Also once the test holds for `(R x, residual)`.
-    Until(&'a dyn Fn(&[f64], &[f64]) -> bool),
     /// Also once a round moved `R x` by at most this (`∞`-norm; the first solve moves it from
     /// `0`): a correction, smaller than the move before it, would change the elongations the
     /// caller goes on with by less.
@@ -809,6 +814,22 @@ mod tests {
             assert!(off <= 1e-10 * crate::solve::inf_norm(&y), "{off:.1e}");
         }
         assert!(Updated::new(&p, &base, &base_weights, &weights, 5, &mut columns, &b).is_none());
+        // No row changed: the kept factor as it is, even where a probe would miss by far more
+        // than 1e-8 (at N = 10⁵ the factors of `R_BᵀR_B` miss by 6e-6; here a factor of the
+        // matrix shifted by 0.1 stands in for one that inaccurate).
+        let loose = factorizer.factor_shifted(&base_weights, 0.1).unwrap();
+        let (same, x) = Updated::new(
+            &p,
+            &loose,
+            &base_weights,
+            &base_weights,
+            0,
+            &mut columns,
+            &b,
+        )
+        .expect("no update");
+        assert_eq!(x, loose.solve(&b));
+        assert_eq!(Solve::solve(&same, &b), x);
         // Every row of interior particle 0 leaves: its two columns of the matrix vanish.
         let mut singular = base_weights.clone();
         for (r, row) in p.rows.iter().enumerate() {
@@ -829,47 +850,36 @@ mod tests {
         }
     }
 
-    /// Refinement stops at the caller's test: `Until` as soon as it holds, `WhileMoving` once a
-    /// solve moves `R x` by at most its bound; with a test that never holds it runs as
-    /// `ToFloor`. Every answer stays within rounding of the refined one.
+    /// Refinement stops once a solve moves `R x` by at most the bound of `WhileMoving`; with
+    /// a bound of 0 it runs as `ToFloor`. The answer stays within that bound of the refined
+    /// one in `R x`.
     #[test]
-    fn refinement_stops_at_the_callers_test() {
+    fn refinement_stops_once_the_elongations_stop_moving() {
         let p = hex_box(30);
         // A shifted factor: its solves miss, so refinement has rounds to run.
         let weights: Vec<f64> = (0..p.rows.len()).map(|r| 1.0 + (r % 3) as f64).collect();
         let llt = Factorizer::new(&p).factor_shifted(&weights, 1e-3).unwrap();
         let b: Vec<f64> = (0..p.unknowns()).map(|k| (k % 7) as f64 - 3.0).collect();
-        let run = |enough: Refinement<'_>| {
+        let run = |enough: Refinement| {
             let counting = Counting(&llt, Default::default());
             let x = refined_solve(&p, &counting, &weights, &b, 10, enough);
             (x, counting.1.get())
         };
         let (floor, floor_solves) = run(Refinement::ToFloor);
         assert!(floor_solves >= 3, "{floor_solves} solves");
-        let never = |_: &[f64], _: &[f64]| false;
-        assert_eq!(run(Refinement::Until(&never)).1, floor_solves);
         assert_eq!(run(Refinement::WhileMoving(0.0)).1, floor_solves);
-        let always = |_: &[f64], _: &[f64]| true;
-        assert_eq!(run(Refinement::Until(&always)).1, 1);
         assert_eq!(run(Refinement::WhileMoving(f64::INFINITY)).1, 1);
-        // Stopped once the residual is within 1e-6 of |b|: fewer solves, and that residual.
-        let norm = crate::solve::inf_norm;
-        let loose = |_: &[f64], residual: &[f64]| norm(residual) <= 1e-6 * norm(&b);
-        let (x, solves) = run(Refinement::Until(&loose));
-        assert!(solves < floor_solves, "{solves} against {floor_solves}");
-        let rx = p.r_mul(&x);
-        let wrx: Vec<f64> = rx.iter().zip(&weights).map(|(a, w)| a * w).collect();
-        let off = p
-            .rt_mul(&wrx)
+        let (x, solves) = run(Refinement::WhileMoving(1e-6));
+        assert!(
+            1 < solves && solves < floor_solves,
+            "{solves} against {floor_solves}"
+        );
+        let (rx, rfloor) = (p.r_mul(&x), p.r_mul(&floor));
+        let off = rx
             .iter()
-            .zip(&b)
-            .fold(0.0f64, |m, (h, v)| m.max((h - v).abs()));
-        assert!(off <= 1e-6 * norm(&b), "{off:.1e}");
-        let gap = x
-            .iter()
-            .zip(&floor)
+            .zip(&rfloor)
             .fold(0.0f64, |m, (a, c)| m.max((a - c).abs()));
-        assert!(gap <= 1e-3 * norm(&floor), "{gap:.1e}");
+        assert!(off <= 1e-6, "{off:.1e}");
     }
 
     /// Iterative refinement with the factor of a shifted matrix never returns an iterate worse
