@@ -54,7 +54,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::normal::{
-    preconditioned_cg, refine, refined_solve, Factor, Factorizer, Refinement, Solve,
+    preconditioned_cg, refine, refined_solve, refinement_rounds, Factor, Factorizer, Refinement,
+    Solve,
 };
 use crate::problem::Problem;
 use crate::solve::inf_norm as inf;
@@ -729,7 +730,7 @@ fn multiplier_rhs(problem: &Problem, lambda: &[f64], theta: &[f64], rows: &[bool
 
 /// The multiplier supported on `rows` nearest the start that satisfies stationarity at
 /// `theta`: `λ_D + R_D c`, `c = (R_DᵀR_D)⁻¹ (Rᵀ(κθ - δ) - R_Dᵀλ_D)`, with `llt` the factor of
-/// `R_DᵀR_D`, `rhs` from [`multiplier_rhs`] and `first` its solve with `llt`.
+/// `R_DᵀR_D` and `first` its solve of [`multiplier_rhs`] at the start.
 ///
 /// Refined on the multiplier itself, not on `c`: each round solves for the stationarity
 /// residual of the multiplier so far and adds `R_D c` of the correction. When `D` nearly
@@ -744,7 +745,7 @@ fn multiplier(
     theta: &[f64],
     rows: &[bool],
     llt: &dyn Solve,
-    (rhs, first): (&[f64], Vec<f64>),
+    first: Vec<f64>,
 ) -> Vec<f64> {
     // The certificate measures the stationarity residual against at least
     // `max(1, |Rᵀκθ|, |Rᵀδ|)`.
@@ -754,43 +755,23 @@ fn multiplier(
             .max(inf(&problem.rt_mul(&kt)))
             .max(inf(&problem.rt_mul(&problem.delta_scaled)));
     let m = problem.rows.len();
-    let mut lambda: Vec<f64> = (0..m)
+    let lambda: Vec<f64> = (0..m)
         .map(|r| if rows[r] { start[r] } else { 0.0 })
         .collect();
-    let (mut residual, mut c) = (rhs.to_vec(), first);
-    // The multiplier before the last correction and its residual.
-    let mut previous: Option<(Vec<f64>, f64)> = None;
-    for round in 0..=MULTIPLIER_REFINEMENTS {
-        if round > 0 {
-            residual = multiplier_rhs(problem, &lambda, theta, rows);
-            c = Vec::new();
-        }
-        let size = inf(&residual);
-        if size <= target {
-            break;
-        }
-        if let Some((before, last)) = previous.take() {
-            // The rounding floor: keep the better of the last two.
-            if size > 0.5 * last {
-                if size > last {
-                    lambda = before;
-                }
-                break;
-            }
-        }
-        if round == MULTIPLIER_REFINEMENTS {
-            break;
-        }
-        if c.is_empty() {
-            c = llt.solve(&residual);
-        }
+    let residual = |lambda: &[f64]| {
+        let r = multiplier_rhs(problem, lambda, theta, rows);
+        let done = inf(&r) <= target;
+        (r, done)
+    };
+    let mut first = Some(first);
+    let correct = |lambda: &[f64], residual: &[f64]| {
+        let c = first.take().unwrap_or_else(|| llt.solve(residual));
         let rc = problem.r_mul(&c);
-        let next: Vec<f64> = (0..m)
+        (0..m)
             .map(|r| if rows[r] { lambda[r] + rc[r] } else { 0.0 })
-            .collect();
-        previous = Some((std::mem::replace(&mut lambda, next), size));
-    }
-    lambda
+            .collect()
+    };
+    refinement_rounds(lambda, MULTIPLIER_REFINEMENTS, residual, correct)
 }
 
 /// With `theta` fixed (it satisfies `θ_B = 0` to [`NEAR_PRIMAL`] times the tolerance and
@@ -838,7 +819,7 @@ fn dropped_multiplier(
         *rounds += 1;
         let rhs = multiplier_rhs(problem, start.lambda, theta, &dual);
         let lambda = on_support(problem, factorizer, &dual, &rhs, |llt, _, first| {
-            multiplier(problem, start.lambda, theta, &dual, llt, (&rhs, first))
+            multiplier(problem, start.lambda, theta, &dual, llt, first)
         })?;
         negative = (0..m).filter(|&r| lambda[r] < 0.0).collect();
         if negative.is_empty() {
@@ -996,7 +977,7 @@ fn solve_on_support(
         let theta = problem.theta(&z);
         let rhs = multiplier_rhs(problem, start.lambda, &theta, rows);
         let first = llt.solve(&rhs);
-        let lambda = multiplier(problem, start.lambda, &theta, rows, llt, (&rhs, first));
+        let lambda = multiplier(problem, start.lambda, &theta, rows, llt, first);
         (z, theta, lambda)
     });
     match solved {

@@ -620,38 +620,59 @@ pub fn refine<S: Solve + ?Sized>(
     llt: &S,
     weights: &[f64],
     rhs: &[f64],
-    mut x: Vec<f64>,
+    x: Vec<f64>,
     steps: usize,
     enough: Refinement,
 ) -> Vec<f64> {
     let norm = crate::solve::inf_norm;
     let target = 1e-14 * norm(rhs);
-    // The iterate before `x` and its residual.
-    let mut previous: Option<(Vec<f64>, f64)> = None;
     // `R x` of the iterate before, from `R 0 = 0` (for [`Refinement::WhileMoving`]).
     let mut last_rx = match enough {
         Refinement::WhileMoving(_) => vec![0.0; problem.rows.len()],
         _ => Vec::new(),
     };
-    for round in 0..=steps {
-        let rx = problem.r_mul(&x);
+    let residual = |x: &[f64]| {
+        let rx = problem.r_mul(x);
         let wrx: Vec<f64> = rx.iter().zip(weights).map(|(a, w)| a * w).collect();
         let hx = problem.rt_mul(&wrx);
         let residual: Vec<f64> = rhs.iter().zip(&hx).map(|(b, h)| b - h).collect();
-        let size = norm(&residual);
-        if size <= target {
-            break;
-        }
+        let mut done = norm(&residual) <= target;
         if let Refinement::WhileMoving(step) = enough {
             let change = rx
                 .iter()
                 .zip(&last_rx)
                 .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-            if change <= step {
-                break;
-            }
+            done |= change <= step;
             last_rx = rx;
         }
+        (residual, done)
+    };
+    let correct = |x: &[f64], residual: &[f64]| {
+        let c = llt.solve(residual);
+        x.iter().zip(&c).map(|(xi, ci)| xi + ci).collect()
+    };
+    refinement_rounds(x, steps, residual, correct)
+}
+
+/// The rounds of iterative refinement, for [`refine`] and the exact mode's multiplier: from
+/// `x`, `residual(x)` gives the residual and whether the caller is done with `x`, and
+/// `correct(x, residual)` the next iterate, for up to `steps` corrections. Stops once a round
+/// fails to halve the residual (`∞`-norm: the rounding floor), keeping the better of the last
+/// two iterates.
+pub fn refinement_rounds(
+    mut x: Vec<f64>,
+    steps: usize,
+    mut residual: impl FnMut(&[f64]) -> (Vec<f64>, bool),
+    mut correct: impl FnMut(&[f64], &[f64]) -> Vec<f64>,
+) -> Vec<f64> {
+    // The iterate before `x` and its residual's size.
+    let mut previous: Option<(Vec<f64>, f64)> = None;
+    for round in 0..=steps {
+        let (r, done) = residual(&x);
+        if done {
+            break;
+        }
+        let size = crate::solve::inf_norm(&r);
         if let Some((before, last)) = previous.take() {
             if size > 0.5 * last {
                 if size > last {
@@ -663,8 +684,7 @@ pub fn refine<S: Solve + ?Sized>(
         if round == steps {
             break;
         }
-        let c = llt.solve(&residual);
-        let next: Vec<f64> = x.iter().zip(&c).map(|(xi, ci)| xi + ci).collect();
+        let next = correct(&x, &r);
         previous = Some((std::mem::replace(&mut x, next), size));
     }
     x
