@@ -64,10 +64,11 @@ use crate::solve::{kkt_residuals, Kkt, Solution, Status};
 /// Relative tolerance of the verification.
 pub const VERIFY_TOLERANCE: f64 = 1e-12;
 
-/// The crossover's solves on a support stop refining once what the certificate checks is
-/// within this of zero (`|θ_B|`, the multiplier's stationarity residual against the
-/// certificate's scale): a hundredth of [`VERIFY_TOLERANCE`], so that the rounding of what
-/// follows (`θ` recomputed from `z`) stays well inside it.
+/// The crossover's solves on a support stop refining at this, a hundredth of
+/// [`VERIFY_TOLERANCE`]: the support solve once a correction moves `θ` by at most this, the
+/// multiplier once its stationarity residual is this against a lower bound of the
+/// certificate's scale; what follows (`θ` recomputed from `z`) rounds well inside the
+/// tolerance.
 const REFINED: f64 = 1e-2 * VERIFY_TOLERANCE;
 
 /// Refinement rounds of [`multiplier`] (one solve each) after its first solve.

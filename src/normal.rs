@@ -241,9 +241,9 @@ impl Solve for Factor {
 /// without a new factorization (Sherman–Morrison–Woodbury): with `U` the changed rows of `R`
 /// as columns and `C = diag(c_r)`, `(A + U C Uᵀ)⁻¹ b = y - W S⁻¹ Uᵀy`, `y = A⁻¹b`,
 /// `W = A⁻¹U`, `S = C⁻¹ + UᵀW` (`k × k` for `k` changed rows, factored by LU: rows that leave
-/// make `C` negative). Building it costs one pass over the factor with `k + 2` columns (the
-/// rows not cached yet, a probe and the caller's first right-hand side); each solve after
-/// that, one solve with the factor and `O(k n)`. Rows that leave can
+/// make `C` negative). Building it costs one pass over the factor with a column for each row
+/// not cached yet, a probe and the caller's first right-hand side; each solve after that, one
+/// solve with the factor and `O(k n)`. Rows that leave can
 /// make the new matrix singular (the rest no longer fix `z`): then `S` is singular or the
 /// probe misses, and [`Updated::new`] gives none.
 pub struct Updated<'a> {
@@ -659,7 +659,7 @@ pub fn refine<S: Solve + ?Sized>(
 /// `correct(x, residual)` the next iterate, for up to `steps` corrections. Stops once a round
 /// fails to halve the residual (`∞`-norm: the rounding floor), keeping the better of the last
 /// two iterates.
-pub fn refinement_rounds(
+pub(crate) fn refinement_rounds(
     mut x: Vec<f64>,
     steps: usize,
     mut residual: impl FnMut(&[f64]) -> (Vec<f64>, bool),
