@@ -99,13 +99,12 @@ const CG_ROWS: usize = 4;
 /// many rows is solved with that factor updated ([`crate::normal::Updated`]) instead of a new
 /// factorization: the crossover's rounds and the multiplier search drop or add a few rows at a
 /// time (a warm load step of the hex 10⁴ box of `granet bench warm`: 6, then 2 rows). Each
-/// updated solve costs a solve with the factor and `O(k n)` for `k` rows, building the update
-/// a `k`-column solve (one pass over `L`, at most a solve's work per column; a solve is a fifth
-/// to a seventh of a factorization at N = 10⁴ to 10⁵, `CG_ROWS`) and a probe solve. Measured with it against new
-/// factorizations only (`granet bench warm`, alternately, the same unit of 0.021 s): warm
-/// steps at N = 10⁴ 1 factorization each, hex 4.2, 2.9, 4.4× against 4.6, 4.1, 5.3× (3 each),
-/// disordered 1.9, 2.6, 3.5× against 2.0, 3.0, 4.5× (1, 2, 3); the solves with the factor are
-/// most of what is left.
+/// updated solve costs a solve with the factor and `O(k n)` for `k` rows; building the update,
+/// one pass over `L` with a column per new row, the probe and the first right-hand side (a
+/// solve is a fifth to a seventh of a factorization at N = 10⁴ to 10⁵, `CG_ROWS`). Measured
+/// when it came, against new factorizations only (`granet bench warm`, alternately, the same
+/// unit of 0.021 s): warm steps at N = 10⁴ 1 factorization each, hex 4.2, 2.9, 4.4× against
+/// 4.6, 4.1, 5.3× (3 each), disordered 1.9, 2.6, 3.5× against 2.0, 3.0, 4.5× (1, 2, 3).
 const UPDATED_ROWS: usize = 16;
 
 /// Rounds of the crossover from one support guess.
@@ -748,13 +747,9 @@ fn multiplier(
     llt: &dyn Solve,
     first: Vec<f64>,
 ) -> Vec<f64> {
-    // The certificate measures the stationarity residual against at least
-    // `max(1, |Rᵀκθ|, |Rᵀδ|)`.
+    // The certificate measures the stationarity residual against at least this.
     let kt: Vec<f64> = theta.iter().map(|t| problem.kappa * t).collect();
-    let target = REFINED
-        * 1.0f64
-            .max(inf(&problem.rt_mul(&kt)))
-            .max(inf(&problem.rt_mul(&problem.delta_scaled)));
+    let target = REFINED * crate::solve::data_scale(problem, &kt);
     let m = problem.rows.len();
     let lambda: Vec<f64> = (0..m)
         .map(|r| if rows[r] { start[r] } else { 0.0 })

@@ -315,8 +315,9 @@ impl<'a> Updated<'a> {
             })
             .collect();
         // The probe, `x = 1` against the new matrix, and `rhs`: their solves with `base` ride
-        // in the same pass over `L` as the new columns (at N = 10⁴ a pass with 3 columns
-        // costs what 2 single solves do, with 12 what 3–4 do: timed in a warm load step).
+        // in the same pass over `L` as the new columns (a pass with 3 columns costs what 2
+        // single solves do, with 12 what 3–4 do: timed with a temporary probe in the warm load
+        // steps of the hex 10⁴ box of `granet bench warm`).
         let ones = vec![1.0; n];
         let rx = problem.r_mul(&ones);
         let wrx: Vec<f64> = rx.iter().zip(weights).map(|(a, w)| a * w).collect();

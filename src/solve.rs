@@ -87,10 +87,15 @@ pub(crate) fn inf_norm(v: &[f64]) -> f64 {
 /// (seen: a perfect lattice with uniform δ, rotated, off by 8e-4 of the wall scale at every
 /// tolerance); `Rᵀλ̃` does not grow along a self-stress.
 pub(crate) fn stationarity_scale(problem: &Problem, kt: &[f64], lambda: &[f64]) -> f64 {
+    data_scale(problem, kt).max(inf_norm(&problem.rt_mul(lambda)))
+}
+
+/// [`stationarity_scale`] without its multiplier term, `max(1, |Rᵀκθ̃|_∞, |Rᵀδ̃|_∞)`: a lower
+/// bound of it for any λ̃ (the exact mode's multiplier refines against it before λ̃ is known).
+pub(crate) fn data_scale(problem: &Problem, kt: &[f64]) -> f64 {
     1.0f64
         .max(inf_norm(&problem.rt_mul(kt)))
         .max(inf_norm(&problem.rt_mul(&problem.delta_scaled)))
-        .max(inf_norm(&problem.rt_mul(lambda)))
 }
 
 /// Computes the KKT residuals of `(θ̃, λ̃)`.
