@@ -50,6 +50,9 @@
 //! # Warm starts
 //! [`solve`] and [`polish`] start from any `(z, λ)`: the previous load step's answer (the
 //! pipeline extrapolates `z` to the new fraction of the motion) or an interior-point solution.
+//! When [`solve`]'s crossover from the start fails, its interior point starts near that start,
+//! on the central path's level 1e-8 ([`crate::ipm::Iterate::near`]), before the default
+//! start.
 
 use serde::{Deserialize, Serialize};
 
@@ -131,6 +134,17 @@ const INTERIOR_GAPS: [f64; 2] = [1e-14, 1e-16];
 /// [`INTERIOR_GAPS`]: below it they stop at their rounding floor (1e-12 to 1e-11 at
 /// N = 10³ to 10⁴) while the gap still falls.
 const INTERIOR_RESIDUAL: f64 = 1e-10;
+
+/// When the crossover from a given start fails, the interior point starts near that start on
+/// the central path's level `μ` = this ([`crate::ipm::Iterate::near`]) before it starts from
+/// its default point. Measured with `python benches/exact_sweep.py --sizes 64,100 --steps 4`
+/// (the warm steps' factorizations, eight or nine of the 138 steps failing their crossover):
+/// 1,321 from the default point alone; from near the start at `μ` = 1e-6, 1e-8 and 1e-10:
+/// 1,041, 974 and 934, every step verified; at 1e-12 six steps stalled in the interior point
+/// (gap 3e-14 to 5e-10, "rounding") and did not verify: too near the boundary. On the
+/// failing step of the 64 × 64 box with seed 2 and jitter 0.02 at 15/32 of the motion
+/// (`steps = 32`), 53 interior-point iterations against 92.
+const WARM_INTERIOR_MU: f64 = 1e-8;
 
 /// `σ/κ` of the multiplier iterations on a rank-deficient support
 /// (`constrained_on_support`).
@@ -412,9 +426,10 @@ fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usi
 /// Cold, the interior-point method on the normal equations ([`crate::ipm`]) runs to a gap of
 /// 1e-14 (residuals 1e-10) and the crossover tries its support; if that does not verify, the
 /// interior point is resumed to 1e-16 and the crossover tried again, and last the augmented
-/// Lagrangian method starts from it. Warm, the crossover starts from `start`, and the cold
-/// route follows if it does not verify (`polish` adds the augmented Lagrangian method from the
-/// start, for clarabel's point).
+/// Lagrangian method starts from it. Warm, the crossover starts from `start`; if it does not
+/// verify, the same interior route runs from near `start` (`WARM_INTERIOR_MU`), then from the
+/// default point (`polish` adds the augmented Lagrangian method from the start, for clarabel's
+/// point).
 ///
 /// # Examples
 /// ```
@@ -452,13 +467,15 @@ pub fn solve_with_factorizer(
 ) -> Exact {
     let before = factorizer.count;
     let mut notes = Vec::new();
-    // From a given start, the crossover only, then the cold route. The augmented Lagrangian
+    // From a given start, the crossover only, then the interior route. The augmented Lagrangian
     // method from the start, which ran between the two before, never verified: over the boxes
     // of `python benches/exact_sweep.py --sizes 16,24,32,48` and `64,100`, each in four load
     // steps (`[effects] steps = 4`), it ran 8 times, each time 60 Newton steps (41–52
     // factorizations) without verifying (traced with a temporary probe); on the hex box of
     // `granet bench warm --sizes 100000` it failed in every warm step, which spent 31–75 s
-    // before the cold route (the step's seconds less the cold solve's).
+    // before the cold route (the step's seconds less the cold solve's). The interior point's
+    // starts: near the given one when its crossover failed, then the default.
+    let mut starts = Vec::new();
     if let Some(start) = start {
         if !start.fits(problem) {
             notes.push(format!(
@@ -473,33 +490,31 @@ pub fn solve_with_factorizer(
             return answer;
         } else {
             notes.push("from the start: the crossover did not verify".into());
+            let near = crate::ipm::Iterate::near(problem, start.z, start.lambda, WARM_INTERIOR_MU);
+            starts.push((near, "from near the start: "));
         }
     }
-    let mut point = crate::ipm::Iterate::start(problem);
+    starts.push((crate::ipm::Iterate::start(problem), ""));
     let mut interior = 0;
-    for gap in INTERIOR_GAPS {
-        let run =
-            crate::ipm::solve_to(problem, &mut point, gap, INTERIOR_RESIDUAL, 300, factorizer);
-        interior += run.iterations as usize;
-        // A stalled run left its iterate nearest the targets in `point`; its last one, with the
-        // smaller gap, can separate the rows better and is tried next. On the hex box of
-        // `granet bench warm --sizes 100000` at half its motion the 1e-14 stage stalls at
-        // iteration 174 with its nearest iterate at 162; from 162 no support and no start of
-        // the multiplier search verifies, from 174 the second start does (each iterate dumped
-        // by a temporary probe and the crossover run from it; docs/accuracy.md).
-        let last = run.last.as_ref().map(|l| (&l.z, &l.lambda));
-        for (z, lambda) in std::iter::once((&point.z, &point.lambda)).chain(last) {
-            let from = Start { z, lambda };
-            if let Some(answer) = crossover_answer(problem, from, Origin::InteriorPoint, factorizer)
-            {
-                return finish(answer, interior, factorizer.count - before, &notes);
+    let mut last = None;
+    for (mut point, label) in starts {
+        let before_notes = notes.len();
+        if let Some(answer) =
+            interior_route(problem, &mut point, factorizer, &mut interior, &mut notes)
+        {
+            return finish(answer, interior, factorizer.count - before, &notes);
+        }
+        if !label.is_empty() {
+            if notes.len() == before_notes {
+                notes.push("the crossover did not verify".into());
+            }
+            for note in &mut notes[before_notes..] {
+                note.insert_str(0, label);
             }
         }
-        if !run.converged {
-            notes.push(format!("interior point: {}", run.detail));
-            break;
-        }
+        last = Some(point);
     }
+    let point = last.expect("the default start is always tried");
     let from = Start {
         z: &point.z,
         lambda: &point.lambda,
@@ -512,6 +527,42 @@ pub fn solve_with_factorizer(
         ));
     }
     finish(answer, interior, factorizer.count - before, &notes)
+}
+
+/// The interior point from `point` to each of [`INTERIOR_GAPS`] in turn (counting its
+/// iterations in `interior`), and the crossover from its iterate (and from its last one when
+/// the run stalled) after each: the first verified answer. A run that stalls ends the route
+/// with a note; `point` is left at the iterate nearest the targets.
+fn interior_route(
+    problem: &Problem,
+    point: &mut crate::ipm::Iterate,
+    factorizer: &mut Factorizer,
+    interior: &mut usize,
+    notes: &mut Vec<String>,
+) -> Option<Exact> {
+    for gap in INTERIOR_GAPS {
+        let run = crate::ipm::solve_to(problem, point, gap, INTERIOR_RESIDUAL, 300, factorizer);
+        *interior += run.iterations as usize;
+        // A stalled run left its iterate nearest the targets in `point`; its last one, with the
+        // smaller gap, can separate the rows better and is tried next. On the hex box of
+        // `granet bench warm --sizes 100000` at half its motion the 1e-14 stage stalls at
+        // iteration 174 with its nearest iterate at 162; from 162 no support and no start of
+        // the multiplier search verifies, from 174 the second start does (each iterate dumped
+        // by a temporary probe and the crossover run from it; docs/accuracy.md).
+        let last = run.last.as_ref().map(|l| (&l.z, &l.lambda));
+        for (z, lambda) in std::iter::once((&point.z, &point.lambda)).chain(last) {
+            let from = Start { z, lambda };
+            if let Some(answer) = crossover_answer(problem, from, Origin::InteriorPoint, factorizer)
+            {
+                return Some(answer);
+            }
+        }
+        if !run.converged {
+            notes.push(format!("interior point: {}", run.detail));
+            break;
+        }
+    }
+    None
 }
 
 /// From a point near the solution (an interior-point solution, the previous load step): the

@@ -79,6 +79,35 @@ impl Iterate {
             lambda: vec![1.0; problem.rows.len()],
         }
     }
+
+    /// A start on the central path's level `mu` near a given `(z, λ)` (a load step's start
+    /// whose crossover failed): `z` as given and, on each row, the larger of `max(θ_r, 0)` and
+    /// `max(λ_r, 0)` kept (at least `√mu`) and the other set to `mu` over it, so that every
+    /// `s_r λ_r = mu`. The residuals `s - θ` and of stationarity are then of the order of
+    /// `√mu`.
+    pub fn near(problem: &Problem, z: &[f64], lambda: &[f64], mu: f64) -> Self {
+        let floor = mu.sqrt();
+        let (s, lambda) = problem
+            .theta(z)
+            .iter()
+            .zip(lambda)
+            .map(|(&t, &l)| {
+                let (t, l) = (t.max(0.0), l.max(0.0));
+                if t >= l {
+                    let s = t.max(floor);
+                    (s, mu / s)
+                } else {
+                    let l = l.max(floor);
+                    (mu / l, l)
+                }
+            })
+            .unzip();
+        Iterate {
+            z: z.to_vec(),
+            s,
+            lambda,
+        }
+    }
 }
 
 /// How the interior-point method ended.
@@ -463,6 +492,39 @@ mod tests {
         );
         assert!(out.converged, "{}", out.detail);
         out.iterations
+    }
+
+    /// A start near a given point lies on the central path's level `mu` (every `s_r λ_r = mu`,
+    /// both positive) and keeps, on each row, the larger of the point's `θ_r` and `λ_r` (at
+    /// least `√mu`): from the converged interior point of the default scene, the slacks and
+    /// multipliers above `√mu` come back as they were; from the same `z` with every `λ = 0`
+    /// (no row held) every slack is `max(θ, √mu)`.
+    #[test]
+    fn a_start_near_a_point_is_centred_and_keeps_the_larger_of_each_pair() {
+        let scene = crate::Scene::default_scene();
+        let built = crate::Built::new(&scene).expect("the default scene");
+        let problem = built.assemble(&scene);
+        let mut point = Iterate::start(&problem);
+        let out = solve(&problem, &mut point, 1e-10, 200, &mut Factorizer::new(&problem));
+        assert!(out.converged, "{}", out.detail);
+        let mu = 1e-8;
+        let theta = problem.theta(&point.z);
+        let near = Iterate::near(&problem, &point.z, &point.lambda, mu);
+        assert_eq!(near.z, point.z);
+        let mut kept = 0;
+        for r in 0..theta.len() {
+            let (s, l) = (near.s[r], near.lambda[r]);
+            assert!(s > 0.0 && l > 0.0, "row {r}: s {s:e}, λ {l:e}");
+            assert!((s * l - mu).abs() <= 1e-12 * mu, "row {r}: s λ = {:e}", s * l);
+            let larger = theta[r].max(point.lambda[r]).max(mu.sqrt());
+            assert_eq!(s.max(l), larger, "row {r}");
+            kept += usize::from(larger > mu.sqrt());
+        }
+        assert!(kept > theta.len() / 2, "{kept} of {} rows", theta.len());
+        let open = Iterate::near(&problem, &point.z, &vec![0.0; theta.len()], mu);
+        for r in 0..theta.len() {
+            assert_eq!(open.s[r], theta[r].max(mu.sqrt()), "row {r}");
+        }
     }
 
     /// The centring target's floor. On the default scene with `d = 1` the gap fell from

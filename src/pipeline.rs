@@ -463,7 +463,8 @@ fn exact_fallback(
 
 /// The wall motion in `steps` equal increments, each solve started from the previous answer
 /// (exact mode: the crossover from its extrapolation, the symbolic factorization shared by
-/// every step, then the cold route within the same call, and only then clarabel's fallback;
+/// every step, then the interior route within the same call, from near that start and then
+/// cold, and only then clarabel's fallback;
 /// clarabel and the interior point have no warm start and solve each step cold). Returns the
 /// last step's solution, the sub-stage seconds summed over the steps, and one record per step.
 fn solve_in_steps(

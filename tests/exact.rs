@@ -295,3 +295,79 @@ fn a_rank_deficient_support_is_solved_with_the_displacements_free() {
     let certificate = &outcome.report.solver.as_ref().unwrap().certificate;
     assert_eq!(certificate.method.as_deref(), Some("crossover"));
 }
+
+/// The sweep box of `python benches/exact_sweep.py` with side 64, seed 2 and jitter 0.02
+/// (its scene text, one load step).
+const SWEEP_BOX_64_2: &str = r#"
+[packing]
+generator = { kind = "hex", nx = 64, ny = 64, radius = 0.5, jitter = 0.02, seed = 2, polydispersity = 0.0 }
+[contacts]
+rule = "delaunay"
+[[groups]]
+name = "bottom"
+side = "bottom"
+[[groups]]
+name = "top"
+side = "top"
+translate = [0.05, 0.05]
+[[groups]]
+name = "left"
+side = "left"
+translate = [0.025, 0.025]
+[[groups]]
+name = "right"
+side = "right"
+translate = [0.025, 0.025]
+[model]
+d = 1.0e4
+delta = { uniform = [0.5, 1.0], seed = 1 }
+[solve]
+exact = true
+tolerance = 1e-10
+"#;
+
+/// A start whose crossover fails: the interior point then starts near it
+/// (`ipm::Iterate::near`) before its default point. The answer at 14/32 of the sweep box's
+/// motion, extrapolated to 15/32: the crossover from it fails there (a few rows with
+/// multipliers of 1e-7 to 1e-3 that open or shut together, docs/accuracy.md, thirteenth
+/// session); from near it the interior point verifies in fewer iterations than from its
+/// default point (59 against 92 when this came; 128 factorizations against 120, the failed
+/// crossover's counted in the first).
+#[test]
+fn a_start_whose_crossover_fails_starts_the_interior_point_near_it() {
+    let scene = granet::Scene::from_toml_str(SWEEP_BOX_64_2).unwrap();
+    let built = granet::Built::new(&scene).unwrap();
+    let problem = built.assemble(&scene);
+    let before = problem.with_motion_fraction(14.0 / 32.0);
+    let step = problem.with_motion_fraction(15.0 / 32.0);
+    let previous = granet::exact::solve(&before, None);
+    assert!(previous.certificate.verified, "{:?}", previous.certificate);
+    let z: Vec<f64> = previous.z.iter().map(|v| v * 15.0 / 14.0).collect();
+    let start = granet::exact::Start {
+        z: &z,
+        lambda: &previous.lambda,
+    };
+    let warm = granet::exact::solve(&step, Some(start));
+    let cold = granet::exact::solve(&step, None);
+    for (label, answer) in [("warm", &warm), ("cold", &cold)] {
+        assert!(
+            answer.certificate.verified,
+            "{label}: {:?}",
+            answer.certificate
+        );
+    }
+    let detail = &warm.certificate.detail;
+    assert!(
+        detail.starts_with("verified; from the start: the crossover did not verify"),
+        "{detail}"
+    );
+    assert!(
+        warm.certificate.interior_point_iterations < cold.certificate.interior_point_iterations,
+        "near the start {}, default {}",
+        warm.certificate.interior_point_iterations,
+        cold.certificate.interior_point_iterations
+    );
+    let scale = cold.z.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    let dz = max_diff(&warm.z, &cold.z) / scale;
+    assert!(dz <= 1e-9, "{dz:e}");
+}
