@@ -51,7 +51,7 @@
 //! [`solve`] and [`polish`] start from any `(z, λ)`: the previous load step's answer (the
 //! pipeline extrapolates `z` to the new fraction of the motion) or an interior-point solution.
 //! When [`solve`]'s crossover from the start fails, its interior point starts near that start,
-//! on the central path's level 1e-8 ([`crate::ipm::Iterate::near`]), before the default
+//! on the central path's level 1e-7 ([`crate::ipm::Iterate::near`]), before the default
 //! start.
 
 use serde::{Deserialize, Serialize};
@@ -137,14 +137,23 @@ const INTERIOR_RESIDUAL: f64 = 1e-10;
 
 /// When the crossover from a given start fails, the interior point starts near that start on
 /// the central path's level `μ` = this ([`crate::ipm::Iterate::near`]) before it starts from
-/// its default point. Measured with `python benches/exact_sweep.py --sizes 64,100 --steps 4`
-/// (the warm steps' factorizations, eight or nine of the 138 steps failing their crossover):
-/// 1,321 from the default point alone; from near the start at `μ` = 1e-6, 1e-8 and 1e-10:
-/// 1,041, 974 and 934, every step verified; at 1e-12 six steps stalled in the interior point
-/// (gap 3e-14 to 5e-10, "rounding") and did not verify: too near the boundary. On the
-/// failing step of the 64 × 64 box with seed 2 and jitter 0.02 at 15/32 of the motion
-/// (`steps = 32`), 53 interior-point iterations against 92.
-const WARM_INTERIOR_MU: f64 = 1e-8;
+/// its default point. Measured on the warm load steps whose crossover fails (eight or nine of
+/// the 138 steps of `python benches/exact_sweep.py --sizes 64,100 --steps 4`, two of the three
+/// of the hex box of `granet bench warm --sizes 100000` with `steps = 4`), their
+/// factorizations summed:
+/// - from the default point alone: 1,321 on the sweep, 194 and 244 on the hex 10⁵ box;
+/// - from near the start, the projected multiplier search run at most once a crossover
+///   (`crossover_from`): `μ` = 1e-6 987 and 146, 139; 1e-7 899 and 103, 131; 1e-8 919 (and,
+///   with that search run in every round, 107, 367: the interior point from near the start
+///   stalled at its rounding and its crossover failed, so the default point followed);
+/// - without that rule, `μ` = 1e-6, 1e-8, 1e-10 974 to 1,041 on the sweep, every step
+///   verified; 1e-12 left six steps unverified (the interior point, with no default point
+///   after it then, stalled at gaps of 3e-14 to 5e-10: too near the boundary).
+///
+/// At 10⁵ every interior point stops at its rounding (dual residual 7e-10 to 5e-9) with the
+/// gap near 1e-14; from near the start at 1e-7 it took 80 and 78 iterations against 156 from
+/// the default point in the cold first step.
+const WARM_INTERIOR_MU: f64 = 1e-7;
 
 /// `σ/κ` of the multiplier iterations on a rank-deficient support
 /// (`constrained_on_support`).
@@ -627,6 +636,7 @@ fn crossover(
     let mut last: Option<Vec<bool>> = None;
     let mut rounds = 0;
     let mut nearest: Vec<WrongMultiplier> = Vec::new();
+    let mut projected = true;
     for ratio in SUPPORT_RATIOS {
         let support: Vec<bool> = (0..m)
             .map(|r| start.lambda[r] > 0.0 && start.lambda[r] >= ratio * theta0[r])
@@ -646,6 +656,7 @@ fn crossover(
             factorizer,
             &mut rounds,
             &mut nearest,
+            &mut projected,
         ) {
             return Some((z, lambda, rounds));
         }
@@ -663,6 +674,7 @@ fn crossover(
             w.negative,
             factorizer,
             &mut rounds,
+            true,
         ) {
             return Some((z, lambda, rounds));
         }
@@ -685,7 +697,8 @@ struct WrongMultiplier {
 /// The rounds of [`crossover`] from one support guess: `(z, λ)` when a round verifies; each
 /// round (one numeric factorization) is counted in `rounds`. From the interior point, a round
 /// that only lacks a non-negative multiplier joins `nearest` (the [`MULTIPLIER_STARTS`] of
-/// smallest dual residual, in that order).
+/// smallest dual residual, in that order). From a given start the multiplier search runs in
+/// the round; `projected` says whether its projected search may still run (see below).
 #[allow(clippy::too_many_arguments)]
 fn crossover_from(
     problem: &Problem,
@@ -696,6 +709,7 @@ fn crossover_from(
     factorizer: &mut Factorizer,
     rounds: &mut usize,
     nearest: &mut Vec<WrongMultiplier>,
+    projected: &mut bool,
 ) -> Option<(Vec<f64>, Vec<f64>)> {
     let m = problem.rows.len();
     for _ in 0..CROSSOVER_ROUNDS {
@@ -720,7 +734,15 @@ fn crossover_from(
         // λ >= 0 on a subset of B that satisfies stationarity certifies z. From a given start
         // whose θ_B = 0 holds to the tolerance, look for one with z fixed first; dropping the
         // rows from B instead can make them come out violated and re-enter (a cycle). Else
-        // keep the round for a search once no support verifies ([`Origin`]).
+        // keep the round for a search once no support verifies ([`Origin`]). The projected
+        // search runs once a crossover: where it fails no multiplier exists on any subset of
+        // B, `z` must move (docs/accuracy.md, twelfth session), and the later rounds' supports
+        // differ from it in a few rows; each search costs up to 30 factorizations
+        // (`MULTIPLIER_ROUNDS`), and the failed crossover of a warm step spent 41, four of
+        // them failing in turn, before the interior point (traced: the 64 × 64 sweep box, seed
+        // 2, jitter 0.02, at 15/32 of its motion). Measured with `python
+        // benches/exact_sweep.py --sizes 64,100 --steps 4`: warm steps 868 factorizations
+        // against 974, every step verified; `--steps 4` unchanged (291).
         if violated.is_empty() && primal <= NEAR_PRIMAL * VERIFY_TOLERANCE {
             if origin == Origin::Given && primal <= VERIFY_TOLERANCE {
                 let fixed = (&z[..], &theta[..]);
@@ -732,9 +754,11 @@ fn crossover_from(
                     negative.clone(),
                     factorizer,
                     rounds,
+                    *projected,
                 ) {
                     return Some(answer);
                 }
+                *projected = false;
             } else {
                 let at = nearest.partition_point(|w| w.dual <= dual);
                 if at < MULTIPLIER_STARTS {
@@ -823,8 +847,9 @@ fn multiplier(
 
 /// With `theta` fixed (it satisfies `θ_B = 0` to [`NEAR_PRIMAL`] times the tolerance and
 /// violates no row), a non-negative multiplier on a subset of `B` that satisfies
-/// stationarity: [`dropped_multiplier`], then [`projected_multiplier`]. Returns `(z, λ)` once
-/// verified.
+/// stationarity: [`dropped_multiplier`], then, when `projected`, [`projected_multiplier`].
+/// Returns `(z, λ)` once verified.
+#[allow(clippy::too_many_arguments)]
 fn multiplier_rounds(
     problem: &Problem,
     start: Start<'_>,
@@ -833,9 +858,13 @@ fn multiplier_rounds(
     negative: Vec<usize>,
     factorizer: &mut Factorizer,
     rounds: &mut usize,
+    projected: bool,
 ) -> Option<(Vec<f64>, Vec<f64>)> {
-    dropped_multiplier(problem, start, fixed, support, negative, factorizer, rounds)
-        .or_else(|| projected_multiplier(problem, start, fixed, support, factorizer, rounds))
+    dropped_multiplier(problem, start, fixed, support, negative, factorizer, rounds).or_else(|| {
+        projected
+            .then(|| projected_multiplier(problem, start, fixed, support, factorizer, rounds))
+            .flatten()
+    })
 }
 
 /// The rows with negative multipliers leave the multiplier's support `D ⊆ B` for good, and the

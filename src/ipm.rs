@@ -505,25 +505,35 @@ mod tests {
         let built = crate::Built::new(&scene).expect("the default scene");
         let problem = built.assemble(&scene);
         let mut point = Iterate::start(&problem);
-        let out = solve(&problem, &mut point, 1e-10, 200, &mut Factorizer::new(&problem));
+        let out = solve(
+            &problem,
+            &mut point,
+            1e-10,
+            200,
+            &mut Factorizer::new(&problem),
+        );
         assert!(out.converged, "{}", out.detail);
         let mu = 1e-8;
         let theta = problem.theta(&point.z);
         let near = Iterate::near(&problem, &point.z, &point.lambda, mu);
         assert_eq!(near.z, point.z);
         let mut kept = 0;
-        for r in 0..theta.len() {
+        for (r, &t) in theta.iter().enumerate() {
             let (s, l) = (near.s[r], near.lambda[r]);
             assert!(s > 0.0 && l > 0.0, "row {r}: s {s:e}, λ {l:e}");
-            assert!((s * l - mu).abs() <= 1e-12 * mu, "row {r}: s λ = {:e}", s * l);
-            let larger = theta[r].max(point.lambda[r]).max(mu.sqrt());
+            assert!(
+                (s * l - mu).abs() <= 1e-12 * mu,
+                "row {r}: s λ = {:e}",
+                s * l
+            );
+            let larger = t.max(point.lambda[r]).max(mu.sqrt());
             assert_eq!(s.max(l), larger, "row {r}");
             kept += usize::from(larger > mu.sqrt());
         }
         assert!(kept > theta.len() / 2, "{kept} of {} rows", theta.len());
         let open = Iterate::near(&problem, &point.z, &vec![0.0; theta.len()], mu);
-        for r in 0..theta.len() {
-            assert_eq!(open.s[r], theta[r].max(mu.sqrt()), "row {r}");
+        for (r, &t) in theta.iter().enumerate() {
+            assert_eq!(open.s[r], t.max(mu.sqrt()), "row {r}");
         }
     }
 

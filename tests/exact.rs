@@ -331,7 +331,7 @@ tolerance = 1e-10
 /// motion, extrapolated to 15/32: the crossover from it fails there (a few rows with
 /// multipliers of 1e-7 to 1e-3 that open or shut together, docs/accuracy.md, thirteenth
 /// session); from near it the interior point verifies in fewer iterations than from its
-/// default point (59 against 92 when this came; 128 factorizations against 120, the failed
+/// default point (61 against 92 when this came; 106 factorizations against 120, the failed
 /// crossover's counted in the first).
 #[test]
 fn a_start_whose_crossover_fails_starts_the_interior_point_near_it() {
