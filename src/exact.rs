@@ -734,15 +734,17 @@ fn crossover_from(
         // λ >= 0 on a subset of B that satisfies stationarity certifies z. From a given start
         // whose θ_B = 0 holds to the tolerance, look for one with z fixed first; dropping the
         // rows from B instead can make them come out violated and re-enter (a cycle). Else
-        // keep the round for a search once no support verifies ([`Origin`]). The projected
-        // search runs once a crossover: where it fails no multiplier exists on any subset of
-        // B, `z` must move (docs/accuracy.md, twelfth session), and the later rounds' supports
-        // differ from it in a few rows; each search costs up to 30 factorizations
-        // (`MULTIPLIER_ROUNDS`), and the failed crossover of a warm step spent 41, four of
-        // them failing in turn, before the interior point (traced: the 64 × 64 sweep box, seed
-        // 2, jitter 0.02, at 15/32 of its motion). Measured with `python
-        // benches/exact_sweep.py --sizes 64,100 --steps 4`: warm steps 868 factorizations
-        // against 974, every step verified; `--steps 4` unchanged (291).
+        // keep the round for a search once no support verifies ([`Origin`]). From a given
+        // start the projected search runs once a crossover: where it failed in the traced
+        // warm steps, no multiplier existed on a subset of B and `z` had to move
+        // (docs/accuracy.md, twelfth session), and the later rounds' supports differ from it
+        // in a few rows. Each search costs up to 30 factorizations (`MULTIPLIER_ROUNDS`): the
+        // failed crossover of one warm step spent 41, four searches failing in turn, before
+        // the interior point (traced: the 64 × 64 sweep box, seed 2, jitter 0.02, at 15/32 of
+        // its motion). Measured with `python benches/exact_sweep.py --sizes 64,100 --steps 4`
+        // and the interior point from near the start at 1e-8: warm steps 919 factorizations
+        // against 974, every step verified (868 with the rule also in the interior point's
+        // crossovers, whose rounds have each a `z` of their own: not kept).
         if violated.is_empty() && primal <= NEAR_PRIMAL * VERIFY_TOLERANCE {
             if origin == Origin::Given && primal <= VERIFY_TOLERANCE {
                 let fixed = (&z[..], &theta[..]);
