@@ -478,20 +478,25 @@ mod tests {
         (primal / floor).max(dual / floor).max(gap / gap_target)
     }
 
-    /// Iterations of the interior point to 1e-10 on `scene`.
-    fn iterations_to_converge(scene: &crate::Scene) -> u32 {
-        let built = crate::Built::new(scene).expect("a valid box");
-        let problem = built.assemble(scene);
-        let mut point = Iterate::start(&problem);
+    /// The interior point to 1e-10 on `problem` from the default start: the converged iterate
+    /// and its iterations.
+    fn converge(problem: &Problem) -> (Iterate, u32) {
+        let mut point = Iterate::start(problem);
         let out = solve(
-            &problem,
+            problem,
             &mut point,
             1e-10,
             200,
-            &mut Factorizer::new(&problem),
+            &mut Factorizer::new(problem),
         );
         assert!(out.converged, "{}", out.detail);
-        out.iterations
+        (point, out.iterations)
+    }
+
+    /// Iterations of the interior point to 1e-10 on `scene`.
+    fn iterations_to_converge(scene: &crate::Scene) -> u32 {
+        let built = crate::Built::new(scene).expect("a valid box");
+        converge(&built.assemble(scene)).1
     }
 
     /// A start near a given point lies on the central path's level `mu` (every `s_r λ_r = mu`,
@@ -504,15 +509,7 @@ mod tests {
         let scene = crate::Scene::default_scene();
         let built = crate::Built::new(&scene).expect("the default scene");
         let problem = built.assemble(&scene);
-        let mut point = Iterate::start(&problem);
-        let out = solve(
-            &problem,
-            &mut point,
-            1e-10,
-            200,
-            &mut Factorizer::new(&problem),
-        );
-        assert!(out.converged, "{}", out.detail);
+        let (point, _) = converge(&problem);
         let mu = 1e-8;
         let theta = problem.theta(&point.z);
         let near = Iterate::near(&problem, &point.z, &point.lambda, mu);

@@ -296,36 +296,6 @@ fn a_rank_deficient_support_is_solved_with_the_displacements_free() {
     assert_eq!(certificate.method.as_deref(), Some("crossover"));
 }
 
-/// The sweep box of `python benches/exact_sweep.py` with side 64, seed 2 and jitter 0.02
-/// (its scene text, one load step).
-const SWEEP_BOX_64_2: &str = r#"
-[packing]
-generator = { kind = "hex", nx = 64, ny = 64, radius = 0.5, jitter = 0.02, seed = 2, polydispersity = 0.0 }
-[contacts]
-rule = "delaunay"
-[[groups]]
-name = "bottom"
-side = "bottom"
-[[groups]]
-name = "top"
-side = "top"
-translate = [0.05, 0.05]
-[[groups]]
-name = "left"
-side = "left"
-translate = [0.025, 0.025]
-[[groups]]
-name = "right"
-side = "right"
-translate = [0.025, 0.025]
-[model]
-d = 1.0e4
-delta = { uniform = [0.5, 1.0], seed = 1 }
-[solve]
-exact = true
-tolerance = 1e-10
-"#;
-
 /// A start whose crossover fails: the interior point then starts near it
 /// (`ipm::Iterate::near`) before its default point. The answer at 14/32 of the sweep box's
 /// motion, extrapolated to 15/32: the crossover from it fails there (a few rows with
@@ -335,7 +305,9 @@ tolerance = 1e-10
 /// crossover's counted in the first).
 #[test]
 fn a_start_whose_crossover_fails_starts_the_interior_point_near_it() {
-    let scene = granet::Scene::from_toml_str(SWEEP_BOX_64_2).unwrap();
+    // The box of `python benches/exact_sweep.py` with side 64, seed 2, jitter 0.02.
+    let mut scene = granet::Scene::shear_box(64, 2, 0.02, 0.0);
+    scene.solve.exact = true;
     let built = granet::Built::new(&scene).unwrap();
     let problem = built.assemble(&scene);
     let before = problem.with_motion_fraction(14.0 / 32.0);
