@@ -113,6 +113,17 @@ const UPDATED_ROWS: usize = 16;
 /// Rounds of the crossover from one support guess.
 const CROSSOVER_ROUNDS: usize = 4;
 
+/// From a given start, a crossover round whose `z` violates a row by more than this (relative,
+/// `Check::primal`) ends its support guess: dropping many rows at once freed mechanisms and
+/// the support solve ran off, and the rounds after it trade thousands of rows. Traced on the
+/// hex box of `granet bench warm --sizes 100000` in four load steps: rounds of the failing
+/// third and fourth steps at 3.6e-2 to 6.0 with 1,443 to 5,802 rows violated, each followed by
+/// one or two more such rounds, while the rounds of the traced warm steps that verify stayed
+/// below 1e-11 (those of the failing step of `crossover_from`'s 64 × 64 box below 1e-7).
+/// Measured with `python benches/exact_sweep.py --sizes 64,100 --steps 4`: warm steps 882
+/// factorizations against 899, every step verified; `--steps 4` unchanged (294).
+const RUN_OFF: f64 = 1e-4;
+
 /// The duality gaps the interior point is run to before each crossover attempt (the second
 /// resumes the first when no support verifies; the gap, not the residuals, separates the
 /// active rows from the open ones). Measured with `python benches/exact_sweep.py --each`
@@ -728,6 +739,9 @@ fn crossover_from(
             .filter(|&r| !support[r] && theta[r] < -VERIFY_TOLERANCE)
             .collect();
         if negative.is_empty() && violated.is_empty() {
+            return None;
+        }
+        if origin == Origin::Given && primal > RUN_OFF {
             return None;
         }
         // This z satisfies θ_B = 0 and violates no row: only the multiplier is wrong, and any
