@@ -518,19 +518,12 @@ pub fn solve_with_factorizer(
     let mut interior = 0;
     let mut last = None;
     for (mut point, label) in starts {
-        let before_notes = notes.len();
-        if let Some(answer) =
-            interior_route(problem, &mut point, factorizer, &mut interior, &mut notes)
-        {
-            return finish(answer, interior, factorizer.count - before, &notes);
-        }
-        if !label.is_empty() {
-            if notes.len() == before_notes {
-                notes.push("the crossover did not verify".into());
-            }
-            for note in &mut notes[before_notes..] {
-                note.insert_str(0, label);
-            }
+        match interior_route(problem, &mut point, factorizer, &mut interior) {
+            Ok(answer) => return finish(answer, interior, factorizer.count - before, &notes),
+            // The default route's failure is told with the augmented Lagrangian method's.
+            Err(None) if label.is_empty() => {}
+            Err(None) => notes.push(format!("{label}the crossover did not verify")),
+            Err(Some(stall)) => notes.push(format!("{label}interior point: {stall}")),
         }
         last = Some(point);
     }
@@ -551,15 +544,15 @@ pub fn solve_with_factorizer(
 
 /// The interior point from `point` to each of [`INTERIOR_GAPS`] in turn (counting its
 /// iterations in `interior`), and the crossover from its iterate (and from its last one when
-/// the run stalled) after each: the first verified answer. A run that stalls ends the route
-/// with a note; `point` is left at the iterate nearest the targets.
+/// the run stalled) after each: the first verified answer, else why the interior point
+/// stopped when it did not converge (a stalled run ends the route). `point` is left at the
+/// iterate nearest the targets.
 fn interior_route(
     problem: &Problem,
     point: &mut crate::ipm::Iterate,
     factorizer: &mut Factorizer,
     interior: &mut usize,
-    notes: &mut Vec<String>,
-) -> Option<Exact> {
+) -> Result<Exact, Option<String>> {
     for gap in INTERIOR_GAPS {
         let run = crate::ipm::solve_to(problem, point, gap, INTERIOR_RESIDUAL, 300, factorizer);
         *interior += run.iterations as usize;
@@ -574,15 +567,14 @@ fn interior_route(
             let from = Start { z, lambda };
             if let Some(answer) = crossover_answer(problem, from, Origin::InteriorPoint, factorizer)
             {
-                return Some(answer);
+                return Ok(answer);
             }
         }
         if !run.converged {
-            notes.push(format!("interior point: {}", run.detail));
-            break;
+            return Err(Some(run.detail));
         }
     }
-    None
+    Err(None)
 }
 
 /// From a point near the solution (an interior-point solution, the previous load step): the
