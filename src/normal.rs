@@ -318,10 +318,7 @@ impl<'a> Updated<'a> {
         // in the same pass over `L` as the new columns (a pass with 3 columns costs what 2
         // single solves do, with 12 what 3–4 do: timed with a temporary probe in the warm load
         // steps of the hex 10⁴ box of `granet bench warm`).
-        let ones = vec![1.0; n];
-        let rx = problem.r_mul(&ones);
-        let wrx: Vec<f64> = rx.iter().zip(weights).map(|(a, w)| a * w).collect();
-        let probe_rhs = problem.rt_mul(&wrx);
+        let probe_rhs = problem.normal_mul(weights, &vec![1.0; n]);
         let mut pass: Vec<&[f64]> = units.iter().map(Vec::as_slice).collect();
         pass.push(&probe_rhs);
         pass.push(rhs);
@@ -718,11 +715,7 @@ pub fn preconditioned_cg(
 ) -> Option<Vec<f64>> {
     let norm = crate::solve::inf_norm;
     let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-    let apply = |x: &[f64]| {
-        let rx = problem.r_mul(x);
-        let wrx: Vec<f64> = rx.iter().zip(weights).map(|(a, w)| a * w).collect();
-        problem.rt_mul(&wrx)
-    };
+    let apply = |x: &[f64]| problem.normal_mul(weights, x);
     let target = tolerance * norm(rhs);
     let mut x = llt.solve(rhs);
     let hx = apply(&x);
@@ -914,10 +907,8 @@ mod tests {
             .collect();
         let b: Vec<f64> = (0..p.unknowns()).map(|k| (k % 7) as f64 - 3.0).collect();
         let residual = |x: &[f64]| {
-            let rx = p.r_mul(x);
-            let wrx: Vec<f64> = rx.iter().zip(&weights).map(|(a, w)| a * w).collect();
-            let hx = p.rt_mul(&wrx);
-            hx.iter()
+            p.normal_mul(&weights, x)
+                .iter()
                 .zip(&b)
                 .fold(0.0f64, |m, (h, v)| m.max((h - v).abs()))
                 / crate::solve::inf_norm(&b)

@@ -263,6 +263,18 @@ impl Problem {
         out
     }
 
+    /// `Rᵀ W R x` for weights `W` per row: the product with the normal matrix that
+    /// [`crate::normal::NormalMatrix`] holds for the same weights.
+    pub fn normal_mul(&self, weights: &[f64], x: &[f64]) -> Vec<f64> {
+        let wrx: Vec<f64> = self
+            .r_mul(x)
+            .iter()
+            .zip(weights)
+            .map(|(a, w)| a * w)
+            .collect();
+        self.rt_mul(&wrx)
+    }
+
     /// The entries `(row, column, value)` of `R`.
     pub fn r_triplets(&self) -> Vec<(usize, usize, f64)> {
         let mut t = Vec::with_capacity(4 * self.rows.len());
