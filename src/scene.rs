@@ -357,7 +357,9 @@ pub enum Solver {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SolveSettings {
-    /// Clarabel's gap and feasibility tolerances (absolute and relative), in `[1e-14, 1e-1]`.
+    /// The gap and feasibility tolerances (absolute and relative) of a non-exact solve, granet's
+    /// interior point or clarabel, in `[1e-14, 1e-1]`; an exact solve that does not verify goes
+    /// on in clarabel at a hundredth of it.
     #[serde(default = "default_tolerance")]
     pub tolerance: f64,
     /// Identify the active set from the interior-point solution and verify a KKT certificate
@@ -367,7 +369,9 @@ pub struct SolveSettings {
     /// The form of the QP handed to clarabel.
     #[serde(default)]
     pub form: QpForm,
-    /// Clarabel's iteration cap.
+    /// The iteration cap of a non-exact solve's interior point (granet's, then clarabel's when
+    /// `auto` goes on there) and of clarabel after an exact solve that does not verify; the
+    /// exact mode's own interior point stops at 300 iterations a stage.
     #[serde(default = "default_max_iter")]
     pub max_iter: u32,
     /// The interior-point solver of a non-exact solve.
