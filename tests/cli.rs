@@ -216,3 +216,35 @@ fn bench_warm_reports_ratios_to_one_factor_and_solve() {
     assert_bad_input(&granet(&["bench", "warm", "--steps", "1"]), &["--steps"]);
     assert_bad_input(&granet(&["bench", "warm", "--sizes", "8"]), &["--sizes"]);
 }
+
+/// `granet bench accuracy --scenes`: only the scene kinds asked for, each with a row per
+/// tolerance of the methods asked for, compared with the scene's verified exact answer; an
+/// unknown kind is bad input.
+#[test]
+fn bench_accuracy_runs_the_scenes_asked_for() {
+    let out = granet(&[
+        "bench",
+        "accuracy",
+        "--sizes",
+        "64",
+        "--methods",
+        "ipm,exact",
+        "--scenes",
+        "disordered",
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    let table: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON table");
+    let rows = table["rows"].as_array().expect("rows");
+    let methods: Vec<&str> = rows.iter().map(|r| r["method"].as_str().unwrap()).collect();
+    assert_eq!(methods, ["exact", "ipm", "ipm", "ipm", "ipm", "ipm", "ipm"]);
+    for row in rows {
+        assert_eq!(row["scene"], "disordered", "{row}");
+        assert_eq!(row["reference"], "exact (verified)", "{row}");
+    }
+    assert_eq!(rows[0]["verified"], true);
+    assert_bad_input(
+        &granet(&["bench", "accuracy", "--scenes", "square"]),
+        &["--scenes", "square"],
+    );
+}

@@ -169,6 +169,9 @@ enum BenchCommand {
         /// Methods (comma-separated): clarabel, ipm, exact.
         #[arg(long, value_delimiter = ',', default_value = "clarabel,ipm,exact")]
         methods: Vec<String>,
+        /// Scenes (comma-separated): hex, disordered.
+        #[arg(long, value_delimiter = ',', default_value = "hex,disordered")]
+        scenes: Vec<String>,
         /// Also draw seconds against elongation error into this .svg file.
         #[arg(long)]
         plot: Option<PathBuf>,
@@ -201,7 +204,7 @@ enum BenchCommand {
 fn bench_accuracy(
     json: bool,
     sizes: &[usize],
-    methods: &[String],
+    (methods, scenes): (&[String], &[String]),
     plot: Option<&PathBuf>,
 ) -> Result<bool, Error> {
     for m in methods {
@@ -212,8 +215,16 @@ fn bench_accuracy(
             });
         }
     }
+    for k in scenes {
+        if !["hex", "disordered"].contains(&k.as_str()) {
+            return Err(Error::Field {
+                field: "--scenes".into(),
+                message: format!("unknown scene {k:?}: use hex or disordered"),
+            });
+        }
+    }
     check_sizes(sizes)?;
-    let table = bench::accuracy(sizes, methods)?;
+    let table = bench::accuracy(sizes, methods, scenes)?;
     if json {
         println!(
             "{}",
@@ -378,9 +389,10 @@ fn main() -> ExitCode {
                     json,
                     sizes,
                     methods,
+                    scenes,
                     plot,
                 },
-        } => bench_accuracy(*json, sizes, methods, plot.as_ref()),
+        } => bench_accuracy(*json, sizes, (methods, scenes), plot.as_ref()),
         Command::Bench {
             which: BenchCommand::Ordering { json, sizes },
         } => check_sizes(sizes)

@@ -204,8 +204,9 @@ fn row(
     }
 }
 
-/// Runs the table for `sizes`, printing progress to stderr.
-pub fn accuracy(sizes: &[usize], methods: &[String]) -> Result<Table, Error> {
+/// Runs the table for `sizes` and the scene kinds `scenes` (`hex`, `disordered`), printing
+/// progress to stderr.
+pub fn accuracy(sizes: &[usize], methods: &[String], scenes: &[String]) -> Result<Table, Error> {
     let started = Instant::now();
     let exe = std::env::current_exe().map_err(|e| Error::Io {
         path: "granet".into(),
@@ -218,7 +219,7 @@ pub fn accuracy(sizes: &[usize], methods: &[String]) -> Result<Table, Error> {
     })?;
     let mut rows = Vec::new();
     for &n in sizes {
-        for kind in ["hex", "disordered"] {
+        for kind in scenes.iter().map(String::as_str) {
             let base = shear_box(kind, n);
             let tag = |m: &str, t: Option<f64>| {
                 format!(
