@@ -216,7 +216,7 @@ fn bench_accuracy(
         }
     }
     for k in scenes {
-        if !["hex", "disordered"].contains(&k.as_str()) {
+        if !bench::KINDS.contains(&k.as_str()) {
             return Err(Error::Field {
                 field: "--scenes".into(),
                 message: format!("unknown scene {k:?}: use hex or disordered"),

@@ -65,6 +65,9 @@ pub struct Table {
 /// The tolerances of the interior-point rows.
 pub const TOLERANCES: [f64; 6] = [1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12];
 
+/// The scene kinds of the table, each a [`shear_box`].
+pub const KINDS: [&str; 2] = ["hex", "disordered"];
+
 /// A dilatant shear box of about `n` particles: `hex` (jitter 0.05) or `disordered` (jitter
 /// 0.2, radii ±20 %).
 pub fn shear_box(kind: &str, n: usize) -> Scene {
