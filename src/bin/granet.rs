@@ -204,7 +204,8 @@ enum BenchCommand {
 fn bench_accuracy(
     json: bool,
     sizes: &[usize],
-    (methods, scenes): (&[String], &[String]),
+    methods: &[String],
+    scenes: &[String],
     plot: Option<&PathBuf>,
 ) -> Result<bool, Error> {
     for m in methods {
@@ -392,7 +393,7 @@ fn main() -> ExitCode {
                     scenes,
                     plot,
                 },
-        } => bench_accuracy(*json, sizes, (methods, scenes), plot.as_ref()),
+        } => bench_accuracy(*json, sizes, methods, scenes, plot.as_ref()),
         Command::Bench {
             which: BenchCommand::Ordering { json, sizes },
         } => check_sizes(sizes)
