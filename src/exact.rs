@@ -17,7 +17,9 @@
 //!    `multiplier_rounds`); then the same from the next ratio `ρ = 10, 10⁴, 10⁶, 10⁸`
 //!    ([`SUPPORT_RATIOS`]). From the interior point, when no ratio verifies, the multiplier
 //!    search with `z` fixed runs from the rounds that violated no row and had the multipliers
-//!    nearest valid (up to three, nearest first). If that does not verify, the interior point
+//!    nearest valid (up to three, nearest first), and last single-row exchanges from a
+//!    weighted least-squares support ([`exchanges`]: the dual simplex method's exchange with a
+//!    ratio test on the multipliers). If that does not verify, the interior point
 //!    is resumed to a gap of 1e-16 (the gap separates active from open rows) and the
 //!    crossover retried (`INTERIOR_GAPS`).
 //! 2. Failing that, an augmented Lagrangian method from the interior point, whose subproblems
@@ -468,8 +470,9 @@ fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usi
 /// One symbolic factorization, then numeric sparse Cholesky factorizations of `2n × 2n`
 /// matrices with the pattern of `RᵀR`: one per interior-point iteration (20–120 on these
 /// degenerate problems), one per crossover round (at most 4 per support ratio) and per step
-/// of the multiplier search with the displacements fixed whose support is more than 16 rows
-/// from the last one factored (nearer ones update that factor), and one per augmented Lagrangian
+/// of the multiplier search with the displacements fixed or of the exchanges (at most 41 a
+/// crossover) whose support is more than 16 rows from the last one factored (nearer ones
+/// update that factor), and one per augmented Lagrangian
 /// step with a new active-set guess (a guess that changed in at most 4 rows reuses the
 /// previous factor as a conjugate-gradient preconditioner). `O(E)` per line-search
 /// evaluation.
@@ -626,7 +629,8 @@ fn finish(mut answer: Exact, interior: usize, factorizations: usize, notes: &[St
 /// `λ_B + R_B (R_BᵀR_B)⁻¹ (Rᵀ(κθ - δ) - R_Bᵀλ_B)`, with the same factor (otherwise
 /// [`constrained_on_support`]). Rows that come out violated join `B`, rows with negative
 /// multipliers leave it, for a few rounds; from the interior point, when no ratio verifies,
-/// [`multiplier_rounds`] runs from the rounds nearest valid. Returns `(z, λ, rounds)` of
+/// [`multiplier_rounds`] runs from the rounds nearest valid, then [`exchanges`]. Returns
+/// `(z, λ, rounds)` of
 /// the first verified round (`rounds` counts those of every ratio tried).
 fn crossover(
     problem: &Problem,
@@ -665,8 +669,8 @@ fn crossover(
         }
     }
     // No support verified from the interior point: the multiplier search with `z` fixed from
-    // the rounds whose multipliers were nearest valid, nearest first, before the caller
-    // resumes the interior point or gives up.
+    // the rounds whose multipliers were nearest valid, nearest first, then the exchanges,
+    // before the caller resumes the interior point or gives up.
     for w in nearest {
         let fixed = (&w.z[..], &w.theta[..]);
         if let Some((z, lambda)) = multiplier_rounds(
@@ -681,6 +685,152 @@ fn crossover(
         ) {
             return Some((z, lambda, rounds));
         }
+    }
+    if origin == Origin::InteriorPoint {
+        if let Some((z, lambda)) = exchanges(problem, start, &theta0, factorizer, &mut rounds) {
+            return Some((z, lambda, rounds));
+        }
+    }
+    None
+}
+
+/// The rows of the exchanges' first support come from a weighted least-squares correction of
+/// the interior point, each row weighted by `min(λ̃/θ̃, WEIGHT_CAP) / WEIGHT_CAP` (1 where
+/// `θ̃ <= 0`): the rows the interior point holds shut keep their elongation, the open ones
+/// move freely, and the many in between (the ratio supports' ambiguous rows) in proportion.
+const WEIGHT_CAP: f64 = 1e8;
+
+/// The exchanges' first support: the rows whose elongation at the weighted point is at most
+/// this (relative to `max(1, |θ|_∞)`). Fifteenth session, on the 200 × 200 box of
+/// `examples/scenes/hard-exact-200.toml`: 1e-12 and 1e-13 made the later supports run
+/// off (rows left out that hold a mechanism shut).
+const WEIGHTED_SUPPORT: f64 = 1e-11;
+
+/// Exchanges at most.
+const EXCHANGES: usize = 40;
+
+/// Exchanges in a row that do not lower the best merit (the larger of the primal and the
+/// dual residual) before the stage gives up.
+const EXCHANGE_STALL: usize = 6;
+
+/// The last stage of the crossover from the interior point, when no support guess and no
+/// multiplier search verified: single-row exchanges on a support `B` in the manner of the
+/// dual simplex method, from the weighted support ([`WEIGHT_CAP`], [`WEIGHTED_SUPPORT`]).
+/// Each exchange solves on `B` as a crossover round does ([`solve_on_support`]: `z` from
+/// `θ_B = 0`, the multiplier nearest the carried one `μ`), then changes one row:
+/// - a negative multiplier: the most negative row leaves `B`;
+/// - else a violated row `v` (the most violated) enters with the multiplier `t` of the ratio
+///   test: along `dλ_B = −R_B(R_BᵀR_B)⁻¹R_vᵀ` (stationarity kept, `R_Bᵀ dλ_B = −R_vᵀ`) the
+///   first row whose multiplier reaches 0 leaves, and `μ = λ + t dλ` with `μ_v = t`;
+/// - else `θ_B = 0` fell short (the support holds shut a row that opens by about the
+///   tolerance): the row of largest `θ_r/λ_r` leaves.
+///
+/// Returns `(z, λ)` of the first verified exchange, `None` after [`EXCHANGES`], after
+/// [`EXCHANGE_STALL`] exchanges without progress, or when a support is rank-deficient.
+fn exchanges(
+    problem: &Problem,
+    start: Start<'_>,
+    theta0: &[f64],
+    factorizer: &mut Factorizer,
+    rounds: &mut usize,
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let m = problem.rows.len();
+    let weights: Vec<f64> = (0..m)
+        .map(|r| {
+            let (l, t) = (start.lambda[r], theta0[r]);
+            if t <= 0.0 {
+                1.0
+            } else {
+                (l / t).min(WEIGHT_CAP) / WEIGHT_CAP
+            }
+        })
+        .collect();
+    let weighted: Vec<f64> = (0..m).map(|r| -weights[r] * theta0[r]).collect();
+    let rhs = problem.rt_mul(&weighted);
+    *rounds += 1;
+    let (llt, _) = factorizer.factor(&weights).ok()?;
+    let dz = refined_solve(problem, &llt, &weights, &rhs, 5, Refinement::ToFloor);
+    factorizer.recycle(llt);
+    let z: Vec<f64> = start.z.iter().zip(&dz).map(|(a, b)| a + b).collect();
+    let theta = problem.theta(&z);
+    let scale = 1.0f64.max(inf(&theta));
+    let mut support: Vec<bool> = theta
+        .iter()
+        .map(|&t| t <= WEIGHTED_SUPPORT * scale)
+        .collect();
+    let mut carried: Vec<f64> = start.lambda.to_vec();
+    let mut best = f64::INFINITY;
+    let mut since_best = 0;
+    for _ in 0..EXCHANGES {
+        *rounds += 1;
+        let from = Start {
+            z: start.z,
+            lambda: &carried,
+        };
+        let (z, theta, lambda) = solve_on_support(problem, from, theta0, &support, factorizer)?;
+        let verdict = check(problem, &theta, &lambda);
+        if verdict.verified {
+            return Some((z, lambda));
+        }
+        let merit = verdict.primal.max(verdict.dual);
+        if merit < best {
+            best = merit;
+            since_best = 0;
+        } else {
+            since_best += 1;
+            if since_best >= EXCHANGE_STALL {
+                return None;
+            }
+        }
+        let most_negative = (0..m)
+            .filter(|&r| lambda[r] < 0.0)
+            .min_by(|&a, &b| lambda[a].total_cmp(&lambda[b]));
+        if let Some(r) = most_negative {
+            support[r] = false;
+            carried = lambda;
+            carried[r] = 0.0;
+            continue;
+        }
+        let scale = 1.0f64.max(inf(&theta));
+        let most_violated = (0..m)
+            .filter(|&r| !support[r] && theta[r] < -VERIFY_TOLERANCE * scale)
+            .min_by(|&a, &b| theta[a].total_cmp(&theta[b]));
+        if let Some(v) = most_violated {
+            let mut row = vec![0.0; problem.unknowns()];
+            problem.rows[v].add_to(1.0, &mut row);
+            // `R_B c` for `c = (R_BᵀR_B)⁻¹R_vᵀ`, so `dλ_B = −R_B c`.
+            let rc = on_support(problem, factorizer, &support, &row, |_, _, first| {
+                problem.r_mul(&first)
+            })?;
+            let leaving = (0..m)
+                .filter(|&r| support[r] && rc[r] > 0.0)
+                .map(|r| (r, lambda[r] / rc[r]))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            let t = leaving.map_or(0.0, |(_, t)| t);
+            carried = (0..m)
+                .map(|r| {
+                    if support[r] {
+                        (lambda[r] - t * rc[r]).max(0.0)
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            support[v] = true;
+            carried[v] = t;
+            if let Some((l, _)) = leaving {
+                support[l] = false;
+                carried[l] = 0.0;
+            }
+            continue;
+        }
+        let ratio = |r: usize| theta[r] / lambda[r].max(f64::MIN_POSITIVE);
+        let widest = (0..m)
+            .filter(|&r| support[r] && theta[r] > 0.0)
+            .max_by(|&a, &b| ratio(a).total_cmp(&ratio(b)))?;
+        support[widest] = false;
+        carried = lambda;
+        carried[widest] = 0.0;
     }
     None
 }
@@ -936,6 +1086,22 @@ fn projected_multiplier(
     factorizer: &mut Factorizer,
     rounds: &mut usize,
 ) -> Option<(Vec<f64>, Vec<f64>)> {
+    let lambda = projection(problem, start.lambda, theta, support, factorizer, rounds)?;
+    settle(problem, start, (z, theta), lambda, factorizer, rounds)
+}
+
+/// The core of [`projected_multiplier`]: the projection of `anchor` onto
+/// `{λ >= 0 on B, 0 elsewhere, R_Bᵀλ = g}` at the fixed `theta`, once its stationarity
+/// residual is at the tolerance (or after [`MULTIPLIER_ROUNDS`] steps: the last iterate);
+/// `None` when it stalls (no such multiplier) or a factorization fails.
+fn projection(
+    problem: &Problem,
+    anchor: &[f64],
+    theta: &[f64],
+    support: &[bool],
+    factorizer: &mut Factorizer,
+    rounds: &mut usize,
+) -> Option<Vec<f64>> {
     let m = problem.rows.len();
     let g = problem.rt_mul(
         &(0..m)
@@ -944,7 +1110,7 @@ fn projected_multiplier(
     );
     // `λ⁰_B + R_B c`, kept as rows (`c = 0` first).
     let mut shifted: Vec<f64> = (0..m)
-        .map(|r| if support[r] { start.lambda[r] } else { 0.0 })
+        .map(|r| if support[r] { anchor[r] } else { 0.0 })
         .collect();
     let clip = |shifted: &[f64]| -> Vec<f64> {
         (0..m)
@@ -958,7 +1124,7 @@ fn projected_multiplier(
         let dual = check(problem, theta, &lambda).dual;
         if dual <= VERIFY_TOLERANCE {
             // Stationary and non-negative: verified, or only θ_B = 0 fell short.
-            return settle(problem, start, (z, theta), lambda, factorizer, rounds);
+            return Some(lambda);
         }
         // No non-negative multiplier exists when z is wrong (φ is then unbounded below): give up
         // once the stationarity residual stops falling.
@@ -1002,8 +1168,7 @@ fn projected_multiplier(
             }
         }
     }
-    let lambda = clip(&shifted);
-    settle(problem, start, (z, theta), lambda, factorizer, rounds)
+    Some(clip(&shifted))
 }
 
 /// A non-negative multiplier `lambda` for the fixed `(z, θ)`: `(z, λ)` when verified; else,
@@ -1503,6 +1668,52 @@ mod tests {
                 .zip(&cold.z)
                 .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
             assert!(dz <= 1e-11, "{side}: dz = {dz:e}");
+            assert!(lambda.iter().all(|&l| l >= 0.0), "{side}");
+            let theta = problem.theta(&z);
+            let kkt = crate::solve::kkt_residuals(&problem, &theta, &lambda);
+            assert!(
+                kkt.primal <= 1e-12 && kkt.dual <= 1e-12 && kkt.complementarity <= 1e-12,
+                "{side}: {kkt:?}"
+            );
+        }
+    }
+
+    /// The exchanges alone, from the interior point's iterate (no ratio support and no
+    /// multiplier search before them), verify boxes on which the weighted support alone does
+    /// not (more than its one factorization and one support solve), and their answer is the
+    /// cold route's: the same displacements, a non-negative multiplier and the KKT residuals,
+    /// recomputed by `solve::kkt_residuals`, within the tolerance. The boxes and the gap: the
+    /// exchanges took 14 and 4 rounds there when the stage came (the weighted support's
+    /// factorization, then one per support).
+    #[test]
+    fn the_exchanges_from_the_interior_point_verify_on_their_own() {
+        for (side, seed, jitter, poly, gap) in
+            [(24, 1, 0.02, 0.0, 1e-12), (20, 0, 0.02, 0.2, 1e-12)]
+        {
+            let scene = crate::Scene::shear_box(side, seed, jitter, poly);
+            let built = crate::Built::new(&scene).expect("a valid box");
+            let problem = built.assemble(&scene);
+            let cold = solve(&problem, None);
+            assert!(cold.certificate.verified, "{side}: {:?}", cold.certificate);
+            let mut factorizer = Factorizer::new(&problem);
+            let mut point = crate::ipm::Iterate::start(&problem);
+            let residual = INTERIOR_RESIDUAL;
+            crate::ipm::solve_to(&problem, &mut point, gap, residual, 300, &mut factorizer);
+            let start = Start {
+                z: &point.z,
+                lambda: &point.lambda,
+            };
+            let theta0 = problem.theta(&point.z);
+            let mut rounds = 0;
+            let (z, lambda) = exchanges(&problem, start, &theta0, &mut factorizer, &mut rounds)
+                .unwrap_or_else(|| panic!("{side}: the exchanges did not verify"));
+            assert!(rounds > 2, "{side}: the weighted support verified alone");
+            let scale = cold.z.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            let dz = z
+                .iter()
+                .zip(&cold.z)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(dz <= 1e-9 * scale, "{side}: dz = {dz:e}");
             assert!(lambda.iter().all(|&l| l >= 0.0), "{side}");
             let theta = problem.theta(&z);
             let kkt = crate::solve::kkt_residuals(&problem, &theta, &lambda);

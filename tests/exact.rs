@@ -163,6 +163,29 @@ fn a_box_whose_nearest_multiplier_search_fails_verifies() {
     assert_eq!(certificate.method.as_deref(), Some("crossover"));
 }
 
+/// The committed hard case `examples/scenes/hard-exact-200.toml` (40,000 disks): no support
+/// ratio and no multiplier search with the displacements fixed verifies it, the crossover's
+/// exchanges do (before them the route failed and clarabel's unverified answer was reported).
+/// Verified, every contact decided, the KKT conditions recomputed here, and no clarabel stage.
+/// About 30 s in a release build: `cargo test --release --all-features --test exact --
+/// --ignored`.
+#[test]
+#[ignore = "slow: cargo test --release --all-features --test exact -- --ignored"]
+fn the_committed_hard_box_verifies() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/scenes/hard-exact-200.toml"
+    );
+    let scene = granet::Scene::from_file(path).expect("the committed scene reads");
+    let exact = solve(&scene);
+    assert_verified_and_decided(&exact, "hard-exact-200");
+    let solver = exact.report.solver.as_ref().unwrap();
+    assert_eq!(solver.certificate.method.as_deref(), Some("crossover"));
+    let stages = exact.report.stage_names();
+    assert!(stages.contains(&"solve.exact"), "{stages:?}");
+    assert!(!stages.iter().any(|s| s.contains("clarabel")), "{stages:?}");
+}
+
 /// Started from its own verified answer, the exact solve verifies again at once: one crossover
 /// round, no interior-point iteration (the warm start of load steps).
 #[test]
