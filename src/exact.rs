@@ -701,9 +701,10 @@ fn crossover(
 const WEIGHT_CAP: f64 = 1e8;
 
 /// The exchanges' first support: the rows whose elongation at the weighted point is at most
-/// this (relative to `max(1, |θ|_∞)`). Fifteenth session, on the 200 × 200 box of
-/// `examples/scenes/hard-exact-200.toml`: 1e-12 and 1e-13 made the later supports run
-/// off (rows left out that hold a mechanism shut).
+/// this (relative to `max(1, |θ|_∞)`). Fifteenth session, on the disordered box of
+/// `granet bench warm --sizes 100000` (which the exchanges do not verify either way): with
+/// 1e-12 or 1e-13 the support (272,779 and 263,232 rows against 274,235) ran off at once,
+/// `θ_B = 0` to 6e2 and 1e3 (rows left out that hold a mechanism shut).
 const WEIGHTED_SUPPORT: f64 = 1e-11;
 
 /// Exchanges at most.
@@ -759,8 +760,7 @@ fn exchanges(
         .map(|&t| t <= WEIGHTED_SUPPORT * scale)
         .collect();
     let mut carried: Vec<f64> = start.lambda.to_vec();
-    let mut best = f64::INFINITY;
-    let mut since_best = 0;
+    let mut progress = Progress::new(1.0, EXCHANGE_STALL);
     for _ in 0..EXCHANGES {
         *rounds += 1;
         let from = Start {
@@ -772,15 +772,8 @@ fn exchanges(
         if verdict.verified {
             return Some((z, lambda));
         }
-        let merit = verdict.primal.max(verdict.dual);
-        if merit < best {
-            best = merit;
-            since_best = 0;
-        } else {
-            since_best += 1;
-            if since_best >= EXCHANGE_STALL {
-                return None;
-            }
+        if progress.stalled(verdict.primal.max(verdict.dual)) {
+            return None;
         }
         let most_negative = (0..m)
             .filter(|&r| lambda[r] < 0.0)
@@ -1086,22 +1079,6 @@ fn projected_multiplier(
     factorizer: &mut Factorizer,
     rounds: &mut usize,
 ) -> Option<(Vec<f64>, Vec<f64>)> {
-    let lambda = projection(problem, start.lambda, theta, support, factorizer, rounds)?;
-    settle(problem, start, (z, theta), lambda, factorizer, rounds)
-}
-
-/// The core of [`projected_multiplier`]: the projection of `anchor` onto
-/// `{λ >= 0 on B, 0 elsewhere, R_Bᵀλ = g}` at the fixed `theta`, once its stationarity
-/// residual is at the tolerance (or after [`MULTIPLIER_ROUNDS`] steps: the last iterate);
-/// `None` when it stalls (no such multiplier) or a factorization fails.
-fn projection(
-    problem: &Problem,
-    anchor: &[f64],
-    theta: &[f64],
-    support: &[bool],
-    factorizer: &mut Factorizer,
-    rounds: &mut usize,
-) -> Option<Vec<f64>> {
     let m = problem.rows.len();
     let g = problem.rt_mul(
         &(0..m)
@@ -1110,32 +1087,25 @@ fn projection(
     );
     // `λ⁰_B + R_B c`, kept as rows (`c = 0` first).
     let mut shifted: Vec<f64> = (0..m)
-        .map(|r| if support[r] { anchor[r] } else { 0.0 })
+        .map(|r| if support[r] { start.lambda[r] } else { 0.0 })
         .collect();
     let clip = |shifted: &[f64]| -> Vec<f64> {
         (0..m)
             .map(|r| if support[r] { shifted[r].max(0.0) } else { 0.0 })
             .collect()
     };
-    let mut best = f64::INFINITY;
-    let mut since_best = 0;
+    let mut progress = Progress::new(0.5, MULTIPLIER_STALL);
     for _ in 0..MULTIPLIER_ROUNDS {
         let lambda = clip(&shifted);
         let dual = check(problem, theta, &lambda).dual;
         if dual <= VERIFY_TOLERANCE {
             // Stationary and non-negative: verified, or only θ_B = 0 fell short.
-            return Some(lambda);
+            return settle(problem, start, (z, theta), lambda, factorizer, rounds);
         }
         // No non-negative multiplier exists when z is wrong (φ is then unbounded below): give up
         // once the stationarity residual stops falling.
-        if dual < 0.5 * best {
-            best = dual;
-            since_best = 0;
-        } else {
-            since_best += 1;
-            if since_best >= MULTIPLIER_STALL {
-                return None;
-            }
+        if progress.stalled(dual) {
+            return None;
         }
         let active: Vec<bool> = (0..m).map(|r| support[r] && shifted[r] > 0.0).collect();
         let gradient: Vec<f64> = problem
@@ -1168,7 +1138,8 @@ fn projection(
             }
         }
     }
-    Some(clip(&shifted))
+    let lambda = clip(&shifted);
+    settle(problem, start, (z, theta), lambda, factorizer, rounds)
 }
 
 /// A non-negative multiplier `lambda` for the fixed `(z, θ)`: `(z, λ)` when verified; else,
@@ -1334,6 +1305,38 @@ fn factor_unshifted(factorizer: &mut Factorizer, weights: &[f64]) -> Option<Fact
         return None;
     }
     Some(llt)
+}
+
+/// Whether an iteration still makes progress: [`Progress::stalled`] once `limit` values in a
+/// row failed to fall below `factor` times the best so far.
+struct Progress {
+    best: f64,
+    since_best: usize,
+    factor: f64,
+    limit: usize,
+}
+
+impl Progress {
+    fn new(factor: f64, limit: usize) -> Self {
+        Progress {
+            best: f64::INFINITY,
+            since_best: 0,
+            factor,
+            limit,
+        }
+    }
+
+    /// Records `value`; `true` once `limit` values in a row did not improve on the best.
+    fn stalled(&mut self, value: f64) -> bool {
+        if value < self.factor * self.best {
+            self.best = value;
+            self.since_best = 0;
+            false
+        } else {
+            self.since_best += 1;
+            self.since_best >= self.limit
+        }
+    }
 }
 
 /// The certificate's checks on `(θ, λ)` (module doc, "Verification").
