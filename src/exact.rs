@@ -1666,19 +1666,33 @@ mod tests {
             let mut factorizer = Factorizer::new(&problem);
             let (z, lambda, _) = crossover(&problem, start, Origin::InteriorPoint, &mut factorizer)
                 .unwrap_or_else(|| panic!("{side}: no verified crossover"));
-            let dz = z
-                .iter()
-                .zip(&cold.z)
-                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-            assert!(dz <= 1e-11, "{side}: dz = {dz:e}");
-            assert!(lambda.iter().all(|&l| l >= 0.0), "{side}");
-            let theta = problem.theta(&z);
-            let kkt = crate::solve::kkt_residuals(&problem, &theta, &lambda);
-            assert!(
-                kkt.primal <= 1e-12 && kkt.dual <= 1e-12 && kkt.complementarity <= 1e-12,
-                "{side}: {kkt:?}"
-            );
+            assert_kkt_near(&problem, (&z, &lambda), &cold.z, 1e-11, side);
         }
+    }
+
+    /// `z` within `tolerance` of `near` (∞-norm), `λ >= 0`, and the KKT residuals of
+    /// `(z, λ)`, recomputed by `solve::kkt_residuals`, within the verification tolerance.
+    fn assert_kkt_near(
+        problem: &Problem,
+        (z, lambda): (&[f64], &[f64]),
+        near: &[f64],
+        tolerance: f64,
+        side: usize,
+    ) {
+        let dz = z
+            .iter()
+            .zip(near)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(dz <= tolerance, "{side}: dz = {dz:e}");
+        assert!(lambda.iter().all(|&l| l >= 0.0), "{side}");
+        let theta = problem.theta(z);
+        let kkt = crate::solve::kkt_residuals(problem, &theta, lambda);
+        assert!(
+            kkt.primal <= VERIFY_TOLERANCE
+                && kkt.dual <= VERIFY_TOLERANCE
+                && kkt.complementarity <= VERIFY_TOLERANCE,
+            "{side}: {kkt:?}"
+        );
     }
 
     /// The exchanges alone, from the interior point's iterate (no ratio support and no
@@ -1712,18 +1726,7 @@ mod tests {
                 .unwrap_or_else(|| panic!("{side}: the exchanges did not verify"));
             assert!(rounds > 2, "{side}: the weighted support verified alone");
             let scale = cold.z.iter().fold(1.0f64, |m, v| m.max(v.abs()));
-            let dz = z
-                .iter()
-                .zip(&cold.z)
-                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-            assert!(dz <= 1e-9 * scale, "{side}: dz = {dz:e}");
-            assert!(lambda.iter().all(|&l| l >= 0.0), "{side}");
-            let theta = problem.theta(&z);
-            let kkt = crate::solve::kkt_residuals(&problem, &theta, &lambda);
-            assert!(
-                kkt.primal <= 1e-12 && kkt.dual <= 1e-12 && kkt.complementarity <= 1e-12,
-                "{side}: {kkt:?}"
-            );
+            assert_kkt_near(&problem, (&z, &lambda), &cold.z, 1e-9 * scale, side);
         }
     }
 }
