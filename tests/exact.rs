@@ -167,8 +167,8 @@ fn a_box_whose_nearest_multiplier_search_fails_verifies() {
 /// ratio and no multiplier search with the displacements fixed verifies it, the crossover's
 /// exchanges do (before them the route failed and clarabel's unverified answer was reported).
 /// Verified, every contact decided, the KKT conditions recomputed here, and no clarabel stage.
-/// About 30 s in a release build: `cargo test --release --all-features --test exact --
-/// --ignored`.
+/// 37.6 s in a release build (sixteenth session): `cargo test --release --all-features --test
+/// exact -- --ignored`.
 #[test]
 #[ignore = "slow: cargo test --release --all-features --test exact -- --ignored"]
 fn the_committed_hard_box_verifies() {
