@@ -1702,7 +1702,7 @@ mod tests {
     /// recomputed by `solve::kkt_residuals`, within the tolerance. The boxes and the gap: the
     /// exchanges took 14 and 4 rounds there when the stage came (the weighted support's
     /// factorization, then one per support; counted by a temporary test over boxes of 16² to
-    /// 32² at gaps of 1e-12 to 1e-14, docs/accuracy.md, sixteenth session).
+    /// 32² at gaps of 1e-12 to 1e-14, sixteenth session).
     #[test]
     fn the_exchanges_from_the_interior_point_verify_on_their_own() {
         for (side, seed, jitter, poly, gap) in
