@@ -169,8 +169,17 @@ const INTERIOR_RESIDUAL: f64 = 1e-10;
 const WARM_INTERIOR_MU: f64 = 1e-7;
 
 /// `σ/κ` of the multiplier iterations on a rank-deficient support
-/// (`constrained_on_support`).
-const EQUALITY_PENALTY: f64 = 100.0;
+/// (`constrained_on_support`). Along a direction in which `R_B` has the singular value `s`,
+/// each iteration leaves `h / (h + σ s²)` of the error in `z` (`h` the curvature of `f` there),
+/// and each refinement round of the multiplier the same of its stationarity residual. At
+/// `σ = 100κ` a support of case 16 of `granet stress --seed 2` (197 rows of rank 176 for 196
+/// unknowns, singular values down to 1.07e-3) left `θ_B = 0` at 3.7e-12 and no exact solve
+/// verified; at `1e6κ` the multiplier still stopped at 3.3e-12 (dense prototype of the same
+/// iteration); `1e8κ` verifies it in the first round. Over `granet stress --cases 1000 --seed
+/// 0..9` the uncertified exact runs fell from 5 to 2 (`1e10κ` also 2); the sweeps of
+/// `benches/exact_sweep.py` (default, `--steps 4`, `--sizes 64,100`) count the same
+/// factorizations, and `examples/scenes/hard-exact-200.toml` the same rounds.
+const EQUALITY_PENALTY: f64 = 1e8;
 
 /// Multiplier iterations on a rank-deficient support at most (each a refined solve, one
 /// factorization in all); they stop once `|θ_B|` fails to halve. On the stress case of
@@ -271,8 +280,8 @@ pub struct Certificate {
     pub active: usize,
     /// Number of unknowns `2n` (so `active / unknowns` shows the degeneracy).
     pub unknowns: usize,
-    /// Rank of the active rows `R_A` (numerical, from a Cholesky factorization of
-    /// `R_AᵀR_A`); `None` when not computed.
+    /// Numerical rank of the active rows `R_A` (from a Cholesky factorization of `R_AᵀR_A`,
+    /// [`Factorizer::numerical_rank`]); `None` when not computed.
     pub rank: Option<usize>,
     /// Interior-point iterations before the crossover (0 from a warm start).
     pub interior_point_iterations: usize,
@@ -430,15 +439,14 @@ impl Exact {
 fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usize) {
     let kkt = kkt_residuals(problem, theta, lambda);
     let mut primal = kkt.primal;
-    let mut active = 0;
     for (&t, &l) in theta.iter().zip(lambda) {
         if l > 0.0 {
             primal = primal.max(t.abs());
         }
-        if l > 0.0 || t.abs() <= VERIFY_TOLERANCE {
-            active += 1;
-        }
     }
+    let active = (0..theta.len())
+        .filter(|&r| is_active(theta, lambda, r))
+        .count();
     (kkt, primal, active)
 }
 
@@ -1232,13 +1240,13 @@ fn on_support<T>(
 /// When `R_B` is rank-deficient (`θ_B = 0` does not fix `z`: with a small d the minimizer lies
 /// inside a face), the same from `min f` subject to `θ_B = 0`: multiplier iterations
 /// `z ← argmin f + μᵀθ_B + σ/2 |θ_B|²`, `μ ← μ + σθ_B`, from `μ = -λ_B` of the start, with one
-/// factor of `κRᵀR + σR_BᵀR_B` (positive definite when `R` has full column rank); `λ_B = -μ`.
-/// `σ = 100κ`: measured on the one uncertified exact run of `granet stress --cases 1000
-/// --seed 0` (case 281, every support of 209 rows for 160 unknowns rank-deficient; `granet
-/// stress --seed 0 --scene 281 > case.toml && granet run case.toml`, σ set by a temporary
-/// switch), `σ = 10⁴κ` left the stationarity residual at 1.6e-12 and `10⁶κ`, `10⁸κ` at 1e-10
-/// and 1e-8 (the multiplier update rounds at `σ` times the rounding of `θ`); `100κ` verifies it
-/// in one round.
+/// factor of `κRᵀR + σR_BᵀR_B` (positive definite when `R` has full column rank), `σ` =
+/// [`EQUALITY_PENALTY`] `κ`; then the multiplier nearest the start at that `z` ([`multiplier`]
+/// with the same factor, [`Scaled`]). Before the multiplier was computed afresh it was `-μ`, and
+/// `σ = 100κ` was the largest that verified case 281 of `granet stress --cases 1000 --seed 0`
+/// (every support of 209 rows for 160 unknowns rank-deficient; `10⁴κ` left the stationarity
+/// residual at 1.6e-12, `10⁶κ` and `10⁸κ` at 1e-10 and 1e-8); it verifies in one round at
+/// `1e8κ` now.
 fn constrained_on_support(
     problem: &Problem,
     start: Start<'_>,
@@ -1291,9 +1299,34 @@ fn constrained_on_support(
         }
         last = worst;
     }
+    // `-μ` itself carries `σ` times the rounding of `θ_B` (1e-8 of the stationarity at 1e8κ):
+    // the multiplier is computed afresh at `z`.
+    let tikhonov = Scaled {
+        llt: &llt,
+        by: sigma,
+    };
+    let rhs = multiplier_rhs(problem, start.lambda, &theta, rows);
+    let first = tikhonov.solve(&rhs);
+    let lambda = multiplier(problem, start.lambda, &theta, rows, &tikhonov, first);
     factorizer.recycle(llt);
-    let lambda: Vec<f64> = (0..m).map(|r| if rows[r] { -mu[r] } else { 0.0 }).collect();
     Some((z, theta, lambda))
+}
+
+/// `σ (κRᵀR + σR_BᵀR_B)⁻¹ = (R_BᵀR_B + κRᵀR/σ)⁻¹`, a solver of the singular `R_BᵀR_B` on its
+/// range regularized by `κRᵀR/σ`: [`multiplier`]'s rounds with it are iterated Tikhonov
+/// regularization, which converges on a consistent system (the stationarity residual lies in
+/// the range of `R_Bᵀ` once `z` minimizes `f` on `θ_B = 0`).
+struct Scaled<'a> {
+    llt: &'a Factor,
+    by: f64,
+}
+
+impl Solve for Scaled<'_> {
+    fn solve(&self, rhs: &[f64]) -> Vec<f64> {
+        let mut x = self.llt.solve(rhs);
+        x.iter_mut().for_each(|v| *v *= self.by);
+        x
+    }
 }
 
 /// The factor of `Σ_r w_r R_rᵀR_r`; `None` when the factorization fails or needs a diagonal
@@ -1371,16 +1404,30 @@ fn crossover_answer(
     factorizer: &mut Factorizer,
 ) -> Option<Exact> {
     let found = crossover(problem, start, origin, factorizer);
-    factorizer.release_kept();
-    let (z, lambda, rounds) = found?;
+    let Some((z, lambda, rounds)) = found else {
+        factorizer.release_kept();
+        return None;
+    };
     let theta = problem.theta(&z);
     let (kkt, primal, active) = residuals(problem, &theta, &lambda);
+    // The kept factor's support has full column rank; when it lies in the active set, so has
+    // the active set. Else (the answer came from a rank-deficient support, or from one solved
+    // with an updated factor) the rank is counted.
+    let kept_inside = factorizer.kept_weights().is_some_and(|weights| {
+        (0..weights.len()).all(|r| weights[r] == 0.0 || is_active(&theta, &lambda, r))
+    });
+    factorizer.release_kept();
+    let rank = if kept_inside {
+        Some(problem.unknowns())
+    } else {
+        active_rank(&theta, &lambda, factorizer)
+    };
     let certificate = Certificate {
         verified: true,
         method: "crossover".into(),
         active,
         unknowns: problem.unknowns(),
-        rank: Some(problem.unknowns()),
+        rank,
         interior_point_iterations: 0,
         iterations: rounds,
         outer: 0,
@@ -1552,7 +1599,7 @@ fn augmented_lagrangian(
         detail = "verified (a diagonal shift regularized a singular Newton matrix)".into();
     }
     let rank = if verified {
-        active_rank(problem, &theta, &lambda, factorizer)
+        active_rank(&theta, &lambda, factorizer)
     } else {
         None
     };
@@ -1580,20 +1627,17 @@ fn augmented_lagrangian(
     }
 }
 
-/// The rank of the active rows: `2n` when `R_AᵀR_A` factors without a shift, else `None`
-/// (deficient; an exact count would need a rank-revealing factorization). Not counted among
-/// the solve's factorizations.
-fn active_rank(
-    problem: &Problem,
-    theta: &[f64],
-    lambda: &[f64],
-    factorizer: &mut Factorizer,
-) -> Option<usize> {
-    let weights: Vec<f64> = theta
-        .iter()
-        .zip(lambda)
-        .map(|(&t, &l)| {
-            if l > 0.0 || t.abs() <= VERIFY_TOLERANCE {
+/// Whether row `r` is active: `λ_r > 0`, or `θ_r = 0` within the tolerance.
+fn is_active(theta: &[f64], lambda: &[f64], r: usize) -> bool {
+    lambda[r] > 0.0 || theta[r].abs() <= VERIFY_TOLERANCE
+}
+
+/// The numerical rank of the active rows ([`Factorizer::numerical_rank`] of `R_AᵀR_A`), or
+/// `None` when that factorization fails. Not counted among the solve's factorizations.
+fn active_rank(theta: &[f64], lambda: &[f64], factorizer: &mut Factorizer) -> Option<usize> {
+    let weights: Vec<f64> = (0..theta.len())
+        .map(|r| {
+            if is_active(theta, lambda, r) {
                 1.0
             } else {
                 0.0
@@ -1601,9 +1645,9 @@ fn active_rank(
         })
         .collect();
     let saved = factorizer.count;
-    let full = matches!(factorizer.factor(&weights), Ok((_, shift)) if shift == 0.0);
+    let rank = factorizer.numerical_rank(&weights).ok();
     factorizer.count = saved;
-    full.then_some(problem.unknowns())
+    rank
 }
 
 #[cfg(test)]

@@ -12,7 +12,8 @@ use std::sync::Arc;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky, supernodal, LltRef, SymbolicCholesky, SymbolicCholeskyRaw,
+    SymmetricOrdering,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Side};
@@ -183,6 +184,28 @@ impl Factor {
     /// Stored entries of `L` (its fill).
     pub fn factor_entries(&self) -> usize {
         self.values.len()
+    }
+
+    /// The squares of the diagonal of `L` (the pivots), in the factor's order.
+    fn pivots(&self) -> Vec<f64> {
+        match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(symbolic) => {
+                // Each column of `L` starts with its diagonal entry.
+                let starts = symbolic.col_ptr();
+                (0..symbolic.nrows())
+                    .map(|j| self.values[starts[j]].powi(2))
+                    .collect()
+            }
+            SymbolicCholeskyRaw::Supernodal(symbolic) => {
+                let factor = supernodal::SupernodalLltRef::new(symbolic, &self.values);
+                (0..symbolic.n_supernodes())
+                    .flat_map(|s| {
+                        let block = factor.supernode(s).val();
+                        (0..block.ncols()).map(move |j| block[(j, j)].powi(2))
+                    })
+                    .collect()
+            }
+        }
     }
 
     /// Solves `A X = B` for the columns of `B` in one pass over `L` (one column: [`Factor::solve`]).
@@ -393,6 +416,9 @@ struct Kept {
     columns: std::collections::HashMap<usize, Vec<f64>>,
 }
 
+/// [`Factorizer::numerical_rank`]'s pivot threshold, relative to the largest diagonal entry.
+const RANK_PIVOT: f64 = 1e-11;
+
 /// Numeric Cholesky factorizations sharing one symbolic analysis.
 pub struct Factorizer {
     matrix: NormalMatrix,
@@ -530,6 +556,11 @@ impl Factorizer {
         )
     }
 
+    /// The weights of the kept factor's matrix, if one is kept (kept factors need no shift).
+    pub fn kept_weights(&self) -> Option<&[f64]> {
+        self.kept.as_ref().map(|k| &k.weights[..])
+    }
+
     /// Lets the kept factor go (its memory is reused by the next factorization).
     pub fn release_kept(&mut self) {
         if let Some(old) = self.kept.take() {
@@ -537,7 +568,38 @@ impl Factorizer {
         }
     }
 
+    /// The numerical rank of `Σ_r w_r R_rᵀR_r`: its size less the pivots of its Cholesky
+    /// factorization at most [`RANK_PIVOT`] of the largest diagonal entry `top` (faer's dynamic
+    /// regularization replaces each by `2 top`, above every true pivot, so that the
+    /// factorization runs through and the replaced ones can be told). A direction the matrix
+    /// leaves free gives a pivot at the rounding of the others, a direction it holds one no
+    /// smaller than its smallest nonzero eigenvalue: the count is exact while that eigenvalue
+    /// is above the threshold. Counted in [`Factorizer::count`].
+    pub fn numerical_rank(&mut self, weights: &[f64]) -> Result<usize, String> {
+        if self.matrix.size == 0 {
+            return Ok(0);
+        }
+        self.matrix.fill(weights, 0.0);
+        let top = self.matrix.max_diagonal().max(f64::MIN_POSITIVE);
+        let regularization = LltRegularization {
+            dynamic_regularization_delta: 2.0 * top,
+            dynamic_regularization_epsilon: RANK_PIVOT * top,
+        };
+        let factor = self.factor_regularized(regularization)?;
+        let replaced = factor.pivots().iter().filter(|&&p| p > 1.5 * top).count();
+        self.recycle(factor);
+        Ok(self.matrix.size - replaced)
+    }
+
     fn factor_current(&mut self) -> Result<Factor, String> {
+        self.factor_regularized(LltRegularization::default())
+    }
+
+    /// The factor of the matrix as filled, with `regularization`'s replaced pivots.
+    fn factor_regularized(
+        &mut self,
+        regularization: LltRegularization<f64>,
+    ) -> Result<Factor, String> {
         let symbolic = self.symbolic()?;
         self.count += 1;
         let par = parallelism();
@@ -561,7 +623,7 @@ impl Factorizer {
                 &mut values,
                 self.matrix.matrix(),
                 Side::Upper,
-                LltRegularization::default(),
+                regularization,
                 par,
                 MemStack::new(workspace),
                 Default::default(),

@@ -317,6 +317,39 @@ fn a_rank_deficient_support_is_solved_with_the_displacements_free() {
     assert_verified_and_decided(&outcome, "stress case 281");
     let certificate = &outcome.report.solver.as_ref().unwrap().certificate;
     assert_eq!(certificate.method.as_deref(), Some("crossover"));
+    // The rank the certificate reports, recomputed densely (148: a dense SVD of the 209
+    // active rows in a throwaway numpy check agreed).
+    let (rank, solid) = solid_rows_rank(&outcome);
+    assert_eq!(certificate.active, Some(solid));
+    assert_eq!(certificate.rank, Some(rank));
+    assert!(rank < certificate.unknowns.unwrap(), "rank {rank}");
+}
+
+/// A rank-deficient support with a slow direction: case 16 of `granet stress --cases 1000
+/// --seed 2` (9 × 16 disks, 196 unknowns). The interior point's support at the first ratio is
+/// the active set itself, 197 rows of rank 176, whose smallest nonzero singular value is
+/// 1.07e-3. With the penalty of the displacement iterations at 100κ, `θ_B = 0` stalled at
+/// 3.7e-12 and no route verified (clarabel answered unverified); at `EQUALITY_PENALTY` = 1e8κ
+/// and the multiplier computed afresh at `z` it verifies in the first round. Cross-checked
+/// (throwaway scipy check, not kept): Lawson–Hanson NNLS on the least-distance dual
+/// finds the same 197 rows at `θ <= 1.5e-14` (the next at 1.05e-8) with a multiplier of 176
+/// independent rows, all at least 1.5e-3; from that point granet's crossover verifies in one
+/// round.
+#[test]
+fn a_rank_deficient_support_with_a_slow_direction_verifies() {
+    let settings = granet::stress::StressSettings::default();
+    let (mut scene, _) =
+        granet::stress::random_scene(2, 16, settings.max_side, settings.exact_fraction);
+    assert!(scene.solve.exact, "case 16 is an exact-mode case");
+    scene.outputs.contacts = true;
+    let outcome = solve(&scene);
+    assert_verified_and_decided(&outcome, "stress seed 2, case 16");
+    let certificate = &outcome.report.solver.as_ref().unwrap().certificate;
+    assert_eq!(certificate.method.as_deref(), Some("crossover"));
+    let (rank, solid) = solid_rows_rank(&outcome);
+    assert_eq!((solid, rank), (197, 176));
+    assert_eq!(certificate.active, Some(solid));
+    assert_eq!(certificate.rank, Some(rank));
 }
 
 /// A start whose crossover fails: the interior point then starts near it

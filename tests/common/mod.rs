@@ -655,3 +655,22 @@ pub fn full_column_rank(dense: &Dense) -> bool {
     let max = sv.max();
     sv.iter().all(|&s| s > 1e-9 * max)
 }
+
+/// The rank of the rows of the dense `R` whose contacts are reported solid, and their count:
+/// the certificate's active set recomputed from the geometry (relative singular-value cut
+/// `1e-9`).
+pub fn solid_rows_rank(outcome: &Outcome) -> (usize, usize) {
+    let dense = dense(outcome);
+    let states = states_of(&outcome.report);
+    let rows: Vec<usize> = (0..dense.edge.len())
+        .filter(|&row| states[dense.edge[row]] == "solid")
+        .collect();
+    if rows.is_empty() {
+        return (0, 0);
+    }
+    let solid = dense.r.select_rows(rows.iter());
+    let sv = solid.singular_values();
+    let max = sv.max();
+    let rank = sv.iter().filter(|&&s| s > 1e-9 * max).count();
+    (rank, rows.len())
+}
