@@ -1410,10 +1410,10 @@ fn crossover_answer(
     };
     let theta = problem.theta(&z);
     let (kkt, primal, active) = residuals(problem, &theta, &lambda);
-    // The kept factor's support has full column rank; when it lies in the active set, so has
-    // the active set. Else (the answer came from a rank-deficient support, or from one solved
-    // with an updated factor) the rank is counted.
-    let kept_inside = factorizer.kept_weights().is_some_and(|weights| {
+    // The last support solved with the kept factor (or an update of it) has full column rank;
+    // when it lies in the active set, so has the active set. Else (the answer came from a
+    // rank-deficient support, or that support is not all active) the rank is counted.
+    let kept_inside = factorizer.last_solved_weights().is_some_and(|weights| {
         (0..weights.len()).all(|r| weights[r] == 0.0 || is_active(&theta, &lambda, r))
     });
     factorizer.release_kept();

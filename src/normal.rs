@@ -414,6 +414,8 @@ struct Kept {
     factor: Factor,
     weights: Vec<f64>,
     columns: std::collections::HashMap<usize, Vec<f64>>,
+    /// The weights of the last update that held ([`Factorizer::updated`]), if any since.
+    updated: Option<Vec<f64>>,
 }
 
 /// [`Factorizer::numerical_rank`]'s pivot threshold, relative to the largest diagonal entry.
@@ -525,6 +527,7 @@ impl Factorizer {
             factor,
             weights,
             columns: Default::default(),
+            updated: None,
         };
         if let Some(old) = self.kept.replace(fresh) {
             self.recycle(old.factor);
@@ -544,8 +547,9 @@ impl Factorizer {
             factor,
             weights: base_weights,
             columns,
+            updated,
         } = self.kept.as_mut()?;
-        Updated::new(
+        let held = Updated::new(
             problem,
             factor,
             base_weights,
@@ -553,12 +557,19 @@ impl Factorizer {
             max_rows,
             columns,
             rhs,
-        )
+        );
+        if held.is_some() {
+            *updated = Some(weights.to_vec());
+        }
+        held
     }
 
-    /// The weights of the kept factor's matrix, if one is kept (kept factors need no shift).
-    pub fn kept_weights(&self) -> Option<&[f64]> {
-        self.kept.as_ref().map(|k| &k.weights[..])
+    /// The weights of the last matrix solved with the kept factor: its own, or those of the
+    /// last update of it that held. Either matrix is numerically nonsingular (kept factors
+    /// need no shift, and an update of a singular matrix does not hold).
+    pub fn last_solved_weights(&self) -> Option<&[f64]> {
+        let kept = self.kept.as_ref()?;
+        Some(kept.updated.as_deref().unwrap_or(&kept.weights))
     }
 
     /// Lets the kept factor go (its memory is reused by the next factorization).
