@@ -280,8 +280,9 @@ pub struct Certificate {
     pub active: usize,
     /// Number of unknowns `2n` (so `active / unknowns` shows the degeneracy).
     pub unknowns: usize,
-    /// Numerical rank of the active rows `R_A` (from a Cholesky factorization of `R_AᵀR_A`,
-    /// [`Factorizer::numerical_rank`]); `None` when not computed.
+    /// Numerical rank of the active rows `R_A`: `2n` when a support solved without a shift
+    /// lies in the active set, else counted from shifted Cholesky factorizations of
+    /// `R_AᵀR_A` ([`Factorizer::numerical_rank`]); `None` when not computed.
     pub rank: Option<usize>,
     /// Interior-point iterations before the crossover (0 from a warm start).
     pub interior_point_iterations: usize,
@@ -1633,7 +1634,7 @@ fn is_active(theta: &[f64], lambda: &[f64], r: usize) -> bool {
 }
 
 /// The numerical rank of the active rows ([`Factorizer::numerical_rank`] of `R_AᵀR_A`), or
-/// `None` when that factorization fails. Not counted among the solve's factorizations.
+/// `None` when those factorizations fail. Not counted among the solve's factorizations.
 fn active_rank(theta: &[f64], lambda: &[f64], factorizer: &mut Factorizer) -> Option<usize> {
     let weights: Vec<f64> = (0..theta.len())
         .map(|r| {

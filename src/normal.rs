@@ -418,8 +418,9 @@ struct Kept {
     updated: Option<Vec<f64>>,
 }
 
-/// [`Factorizer::numerical_rank`]'s pivot threshold, relative to the largest diagonal entry.
-const RANK_PIVOT: f64 = 1e-11;
+/// [`Factorizer::numerical_rank`]: a pivot that grows more than this when the shift grows
+/// tenfold belongs to a free direction.
+const RANK_PIVOT_GROWTH: f64 = 3.0;
 
 /// Numeric Cholesky factorizations sharing one symbolic analysis.
 pub struct Factorizer {
@@ -579,38 +580,50 @@ impl Factorizer {
         }
     }
 
-    /// The numerical rank of `Σ_r w_r R_rᵀR_r`: its size less the pivots of its Cholesky
-    /// factorization at most [`RANK_PIVOT`] of the largest diagonal entry `top` (faer's dynamic
-    /// regularization replaces each by `2 top`, above every true pivot, so that the
-    /// factorization runs through and the replaced ones can be told). A direction the matrix
-    /// leaves free gives a pivot at the rounding of the others, a direction it holds one no
-    /// smaller than its smallest nonzero eigenvalue: the count is exact while that eigenvalue
-    /// is above the threshold. Counted in [`Factorizer::count`].
+    /// The numerical rank of `Σ_r w_r R_rᵀR_r`: its size less the pivots that scale with a
+    /// diagonal shift. It is factored twice, shifted by `s` and `10 s` (`s = 1e-15 top`, `top`
+    /// the largest diagonal entry; `s` ten times larger while a factorization fails): a
+    /// direction the matrix leaves free gives a pivot proportional to the shift (times a growth
+    /// that the near-dependent columns before it set, up to 2e5 on the stress case of
+    /// `tests/exact.rs`, so no fixed threshold on one factorization tells it from a small true
+    /// pivot), a direction it holds one that barely moves. A pivot counts as free when it grew
+    /// more than [`RANK_PIVOT_GROWTH`] times. (faer's dynamic regularization, which replaces
+    /// small pivots as they come, fails in 0.24.4 once a dense block passes 64 columns: a
+    /// 100 × 100 tridiagonal matrix with one zero row and column gives `NonPositivePivot` at
+    /// 64, a throwaway probe.) Two factorizations, counted in [`Factorizer::count`].
     pub fn numerical_rank(&mut self, weights: &[f64]) -> Result<usize, String> {
         if self.matrix.size == 0 {
             return Ok(0);
         }
         self.matrix.fill(weights, 0.0);
         let top = self.matrix.max_diagonal().max(f64::MIN_POSITIVE);
-        let regularization = LltRegularization {
-            dynamic_regularization_delta: 2.0 * top,
-            dynamic_regularization_epsilon: RANK_PIVOT * top,
-        };
-        let factor = self.factor_regularized(regularization)?;
-        let replaced = factor.pivots().iter().filter(|&&p| p > 1.5 * top).count();
+        let mut shift = 1e-15 * top;
+        while shift <= 1e-11 * top {
+            if let Some(pivots) = self.shifted_pivots(weights, shift) {
+                if let Some(wider) = self.shifted_pivots(weights, 10.0 * shift) {
+                    let free = pivots
+                        .iter()
+                        .zip(&wider)
+                        .filter(|(p, w)| **w > RANK_PIVOT_GROWTH * **p)
+                        .count();
+                    return Ok(self.matrix.size - free);
+                }
+            }
+            shift *= 10.0;
+        }
+        Err("the matrix does not factor even with a diagonal shift".into())
+    }
+
+    /// The pivots of the matrix with `weights` shifted by `shift`, if it factors.
+    fn shifted_pivots(&mut self, weights: &[f64], shift: f64) -> Option<Vec<f64>> {
+        self.matrix.fill(weights, shift);
+        let factor = self.factor_current().ok()?;
+        let pivots = factor.pivots();
         self.recycle(factor);
-        Ok(self.matrix.size - replaced)
+        Some(pivots)
     }
 
     fn factor_current(&mut self) -> Result<Factor, String> {
-        self.factor_regularized(LltRegularization::default())
-    }
-
-    /// The factor of the matrix as filled, with `regularization`'s replaced pivots.
-    fn factor_regularized(
-        &mut self,
-        regularization: LltRegularization<f64>,
-    ) -> Result<Factor, String> {
         let symbolic = self.symbolic()?;
         self.count += 1;
         let par = parallelism();
@@ -634,7 +647,7 @@ impl Factorizer {
                 &mut values,
                 self.matrix.matrix(),
                 Side::Upper,
-                regularization,
+                LltRegularization::default(),
                 par,
                 MemStack::new(workspace),
                 Default::default(),
@@ -825,6 +838,49 @@ pub fn preconditioned_cg(
 mod tests {
     use super::*;
     use crate::ordering::tests::problem as hex_box;
+
+    /// The numerical rank counts the directions a support leaves free: every row (`2n`); no row
+    /// at an interior particle (2 free); one row left at a particle (1 free: it may slide
+    /// across that contact); two particles cut loose (4). On a small box (whose factor faer
+    /// stores column by column) and a larger one (in supernodes), with both orderings.
+    #[test]
+    fn the_numerical_rank_counts_the_directions_a_support_leaves_free() {
+        for side in [6, 100] {
+            let p = hex_box(side);
+            let n = p.unknowns();
+            let rows_at = |k: usize| -> Vec<usize> {
+                (0..p.rows.len())
+                    .filter(|&r| p.rows[r].from == Some(k) || p.rows[r].to == Some(k))
+                    .collect()
+            };
+            let without = |cut: &[usize], keep: Option<usize>| -> Vec<f64> {
+                let mut weights = vec![1.0; p.rows.len()];
+                for &k in cut {
+                    for r in rows_at(k) {
+                        weights[r] = 0.0;
+                    }
+                }
+                if let Some(r) = keep {
+                    weights[r] = 1.0;
+                }
+                weights
+            };
+            let (a, b) = (0, p.interior - 1);
+            let cases = [
+                (vec![1.0; p.rows.len()], n),
+                (without(&[a], None), n - 2),
+                (without(&[a], Some(rows_at(a)[0])), n - 1),
+                (without(&[a, b], None), n - 4),
+            ];
+            for ordering in [Ordering::NestedDissection, Ordering::Amd] {
+                let mut factorizer = Factorizer::with_ordering(&p, ordering);
+                for (weights, rank) in &cases {
+                    let counted = factorizer.numerical_rank(weights).unwrap();
+                    assert_eq!(counted, *rank, "side {side}, {ordering:?}");
+                }
+            }
+        }
+    }
 
     /// Both orderings solve `RᵀR x = b` to rounding, and nested dissection stores no more of
     /// `L` than AMD (measured at N = 10⁴: 1.53 against 1.60 million entries; at N = 10⁶, 283
