@@ -308,21 +308,29 @@ fn a_wrong_multiplier_is_repaired_with_the_displacements_fixed() {
 /// crossover, and its KKT residuals are recomputed by `common::assert_kkt`.
 #[test]
 fn a_rank_deficient_support_is_solved_with_the_displacements_free() {
+    // 209 solid rows of rank 148 for 160 unknowns (a dense SVD of the active rows in a
+    // throwaway numpy check agreed).
+    assert_eq!(stress_case_by_the_crossover(0, 281), (209, 148));
+}
+
+/// Stress case `case` of `granet stress --seed seed`, an exact-mode case: verified by the
+/// crossover, every contact decided, the KKT residuals recomputed (`common::assert_kkt`), and
+/// the certificate's active count and rank equal to the solid rows' count and dense rank,
+/// which it returns.
+fn stress_case_by_the_crossover(seed: u64, case: usize) -> (usize, usize) {
     let settings = granet::stress::StressSettings::default();
     let (mut scene, _) =
-        granet::stress::random_scene(0, 281, settings.max_side, settings.exact_fraction);
-    assert!(scene.solve.exact, "case 281 is an exact-mode case");
+        granet::stress::random_scene(seed, case, settings.max_side, settings.exact_fraction);
+    assert!(scene.solve.exact, "case {case} is an exact-mode case");
     scene.outputs.contacts = true;
     let outcome = solve(&scene);
-    assert_verified_and_decided(&outcome, "stress case 281");
+    assert_verified_and_decided(&outcome, &format!("stress seed {seed}, case {case}"));
     let certificate = &outcome.report.solver.as_ref().unwrap().certificate;
     assert_eq!(certificate.method.as_deref(), Some("crossover"));
-    // The rank the certificate reports, recomputed densely (148: a dense SVD of the 209
-    // active rows in a throwaway numpy check agreed).
     let (rank, solid) = solid_rows_rank(&outcome);
     assert_eq!(certificate.active, Some(solid));
     assert_eq!(certificate.rank, Some(rank));
-    assert!(rank < certificate.unknowns.unwrap(), "rank {rank}");
+    (solid, rank)
 }
 
 /// A rank-deficient support with a slow direction: case 16 of `granet stress --cases 1000
@@ -337,19 +345,7 @@ fn a_rank_deficient_support_is_solved_with_the_displacements_free() {
 /// round.
 #[test]
 fn a_rank_deficient_support_with_a_slow_direction_verifies() {
-    let settings = granet::stress::StressSettings::default();
-    let (mut scene, _) =
-        granet::stress::random_scene(2, 16, settings.max_side, settings.exact_fraction);
-    assert!(scene.solve.exact, "case 16 is an exact-mode case");
-    scene.outputs.contacts = true;
-    let outcome = solve(&scene);
-    assert_verified_and_decided(&outcome, "stress seed 2, case 16");
-    let certificate = &outcome.report.solver.as_ref().unwrap().certificate;
-    assert_eq!(certificate.method.as_deref(), Some("crossover"));
-    let (rank, solid) = solid_rows_rank(&outcome);
-    assert_eq!((solid, rank), (197, 176));
-    assert_eq!(certificate.active, Some(solid));
-    assert_eq!(certificate.rank, Some(rank));
+    assert_eq!(stress_case_by_the_crossover(2, 16), (197, 176));
 }
 
 /// A start whose crossover fails: the interior point then starts near it
