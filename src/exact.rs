@@ -168,6 +168,17 @@ const INTERIOR_RESIDUAL: f64 = 1e-10;
 /// the default point in the cold first step.
 const WARM_INTERIOR_MU: f64 = 1e-7;
 
+/// The scale of the interior point's second cold start ([`crate::ipm::Iterate::start_scaled`]:
+/// slacks and multipliers `100` in place of 1), when the default start jammed (stalled with
+/// no progress above the rounding gap). Measured on the two uncertified exact runs of
+/// `granet stress --cases 1000 --seed 8` (cases 47 and 678, `κ` 1.8e-7 and 9.5e-12: nearly
+/// linear programs whose multipliers reach 2,004 and 1,499 along force chains, against the
+/// default start's 1): from the default start the steps shrank to 1e-2 from the sixth
+/// iteration while the largest weight `λ/s` grew to 7.5e11, and the run stalled at a gap of
+/// 3e-3; with slacks and multipliers both 10, 30, 100 or 1,000 each verifies, with
+/// multipliers of 3 and slacks of 1 case 678 still jams.
+const RESCALED_START: f64 = 100.0;
+
 /// `σ/κ` of the multiplier iterations on a rank-deficient support
 /// (`constrained_on_support`). Along a direction in which `R_B` has the singular value `s`,
 /// each iteration leaves `h / (h + σ s²)` of the error in `z` (`h` the curvature of `f` there),
@@ -456,8 +467,10 @@ fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usi
 ///
 /// Cold, the interior-point method on the normal equations ([`crate::ipm`]) runs to a gap of
 /// 1e-14 (residuals 1e-10) and the crossover tries its support; if that does not verify, the
-/// interior point is resumed to 1e-16 and the crossover tried again, and last the augmented
-/// Lagrangian method starts from it. Warm, the crossover starts from `start`; if it does not
+/// interior point is resumed to 1e-16 and the crossover tried again; an interior point that
+/// jams (stalls far above the rounding gap) is run once more from a start a hundred times
+/// larger ([`RESCALED_START`]); last the augmented Lagrangian method starts from the last
+/// point. Warm, the crossover starts from `start`; if it does not
 /// verify, the same interior route runs from near `start` (`WARM_INTERIOR_MU`), then from the
 /// default point (`polish` adds the augmented Lagrangian method from the start, for clarabel's
 /// point).
@@ -506,8 +519,9 @@ pub fn solve_with_factorizer(
     // factorizations) without verifying (traced with a temporary probe); on the hex box of
     // `granet bench warm --sizes 100000` it failed in every warm step, which spent 31–75 s
     // before the cold route (the step's seconds less the cold solve's). The interior point's
-    // starts: near the given one when its crossover failed, then the default.
-    let mut starts = Vec::new();
+    // starts: near the given one when its crossover failed, then the default, then, when the
+    // default jammed, the default at [`RESCALED_START`].
+    let mut starts = std::collections::VecDeque::new();
     if let Some(start) = start {
         if !start.fits(problem) {
             notes.push(format!(
@@ -523,19 +537,28 @@ pub fn solve_with_factorizer(
         } else {
             notes.push("from the start: the crossover did not verify".into());
             let near = crate::ipm::Iterate::near(problem, start.z, start.lambda, WARM_INTERIOR_MU);
-            starts.push((near, "from near the start: "));
+            starts.push_back((near, "from near the start: "));
         }
     }
-    starts.push((crate::ipm::Iterate::start(problem), ""));
+    starts.push_back((crate::ipm::Iterate::start(problem), ""));
     let mut interior = 0;
     let mut last = None;
-    for (mut point, label) in starts {
+    let mut rescaled = false;
+    while let Some((mut point, label)) = starts.pop_front() {
         match interior_route(problem, &mut point, factorizer, &mut interior) {
             Ok(answer) => return finish(answer, interior, factorizer.count - before, &notes),
             // The default route's failure is told with the augmented Lagrangian method's.
             Err(None) if label.is_empty() => {}
             Err(None) => notes.push(format!("{label}the crossover did not verify")),
-            Err(Some(stall)) => notes.push(format!("{label}interior point: {stall}")),
+            Err(Some(stall)) => {
+                notes.push(format!("{label}interior point: {}", stall.detail));
+                // A jammed default start: once more from the start at `RESCALED_START`.
+                if stall.jammed && label.is_empty() && !rescaled {
+                    rescaled = true;
+                    let point = crate::ipm::Iterate::start_scaled(problem, RESCALED_START);
+                    starts.push_back((point, "from the rescaled start: "));
+                }
+            }
         }
         last = Some(point);
     }
@@ -554,6 +577,12 @@ pub fn solve_with_factorizer(
     finish(answer, interior, factorizer.count - before, &notes)
 }
 
+/// Why an interior point did not converge ([`crate::ipm::IpmOutcome`]).
+struct Stall {
+    detail: String,
+    jammed: bool,
+}
+
 /// The interior point from `point` to each of [`INTERIOR_GAPS`] in turn (counting its
 /// iterations in `interior`), and the crossover from its iterate (and from its last one when
 /// the run stalled) after each: the first verified answer, else why the interior point
@@ -564,7 +593,7 @@ fn interior_route(
     point: &mut crate::ipm::Iterate,
     factorizer: &mut Factorizer,
     interior: &mut usize,
-) -> Result<Exact, Option<String>> {
+) -> Result<Exact, Option<Stall>> {
     for gap in INTERIOR_GAPS {
         let run = crate::ipm::solve_to(problem, point, gap, INTERIOR_RESIDUAL, 300, factorizer);
         *interior += run.iterations as usize;
@@ -583,7 +612,10 @@ fn interior_route(
             }
         }
         if !run.converged {
-            return Err(Some(run.detail));
+            return Err(Some(Stall {
+                detail: run.detail,
+                jammed: run.jammed,
+            }));
         }
     }
     Err(None)

@@ -67,16 +67,21 @@ impl Iterate {
     /// The default start, in the interior at the scale of the data: `z = 0`,
     /// `s = max(θ(0), 0) + 1` (θ ~ 1 in wall units), `λ = 1` (λ ~ δ ~ 1).
     pub fn start(problem: &Problem) -> Self {
+        Self::start_scaled(problem, 1.0)
+    }
+
+    /// The default start with `scale` in place of 1: `s = max(θ(0), 0) + scale`, `λ = scale`.
+    pub fn start_scaled(problem: &Problem, scale: f64) -> Self {
         let z = vec![0.0; problem.unknowns()];
         let s = problem
             .theta(&z)
             .iter()
-            .map(|&t| t.max(0.0) + 1.0)
+            .map(|&t| t.max(0.0) + scale)
             .collect();
         Iterate {
             z,
             s,
-            lambda: vec![1.0; problem.rows.len()],
+            lambda: vec![scale; problem.rows.len()],
         }
     }
 
@@ -122,6 +127,10 @@ pub struct IpmOutcome {
     /// The last iterate, when it is not the one left in the caller's point (a run that did not
     /// converge leaves the iterate nearest the targets there).
     pub last: Option<Iterate>,
+    /// It stalled with the gap above [`ROUNDING_GAP`] ("no progress"): the steps shrank long
+    /// before rounding could stop them, the iterates jammed against the boundary off the
+    /// central path. A start at another scale may converge ([`Iterate::start_scaled`]).
+    pub jammed: bool,
 }
 
 /// The fraction of the step to the boundary of the positive orthant that is taken (0.9–0.999
@@ -218,6 +227,7 @@ pub fn solve_to(
     let delta = &problem.delta_scaled;
     let Iterate { z, s, lambda } = point;
     let mut detail = String::from("iteration cap reached");
+    let mut jammed = false;
     let mut best_merit = f64::INFINITY;
     let mut since_best = 0;
     let mut converged = false;
@@ -284,11 +294,8 @@ pub fn solve_to(
         } else {
             since_best += 1;
             if since_best >= STALL_ITERATIONS {
-                let why = if gap < ROUNDING_GAP {
-                    "rounding"
-                } else {
-                    "no progress"
-                };
+                jammed = gap >= ROUNDING_GAP;
+                let why = if jammed { "no progress" } else { "rounding" };
                 detail = format!(
                     "stalled at primal {primal:.1e}, dual {dual:.1e}, gap {gap:.1e} ({why})"
                 );
@@ -449,6 +456,7 @@ pub fn solve_to(
         iterations,
         detail,
         last,
+        jammed,
     }
 }
 

@@ -348,6 +348,19 @@ fn a_rank_deficient_support_with_a_slow_direction_verifies() {
     assert_eq!(stress_case_by_the_crossover(2, 16), (197, 176));
 }
 
+/// Nearly linear programs (`κ` of 1.8e-7 and 9.5e-12: cases 47 and 678 of `granet stress
+/// --cases 1000 --seed 8`), whose multipliers reach 2,004 and 1,499 along force chains: from
+/// the default start (multipliers 1) the interior point jams at a gap of 3e-3 and 5e-3; from
+/// the rescaled start (`exact::RESCALED_START`) each verifies. Before, neither verified and
+/// clarabel answered with KKT residuals of 2.4e-7 and 3.1e-10 (clarabel in Python at 1e-12
+/// ends `AlmostSolved` on case 47, rows violated by 1.6e-9: a throwaway check).
+#[test]
+fn nearly_linear_programs_verify_from_the_rescaled_start() {
+    // Solid rows and their rank: both answers fix every displacement (242 and 442 unknowns).
+    assert_eq!(stress_case_by_the_crossover(8, 47), (266, 242));
+    assert_eq!(stress_case_by_the_crossover(8, 678), (559, 442));
+}
+
 /// A start whose crossover fails: the interior point then starts near it
 /// (`ipm::Iterate::near`) before its default point. The answer at 14/32 of the sweep box's
 /// motion, extrapolated to 15/32: the crossover from it fails there (a few rows with
