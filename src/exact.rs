@@ -18,7 +18,7 @@
 //!    ([`SUPPORT_RATIOS`]). From the interior point, when no ratio verifies, the multiplier
 //!    search with `z` fixed runs from the rounds that violated no row and had the multipliers
 //!    nearest valid (up to three, nearest first), and last single-row exchanges from a
-//!    weighted least-squares support ([`exchanges`]: the dual simplex method's exchange with a
+//!    weighted least-squares support (`exchanges`: the dual simplex method's exchange with a
 //!    ratio test on the multipliers). If that does not verify, the interior point
 //!    is resumed to a gap of 1e-16 (the gap separates active from open rows) and the
 //!    crossover retried (`INTERIOR_GAPS`).
@@ -469,7 +469,7 @@ fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usi
 /// 1e-14 (residuals 1e-10) and the crossover tries its support; if that does not verify, the
 /// interior point is resumed to 1e-16 and the crossover tried again; an interior point that
 /// jams (stalls far above the rounding gap) is run once more from a start a hundred times
-/// larger ([`RESCALED_START`]); last the augmented Lagrangian method starts from the last
+/// larger (`RESCALED_START`); last the augmented Lagrangian method starts from the last
 /// point. Warm, the crossover starts from `start`; if it does not
 /// verify, the same interior route runs from near `start` (`WARM_INTERIOR_MU`), then from the
 /// default point (`polish` adds the augmented Lagrangian method from the start, for clarabel's

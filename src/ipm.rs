@@ -127,7 +127,7 @@ pub struct IpmOutcome {
     /// The last iterate, when it is not the one left in the caller's point (a run that did not
     /// converge leaves the iterate nearest the targets there).
     pub last: Option<Iterate>,
-    /// It stalled with the gap above [`ROUNDING_GAP`] ("no progress"): the steps shrank long
+    /// It stalled with the gap above `ROUNDING_GAP` (1e-6; "no progress"): the steps shrank long
     /// before rounding could stop them, the iterates jammed against the boundary off the
     /// central path. A start at another scale may converge ([`Iterate::start_scaled`]).
     pub jammed: bool,

@@ -587,7 +587,7 @@ impl Factorizer {
     /// that the near-dependent columns before it set, up to 2e5 on the stress case of
     /// `tests/exact.rs`, so no fixed threshold on one factorization tells it from a small true
     /// pivot), a direction it holds one that barely moves. A pivot counts as free when it grew
-    /// more than [`RANK_PIVOT_GROWTH`] times. (faer's dynamic regularization, which replaces
+    /// more than `RANK_PIVOT_GROWTH` (3) times. (faer's dynamic regularization, which replaces
     /// small pivots as they come, fails in 0.24.4 once a dense block passes 64 columns: a
     /// 100 × 100 tridiagonal matrix with one zero row and column gives `NonPositivePivot` at
     /// 64, a throwaway probe.) Two factorizations, counted in [`Factorizer::count`].
