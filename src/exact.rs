@@ -176,7 +176,8 @@ const WARM_INTERIOR_MU: f64 = 1e-7;
 /// default start's 1): from the default start the steps shrank to 1e-2 from the sixth
 /// iteration while the largest weight `λ/s` grew to 7.5e11, and the run stalled at a gap of
 /// 3e-3; with slacks and multipliers both 10, 30, 100 or 1,000 each verifies, with
-/// multipliers of 3 and slacks of 1 case 678 still jams.
+/// multipliers of 3 and slacks of 1 case 678 still jams (`granet stress --seed 8 --scene 47 >
+/// case.toml && granet run case.toml`, the start's scales set by a temporary switch).
 const RESCALED_START: f64 = 100.0;
 
 /// `σ/κ` of the multiplier iterations on a rank-deficient support
@@ -456,9 +457,7 @@ fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usi
             primal = primal.max(t.abs());
         }
     }
-    let active = (0..theta.len())
-        .filter(|&r| is_active(theta, lambda, r))
-        .count();
+    let active = active_rows(theta, lambda).iter().filter(|&&a| a).count();
     (kkt, primal, active)
 }
 
@@ -543,7 +542,6 @@ pub fn solve_with_factorizer(
     starts.push_back((crate::ipm::Iterate::start(problem), ""));
     let mut interior = 0;
     let mut last = None;
-    let mut rescaled = false;
     while let Some((mut point, label)) = starts.pop_front() {
         match interior_route(problem, &mut point, factorizer, &mut interior) {
             Ok(answer) => return finish(answer, interior, factorizer.count - before, &notes),
@@ -552,9 +550,9 @@ pub fn solve_with_factorizer(
             Err(None) => notes.push(format!("{label}the crossover did not verify")),
             Err(Some(stall)) => {
                 notes.push(format!("{label}interior point: {}", stall.detail));
-                // A jammed default start: once more from the start at `RESCALED_START`.
-                if stall.jammed && label.is_empty() && !rescaled {
-                    rescaled = true;
+                // A jammed default start (it runs once): again from the start at
+                // `RESCALED_START`.
+                if stall.jammed && label.is_empty() {
                     let point = crate::ipm::Iterate::start_scaled(problem, RESCALED_START);
                     starts.push_back((point, "from the rescaled start: "));
                 }
@@ -577,12 +575,6 @@ pub fn solve_with_factorizer(
     finish(answer, interior, factorizer.count - before, &notes)
 }
 
-/// Why an interior point did not converge ([`crate::ipm::IpmOutcome`]).
-struct Stall {
-    detail: String,
-    jammed: bool,
-}
-
 /// The interior point from `point` to each of [`INTERIOR_GAPS`] in turn (counting its
 /// iterations in `interior`), and the crossover from its iterate (and from its last one when
 /// the run stalled) after each: the first verified answer, else why the interior point
@@ -593,7 +585,7 @@ fn interior_route(
     point: &mut crate::ipm::Iterate,
     factorizer: &mut Factorizer,
     interior: &mut usize,
-) -> Result<Exact, Option<Stall>> {
+) -> Result<Exact, Option<crate::ipm::IpmOutcome>> {
     for gap in INTERIOR_GAPS {
         let run = crate::ipm::solve_to(problem, point, gap, INTERIOR_RESIDUAL, 300, factorizer);
         *interior += run.iterations as usize;
@@ -612,10 +604,7 @@ fn interior_route(
             }
         }
         if !run.converged {
-            return Err(Some(Stall {
-                detail: run.detail,
-                jammed: run.jammed,
-            }));
+            return Err(Some(run));
         }
     }
     Err(None)
@@ -1446,14 +1435,15 @@ fn crossover_answer(
     // The last support solved with the kept factor (or an update of it) has full column rank;
     // when it lies in the active set, so has the active set. Else (the answer came from a
     // rank-deficient support, or that support is not all active) the rank is counted.
-    let kept_inside = factorizer.last_solved_weights().is_some_and(|weights| {
-        (0..weights.len()).all(|r| weights[r] == 0.0 || is_active(&theta, &lambda, r))
-    });
+    let rows = active_rows(&theta, &lambda);
+    let kept_inside = factorizer
+        .last_solved_weights()
+        .is_some_and(|weights| (0..weights.len()).all(|r| weights[r] == 0.0 || rows[r]));
     factorizer.release_kept();
     let rank = if kept_inside {
         Some(problem.unknowns())
     } else {
-        active_rank(&theta, &lambda, factorizer)
+        active_rank(&rows, factorizer)
     };
     let certificate = Certificate {
         verified: true,
@@ -1632,7 +1622,7 @@ fn augmented_lagrangian(
         detail = "verified (a diagonal shift regularized a singular Newton matrix)".into();
     }
     let rank = if verified {
-        active_rank(&theta, &lambda, factorizer)
+        active_rank(&active_rows(&theta, &lambda), factorizer)
     } else {
         None
     };
@@ -1660,25 +1650,21 @@ fn augmented_lagrangian(
     }
 }
 
-/// Whether row `r` is active: `λ_r > 0`, or `θ_r = 0` within the tolerance.
-fn is_active(theta: &[f64], lambda: &[f64], r: usize) -> bool {
-    lambda[r] > 0.0 || theta[r].abs() <= VERIFY_TOLERANCE
+/// The active rows: `λ_r > 0`, or `θ_r = 0` within the tolerance.
+fn active_rows(theta: &[f64], lambda: &[f64]) -> Vec<bool> {
+    theta
+        .iter()
+        .zip(lambda)
+        .map(|(&t, &l)| l > 0.0 || t.abs() <= VERIFY_TOLERANCE)
+        .collect()
 }
 
-/// The numerical rank of the active rows ([`Factorizer::numerical_rank`] of `R_AᵀR_A`), or
-/// `None` when those factorizations fail. Not counted among the solve's factorizations.
-fn active_rank(theta: &[f64], lambda: &[f64], factorizer: &mut Factorizer) -> Option<usize> {
-    let weights: Vec<f64> = (0..theta.len())
-        .map(|r| {
-            if is_active(theta, lambda, r) {
-                1.0
-            } else {
-                0.0
-            }
-        })
-        .collect();
+/// The numerical rank of the active rows `rows` ([`Factorizer::numerical_rank`] of
+/// `R_AᵀR_A`), or `None` when those factorizations fail. Not counted among the solve's
+/// factorizations.
+fn active_rank(rows: &[bool], factorizer: &mut Factorizer) -> Option<usize> {
     let saved = factorizer.count;
-    let rank = factorizer.numerical_rank(&weights).ok();
+    let rank = factorizer.numerical_rank(&indicator(rows)).ok();
     factorizer.count = saved;
     rank
 }
