@@ -168,18 +168,6 @@ const INTERIOR_RESIDUAL: f64 = 1e-10;
 /// the default point in the cold first step.
 const WARM_INTERIOR_MU: f64 = 1e-7;
 
-/// The scale of the interior point's second cold start ([`crate::ipm::Iterate::start_scaled`]:
-/// slacks and multipliers `100` in place of 1), when the default start jammed (stalled with
-/// no progress above the rounding gap). Measured on the two uncertified exact runs of
-/// `granet stress --cases 1000 --seed 8` (cases 47 and 678, `κ` 1.8e-7 and 9.5e-12: nearly
-/// linear programs whose multipliers reach 2,004 and 1,499 along force chains, against the
-/// default start's 1): from the default start the steps shrank to 1e-2 from the sixth
-/// iteration while the largest weight `λ/s` grew to 7.5e11, and the run stalled at a gap of
-/// 3e-3; with slacks and multipliers both 10, 30, 100 or 1,000 each verifies, with
-/// multipliers of 3 and slacks of 1 case 678 still jams (`granet stress --seed 8 --scene 47 >
-/// case.toml && granet run case.toml`, the start's scales set by a temporary switch).
-const RESCALED_START: f64 = 100.0;
-
 /// `σ/κ` of the multiplier iterations on a rank-deficient support
 /// (`constrained_on_support`). Along a direction in which `R_B` has the singular value `s`,
 /// each iteration leaves `h / (h + σ s²)` of the error in `z` (`h` the curvature of `f` there),
@@ -468,7 +456,7 @@ fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usi
 /// 1e-14 (residuals 1e-10) and the crossover tries its support; if that does not verify, the
 /// interior point is resumed to 1e-16 and the crossover tried again; an interior point that
 /// jams (stalls far above the rounding gap) is run once more from a start a hundred times
-/// larger (`RESCALED_START`); last the augmented Lagrangian method starts from the last
+/// larger ([`crate::ipm::RESCALED_START`]); last the augmented Lagrangian method starts from the last
 /// point. Warm, the crossover starts from `start`; if it does not
 /// verify, the same interior route runs from near `start` (`WARM_INTERIOR_MU`), then from the
 /// default point (`polish` adds the augmented Lagrangian method from the start, for clarabel's
@@ -519,7 +507,7 @@ pub fn solve_with_factorizer(
     // `granet bench warm --sizes 100000` it failed in every warm step, which spent 31–75 s
     // before the cold route (the step's seconds less the cold solve's). The interior point's
     // starts: near the given one when its crossover failed, then the default, then, when the
-    // default jammed, the default at [`RESCALED_START`].
+    // default jammed, the default at [`crate::ipm::RESCALED_START`].
     let mut starts = std::collections::VecDeque::new();
     if let Some(start) = start {
         if !start.fits(problem) {
@@ -551,9 +539,10 @@ pub fn solve_with_factorizer(
             Err(Some(stall)) => {
                 notes.push(format!("{label}interior point: {}", stall.detail));
                 // A jammed default start (it runs once): again from the start at
-                // `RESCALED_START`.
+                // `ipm::RESCALED_START`.
                 if stall.jammed && label.is_empty() {
-                    let point = crate::ipm::Iterate::start_scaled(problem, RESCALED_START);
+                    let point =
+                        crate::ipm::Iterate::start_scaled(problem, crate::ipm::RESCALED_START);
                     starts.push_back((point, "from the rescaled start: "));
                 }
             }

@@ -115,6 +115,19 @@ impl Iterate {
     }
 }
 
+/// The scale of the interior point's second cold start ([`Iterate::start_scaled`]:
+/// slacks and multipliers `100` in place of 1), when the default start jammed (stalled with
+/// no progress above the rounding gap): in the exact mode and in `solver = "ipm"`
+/// (`crate::solve::solve_ipm`). Measured on the two uncertified exact runs of
+/// `granet stress --cases 1000 --seed 8` (cases 47 and 678, `κ` 1.8e-7 and 9.5e-12: nearly
+/// linear programs whose multipliers reach 2,004 and 1,499 along force chains, against the
+/// default start's 1): from the default start the steps shrank to 1e-2 from the sixth
+/// iteration while the largest weight `λ/s` grew to 7.5e11, and the run stalled at a gap of
+/// 3e-3; with slacks and multipliers both 10, 30, 100 or 1,000 each verifies, with
+/// multipliers of 3 and slacks of 1 case 678 still jams (`granet stress --seed 8 --scene 47 >
+/// case.toml && granet run case.toml`, the start's scales set by a temporary switch).
+pub const RESCALED_START: f64 = 100.0;
+
 /// How the interior-point method ended.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IpmOutcome {

@@ -131,7 +131,10 @@ pub fn kkt_residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> Kkt {
 }
 
 /// Solves the QP with granet's interior point on the normal equations ([`crate::ipm`]) to the
-/// tolerance of `settings` (primal, dual and gap, relative), iteration cap `max_iter`.
+/// tolerance of `settings` (primal, dual and gap, relative), iteration cap `max_iter`. When the
+/// default start jams (a stall with no progress far above the rounding, on nearly linear
+/// programs), it runs once more from the start at [`crate::ipm::RESCALED_START`], as the exact
+/// mode does; the iterations of both runs count against `max_iter`.
 ///
 /// # Runtime
 /// One numeric Cholesky factorization of a `2n × 2n` matrix with the pattern of `RᵀR` per
@@ -139,13 +142,28 @@ pub fn kkt_residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> Kkt {
 pub fn solve_ipm(problem: &Problem, settings: &SolveSettings) -> Solution {
     let mut factorizer = crate::normal::Factorizer::new(problem);
     let mut point = crate::ipm::Iterate::start(problem);
-    let out = crate::ipm::solve(
-        problem,
-        &mut point,
-        settings.tolerance,
-        settings.max_iter,
-        &mut factorizer,
-    );
+    let run = |point: &mut crate::ipm::Iterate, cap, factorizer: &mut _| {
+        crate::ipm::solve(problem, point, settings.tolerance, cap, factorizer)
+    };
+    let mut out = run(&mut point, settings.max_iter, &mut factorizer);
+    if out.jammed && out.iterations < settings.max_iter {
+        let mut again = crate::ipm::Iterate::start_scaled(problem, crate::ipm::RESCALED_START);
+        let second = run(
+            &mut again,
+            settings.max_iter - out.iterations,
+            &mut factorizer,
+        );
+        let first_detail = std::mem::take(&mut out.detail);
+        out = crate::ipm::IpmOutcome {
+            iterations: out.iterations + second.iterations,
+            detail: format!(
+                "from the rescaled start: {} (the default start: {first_detail})",
+                second.detail
+            ),
+            ..second
+        };
+        point = again;
+    }
     let theta = problem.theta(&point.z);
     let kkt = kkt_residuals(problem, &theta, &point.lambda);
     // Diverging iterates suggest an empty constraint set but certify nothing: clarabel's

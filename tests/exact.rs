@@ -313,17 +313,23 @@ fn a_rank_deficient_support_is_solved_with_the_displacements_free() {
     assert_eq!(stress_case_by_the_crossover(0, 281), (209, 148));
 }
 
-/// Stress case `case` of `granet stress --seed seed`, an exact-mode case: verified by the
-/// crossover, every contact decided, the KKT residuals recomputed (`common::assert_kkt`), and
-/// the certificate's active count and rank equal to the solid rows' count and dense rank,
-/// which it returns.
-fn stress_case_by_the_crossover(seed: u64, case: usize) -> (usize, usize) {
+/// Case `case` of `granet stress --cases 1000 --seed {seed}`, an exact-mode case, with its
+/// contacts reported.
+fn stress_case(seed: u64, case: usize) -> granet::Scene {
     let settings = granet::stress::StressSettings::default();
     let (mut scene, _) =
         granet::stress::random_scene(seed, case, settings.max_side, settings.exact_fraction);
     assert!(scene.solve.exact, "case {case} is an exact-mode case");
     scene.outputs.contacts = true;
-    let outcome = solve(&scene);
+    scene
+}
+
+/// Stress case `case` of `granet stress --seed seed`, an exact-mode case: verified by the
+/// crossover, every contact decided, the KKT residuals recomputed (`common::assert_kkt`), and
+/// the certificate's active count and rank equal to the solid rows' count and dense rank,
+/// which it returns.
+fn stress_case_by_the_crossover(seed: u64, case: usize) -> (usize, usize) {
+    let outcome = solve(&stress_case(seed, case));
     assert_verified_and_decided(&outcome, &format!("stress seed {seed}, case {case}"));
     let certificate = &outcome.report.solver.as_ref().unwrap().certificate;
     assert_eq!(certificate.method.as_deref(), Some("crossover"));
@@ -351,7 +357,7 @@ fn a_rank_deficient_support_with_a_slow_direction_verifies() {
 /// Nearly linear programs (`κ` of 1.8e-7 and 9.5e-12: cases 47 and 678 of `granet stress
 /// --cases 1000 --seed 8`), whose multipliers reach 2,004 and 1,499 along force chains: from
 /// the default start (multipliers 1) the interior point jams at a gap of 3e-3 and 5e-3; from
-/// the rescaled start (`exact::RESCALED_START`) each verifies. Before, neither verified and
+/// the rescaled start (`ipm::RESCALED_START`) each verifies. Before, neither verified and
 /// clarabel answered with KKT residuals of 2.4e-7 and 3.1e-10 (clarabel in Python at 1e-12
 /// ends `AlmostSolved` on case 47, rows violated by 1.6e-9: a throwaway check).
 #[test]
@@ -359,6 +365,39 @@ fn nearly_linear_programs_verify_from_the_rescaled_start() {
     // Solid rows and their rank: both answers fix every displacement (242 and 442 unknowns).
     assert_eq!(stress_case_by_the_crossover(8, 47), (266, 242));
     assert_eq!(stress_case_by_the_crossover(8, 678), (559, 442));
+    // The default start did jam: without the rescaled start these would not verify.
+    for case in [47, 678] {
+        let outcome = solve(&stress_case(8, case));
+        let certificate = &outcome.report.solver.as_ref().unwrap().certificate;
+        let detail = certificate.detail.as_deref().unwrap_or_default();
+        assert!(detail.contains("(no progress)"), "case {case}: {detail}");
+    }
+}
+
+/// The same nearly linear programs with `solver = "ipm"` (no exact mode): the interior point
+/// jams from the default start and converges from the rescaled one, and its answer passes the
+/// KKT check recomputed from the report and lies within the tolerance of the verified one.
+/// Before the retry, `solver = "ipm"` ended `solver_failed` on both.
+#[test]
+fn the_interior_point_alone_restarts_at_scale_after_a_jam() {
+    for case in [47, 678] {
+        let mut scene = stress_case(8, case);
+        let exact = solve(&scene);
+        assert_verified_and_decided(&exact, &format!("case {case}"));
+        scene.solve.exact = false;
+        scene.solve.solver = granet::scene::Solver::Ipm;
+        let ipm = solve(&scene);
+        let status = &ipm.report.solver.as_ref().unwrap().status;
+        assert!(
+            status.starts_with("from the rescaled start: converged")
+                && status.contains("(no progress)"),
+            "case {case}: {status}"
+        );
+        assert_kkt(&ipm, 10.0 * scene.solve.tolerance);
+        let w = wall_scale(&exact);
+        let du = max_diff2(&u_of(&exact.report), &u_of(&ipm.report)) / w;
+        assert!(du <= 1e-5, "case {case}: displacements differ by {du:e}");
+    }
 }
 
 /// A start whose crossover fails: the interior point then starts near it
