@@ -456,11 +456,10 @@ fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usi
 /// 1e-14 (residuals 1e-10) and the crossover tries its support; if that does not verify, the
 /// interior point is resumed to 1e-16 and the crossover tried again; an interior point that
 /// jams (stalls far above the rounding gap) is run once more from a start a hundred times
-/// larger ([`crate::ipm::RESCALED_START`]); last the augmented Lagrangian method starts from the last
-/// point. Warm, the crossover starts from `start`; if it does not
-/// verify, the same interior route runs from near `start` (`WARM_INTERIOR_MU`), then from the
-/// default point (`polish` adds the augmented Lagrangian method from the start, for clarabel's
-/// point).
+/// larger ([`crate::ipm::RESCALED_START`]); last the augmented Lagrangian method starts from
+/// the last point. Warm, the crossover starts from `start`; if it does not verify, the same
+/// interior route runs from near `start` (`WARM_INTERIOR_MU`), then from the default point
+/// (`polish` adds the augmented Lagrangian method from the start, for clarabel's point).
 ///
 /// # Examples
 /// ```

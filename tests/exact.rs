@@ -327,8 +327,8 @@ fn stress_case(seed: u64, case: usize) -> granet::Scene {
 /// Stress case `case` of `granet stress --seed seed`, an exact-mode case: verified by the
 /// crossover, every contact decided, the KKT residuals recomputed (`common::assert_kkt`), and
 /// the certificate's active count and rank equal to the solid rows' count and dense rank,
-/// which it returns.
-fn stress_case_by_the_crossover(seed: u64, case: usize) -> (usize, usize) {
+/// which it returns with the certificate's detail.
+fn stress_case_by_the_crossover_with_detail(seed: u64, case: usize) -> (usize, usize, String) {
     let outcome = solve(&stress_case(seed, case));
     assert_verified_and_decided(&outcome, &format!("stress seed {seed}, case {case}"));
     let certificate = &outcome.report.solver.as_ref().unwrap().certificate;
@@ -336,6 +336,12 @@ fn stress_case_by_the_crossover(seed: u64, case: usize) -> (usize, usize) {
     let (rank, solid) = solid_rows_rank(&outcome);
     assert_eq!(certificate.active, Some(solid));
     assert_eq!(certificate.rank, Some(rank));
+    (solid, rank, certificate.detail.clone().unwrap_or_default())
+}
+
+/// [`stress_case_by_the_crossover_with_detail`] without the detail.
+fn stress_case_by_the_crossover(seed: u64, case: usize) -> (usize, usize) {
+    let (solid, rank, _) = stress_case_by_the_crossover_with_detail(seed, case);
     (solid, rank)
 }
 
@@ -362,14 +368,11 @@ fn a_rank_deficient_support_with_a_slow_direction_verifies() {
 /// ends `AlmostSolved` on case 47, rows violated by 1.6e-9: a throwaway check).
 #[test]
 fn nearly_linear_programs_verify_from_the_rescaled_start() {
-    // Solid rows and their rank: both answers fix every displacement (242 and 442 unknowns).
-    assert_eq!(stress_case_by_the_crossover(8, 47), (266, 242));
-    assert_eq!(stress_case_by_the_crossover(8, 678), (559, 442));
-    // The default start did jam: without the rescaled start these would not verify.
-    for case in [47, 678] {
-        let outcome = solve(&stress_case(8, case));
-        let certificate = &outcome.report.solver.as_ref().unwrap().certificate;
-        let detail = certificate.detail.as_deref().unwrap_or_default();
+    // Solid rows and their rank: both answers fix every displacement (242 and 442 unknowns);
+    // the default start did jam (without the rescaled start these would not verify).
+    for (case, expected) in [(47, (266, 242)), (678, (559, 442))] {
+        let (solid, rank, detail) = stress_case_by_the_crossover_with_detail(8, case);
+        assert_eq!((solid, rank), expected, "case {case}");
         assert!(detail.contains("(no progress)"), "case {case}: {detail}");
     }
 }
