@@ -234,6 +234,94 @@ pub fn solve_to(
     max_iterations: u32,
     factorizer: &mut Factorizer,
 ) -> IpmOutcome {
+    run(
+        problem,
+        point,
+        gap_target,
+        residual,
+        max_iterations,
+        factorizer,
+        None,
+    )
+}
+
+/// A point of the constraint set `R z + a >= 0` to `tolerance` (the violation
+/// `max(0, -min θ) / max(1, |θ|_∞)`, as [`crate::solve::kkt_residuals`] measures the primal
+/// residual), looked for by the interior point on `problem` from the default start: it stops
+/// at the first iterate whose `z` itself satisfies the constraints so. Every iterate keeps its
+/// slacks `s > 0` and the primal residual `θ - s` falls by `1 - α_p` at each step, so when the
+/// set has an interior a few steps find a point. `None` with the reason when the iterations run
+/// out first or the run ends otherwise (an empty set makes the iterates diverge; this proves
+/// nothing, and clarabel's certificate of infeasibility is what the caller asks next).
+///
+/// # Examples
+/// ```
+/// use granet::{ipm, normal::Factorizer, problem::Problem, Built, Scene};
+///
+/// let scene = Scene::default_scene();
+/// let built = Built::new(&scene)?;
+/// // A pure feasibility problem: no objective.
+/// let problem = built.assemble(&scene);
+/// let feasibility = Problem {
+///     kappa: 0.0,
+///     delta_scaled: vec![0.0; problem.rows.len()],
+///     ..problem
+/// };
+/// let mut factorizer = Factorizer::new(&feasibility);
+/// let (z, _) = ipm::feasible_point(&feasibility, 1e-8, 50, &mut factorizer).expect("a feasible box");
+/// assert!(feasibility.theta(&z).iter().all(|&t| t >= -1e-8));
+/// # Ok::<(), granet::Error>(())
+/// ```
+///
+/// # Runtime
+/// That of [`solve`] for the iterations it takes (one numeric Cholesky factorization each).
+pub fn feasible_point(
+    problem: &Problem,
+    tolerance: f64,
+    max_iterations: u32,
+    factorizer: &mut Factorizer,
+) -> Result<(Vec<f64>, u32), String> {
+    let mut point = Iterate::start(problem);
+    let out = run(
+        problem,
+        &mut point,
+        tolerance,
+        tolerance,
+        max_iterations,
+        factorizer,
+        Some(tolerance),
+    );
+    if violation(&problem.theta(&point.z)) <= tolerance {
+        Ok((point.z, out.iterations))
+    } else {
+        Err(format!(
+            "no point of the constraint set in {} interior-point iterations ({})",
+            out.iterations, out.detail
+        ))
+    }
+}
+
+/// `max(0, -min θ) / max(1, |θ|_∞)`, the primal residual of [`crate::solve::kkt_residuals`];
+/// NaN reads as infinite.
+fn violation(theta: &[f64]) -> f64 {
+    if !theta.iter().all(|t| t.is_finite()) {
+        return f64::INFINITY;
+    }
+    theta.iter().fold(0.0f64, |m, &t| m.max(-t)) / 1.0f64.max(inf(theta))
+}
+
+/// The interior-point iterations of [`solve_to`]; with `feasible = Some(tolerance)` they stop
+/// at the first iterate whose `z` satisfies the constraints to that tolerance
+/// ([`feasible_point`]).
+fn run(
+    problem: &Problem,
+    point: &mut Iterate,
+    gap_target: f64,
+    residual: f64,
+    max_iterations: u32,
+    factorizer: &mut Factorizer,
+    feasible: Option<f64>,
+) -> IpmOutcome {
     let m = problem.rows.len();
     let nz = problem.unknowns();
     let kappa = problem.kappa;
@@ -253,6 +341,11 @@ pub fn solve_to(
     loop {
         pass += 1;
         let theta = problem.theta(z);
+        if feasible.is_some_and(|tolerance| violation(&theta) <= tolerance) {
+            converged = true;
+            detail = "a point of the constraint set".into();
+            break;
+        }
         let rd_rows: Vec<f64> = (0..m)
             .map(|r| kappa * theta[r] - delta[r] - lambda[r])
             .collect();
@@ -553,6 +646,65 @@ mod tests {
         for (r, &t) in theta.iter().enumerate() {
             assert_eq!(open.s[r], t.max(mu.sqrt()), "row {r}");
         }
+    }
+
+    /// The zero-objective problem of `scene` (A1's feasibility problem).
+    fn feasibility(scene: &crate::Scene) -> Problem {
+        let built = crate::Built::new(scene).expect("a valid scene");
+        let problem = built.assemble(scene);
+        Problem {
+            kappa: 0.0,
+            delta_scaled: vec![0.0; problem.rows.len()],
+            ..problem
+        }
+    }
+
+    /// A point of the constraint set is one: on shear boxes of 16² to 32² particles (hex and
+    /// disordered) the point handed back satisfies `R z + a >= 0` to the tolerance, recomputed
+    /// here from `z`, and is found in a few iterations (11 on the 10⁴ box of
+    /// `examples/scenes/shear-box-100.toml`).
+    #[test]
+    fn a_feasible_point_satisfies_the_constraints() {
+        for (side, jitter, poly) in [(16, 0.05, 0.0), (24, 0.2, 0.2), (32, 0.1, 0.0)] {
+            let scene = crate::Scene::shear_box(side, 3, jitter, poly);
+            let problem = feasibility(&scene);
+            let mut factorizer = Factorizer::new(&problem);
+            let (z, iterations) = feasible_point(&problem, 1e-8, 30, &mut factorizer)
+                .unwrap_or_else(|e| panic!("{side}²: {e}"));
+            let theta = problem.theta(&z);
+            let worst = theta.iter().fold(0.0f64, |m, &t| m.max(-t)) / 1.0f64.max(inf(&theta));
+            assert!(worst <= 1e-8, "{side}²: violation {worst:e}");
+            assert!(iterations <= 20, "{side}²: {iterations} iterations");
+        }
+    }
+
+    /// No point of an empty set: two walls squeeze a particle (the scene of `tests/checks.rs`'s
+    /// A1 cases); the interior point's iterates never satisfy the constraints, and
+    /// [`feasible_point`] says so within its iterations.
+    #[test]
+    fn no_feasible_point_of_an_empty_set() {
+        let squeeze = crate::Scene::from_toml_str(
+            r#"
+            [packing]
+            particles = [[-1.0, 0.0, 0.5], [1.0, 0.0, 0.5], [0.0, 0.0, 0.5], [0.0, 1.0, 0.5]]
+            [contacts]
+            rule = "explicit"
+            edges = [[0, 2], [1, 2], [2, 3]]
+            [[groups]]
+            particles = [0]
+            translate = [0.1, 0.0]
+            [[groups]]
+            particles = [1]
+            translate = [-0.1, 0.0]
+            [[groups]]
+            particles = [3]
+            "#,
+        )
+        .expect("a valid scene");
+        let problem = feasibility(&squeeze);
+        let mut factorizer = Factorizer::new(&problem);
+        let found = feasible_point(&problem, 1e-8, 30, &mut factorizer);
+        assert!(found.is_err(), "{found:?}");
     }
 
     /// The centring target's floor. On the default scene with `d = 1` the gap fell from

@@ -137,7 +137,8 @@ fn base_report(scene: &Scene, built: &Built, status: &str) -> Report {
     }
 }
 
-/// Runs the stages `build` and `checks` only: the hypotheses report, no QP.
+/// Runs the stages `build` and `checks` only: the hypotheses report; the scene's QP is not
+/// solved (A1 solves its own feasibility problem).
 ///
 /// # Examples
 /// ```

@@ -1036,6 +1036,76 @@ fn a1_cases() {
         .map(|v| v.as_u64().unwrap())
         .collect();
     assert!(edges.contains(&0) && edges.contains(&1), "{edges:?}");
+    // The same walls moving the same way: the particle must move with them exactly, so the set
+    // is one point (no interior for the interior point to step into); still feasible.
+    let mut exact_fit = squeeze.clone();
+    exact_fit.groups[1].translate = [0.1, 0.0];
+    let (_, h) = all(&exact_fit);
+    let c = &h["a1_feasible"];
+    assert_eq!(c.holds, Some(true), "{c:?}");
+}
+
+/// `a1_feasible` decides as clarabel does on the zero-objective problem: on the scenes of
+/// every drop-one strategy (eight each, `squeezed_scenes` infeasible by construction), the
+/// check's answer is clarabel's status, whichever route decided it (granet's interior point
+/// first, clarabel when it finds no point), and when the interior point decided, its point
+/// satisfies the constraints, recomputed here. Each of the 80 feasible scenes is decided by the
+/// interior point.
+#[cfg(feature = "proptest")]
+#[test]
+fn a1_feasible_agrees_with_clarabel() {
+    use granet::solve::Status;
+    use proptest::strategy::{Strategy, ValueTree};
+    let (mut by_interior, mut feasible) = (0, 0);
+    for name in granet::strategies::HYPOTHESES {
+        let strategy = granet::strategies::dropping(name, 6, 1e4..=1e7).expect("a known name");
+        let mut runner = proptest::test_runner::TestRunner::deterministic();
+        for case in 0..8 {
+            let scene = strategy.new_tree(&mut runner).expect("a scene").current();
+            let built = Built::new(&scene).expect("scene builds");
+            let problem = built.assemble(&scene);
+            let feasibility = Problem {
+                kappa: 0.0,
+                delta_scaled: vec![0.0; problem.rows.len()],
+                ..problem.clone()
+            };
+            let check = granet::checks::a1::a1_feasible(&problem, &scene);
+            let clarabel = granet::solve::solve_qp(&feasibility, &scene.solve);
+            let expected = match clarabel.status {
+                Status::Optimal => Some(true),
+                Status::Infeasible => Some(false),
+                _ => None,
+            };
+            assert_eq!(
+                check.holds, expected,
+                "{name}, case {case}: {}",
+                check.detail
+            );
+            feasible += usize::from(expected == Some(true));
+            if check.detail.contains("granet's interior point,") {
+                by_interior += 1;
+                let mut factorizer = granet::normal::Factorizer::new(&feasibility);
+                let (z, _) = granet::ipm::feasible_point(
+                    &feasibility,
+                    scene.solve.tolerance,
+                    granet::checks::a1::FEASIBLE_ITERATIONS,
+                    &mut factorizer,
+                )
+                .expect("found once, found again");
+                let theta = feasibility.theta(&z);
+                let worst = theta.iter().fold(0.0f64, |m, &t| m.max(-t));
+                let scale = theta.iter().fold(1.0f64, |m, &t| m.max(t.abs()));
+                assert!(
+                    worst <= scene.solve.tolerance * scale,
+                    "{name}, case {case}"
+                );
+            }
+        }
+    }
+    // The squeezed scenes are the infeasible ones; every feasible scene of these strategies
+    // has an interior, so none needs clarabel.
+    assert_eq!(feasible, 80);
+    assert_eq!(by_interior, feasible);
 }
 
 #[test]

@@ -490,7 +490,7 @@ class Scene:
     # -- computations -------------------------------------------------------------------------
 
     def check(self) -> dict[str, Any]:
-        """Check the paper's hypotheses; no QP is assembled or solved.
+        """Check the paper's hypotheses; the scene's QP is not solved (A1 decides feasibility).
 
         Returns
         -------

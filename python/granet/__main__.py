@@ -41,7 +41,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--plot", help="Draw the network into this file (.svg, or .png etc. via matplotlib)")
     check = commands.add_parser(
-        "check", help="Check the paper's hypotheses only; no QP is assembled or solved"
+        "check", help="Check the paper's hypotheses only; the scene's QP is not solved (A1 decides feasibility)"
     )
     check.add_argument("scene", help="The scene file")
     check.add_argument(

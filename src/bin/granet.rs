@@ -41,7 +41,7 @@ enum Command {
         #[arg(long)]
         plot: Option<PathBuf>,
     },
-    /// Check the paper's hypotheses only; no QP is assembled or solved.
+    /// Check the paper's hypotheses only; the scene's QP is not solved (A1 decides feasibility).
     Check {
         /// The scene file.
         scene: PathBuf,

@@ -55,12 +55,19 @@ pub fn a1_unconstrained(problem: &Problem) -> Check {
     }
 }
 
-/// `a1_feasible`, the second half of A1: the constraint set `R z + a >= 0` is not empty,
-/// decided by clarabel on the zero-objective problem; a `false` carries the edges of clarabel's
-/// certificate of infeasibility.
+/// Interior-point iterations [`a1_feasible`] gives granet's interior point to find a point of
+/// the constraint set before it asks clarabel.
+pub const FEASIBLE_ITERATIONS: u32 = 30;
+
+/// `a1_feasible`, the second half of A1: the constraint set `R z + a >= 0` is not empty.
+/// Witnessed by a point `z` of the set to the scene's tolerance, which granet's interior point
+/// on the zero-objective problem finds in its first iterations ([`crate::ipm::feasible_point`]);
+/// when it does not within [`FEASIBLE_ITERATIONS`], clarabel decides on the same problem, and a
+/// `false` carries the edges of clarabel's certificate of infeasibility.
 ///
 /// # Runtime
-/// One interior-point solve (clarabel, sparse).
+/// A few numeric Cholesky factorizations of a matrix with the pattern of `RᵀR` (faer, one
+/// symbolic analysis); else those and one clarabel solve.
 pub fn a1_feasible(problem: &Problem, scene: &Scene) -> Check {
     let mut settings = scene.solve.clone();
     settings.exact = false;
@@ -70,13 +77,36 @@ pub fn a1_feasible(problem: &Problem, scene: &Scene) -> Check {
         delta_scaled: vec![0.0; problem.rows.len()],
         ..problem.clone()
     };
+    let mut factorizer = crate::normal::Factorizer::new(&feasibility);
+    let found = crate::ipm::feasible_point(
+        &feasibility,
+        settings.tolerance,
+        FEASIBLE_ITERATIONS.min(settings.max_iter),
+        &mut factorizer,
+    );
+    let interior = match found {
+        Ok((z, iterations)) => {
+            let theta = feasibility.theta(&z);
+            let violation = solve::kkt_residuals(&feasibility, &theta, &vec![0.0; theta.len()]);
+            return Check {
+                holds: Some(true),
+                witness: serde_json::Value::Null,
+                detail: format!(
+                    "a feasible point exists (granet's interior point, {iterations} iterations; most negative elongation {:.1e} of the wall-motion scale)",
+                    violation.primal
+                ),
+            };
+        }
+        Err(why) => why,
+    };
+    drop(factorizer);
     let solution = solve::solve_qp(&feasibility, &settings);
     match solution.status {
         Status::Optimal => Check {
             holds: Some(true),
             witness: serde_json::Value::Null,
             detail: format!(
-                "a feasible point exists (clarabel {}, most negative elongation {:.1e} of the wall-motion scale)",
+                "a feasible point exists (clarabel {}, most negative elongation {:.1e} of the wall-motion scale; granet's interior point: {interior})",
                 solution.detail, solution.kkt.primal
             ),
         },
@@ -90,7 +120,10 @@ pub fn a1_feasible(problem: &Problem, scene: &Scene) -> Check {
         _ => Check {
             holds: None,
             witness: serde_json::Value::Null,
-            detail: format!("the feasibility solve did not finish: {}", solution.detail),
+            detail: format!(
+                "the feasibility solve did not finish: {} (granet's interior point: {interior})",
+                solution.detail
+            ),
         },
     }
 }

@@ -13,7 +13,7 @@
 //! | `cell_connected` | [`regular`] | Def. 4.1, exact search, size-limited | exponential worst case, `O(E)` on packings |
 //! | `anchored` | [`regular`] | the greedy Γ_max of Prop. 4.3 | `O(E)` |
 //! | `full_rank` | [`rigidity`] | rank R = 2n, numerically and by the pebble game | sparse Cholesky; `O(E)` typical |
-//! | `a1_unconstrained_infeasible`, `a1_feasible` | [`a1`] | A1 | one least-squares solve, one QP |
+//! | `a1_unconstrained_infeasible`, `a1_feasible` | [`a1`] | A1 | one least-squares solve; a point of the constraint set by a few interior-point iterations (clarabel's QP when none is found) |
 //! | `a3_gaps` | [`geometry`] | A3 | `O(E)` |
 //! | `generic_prestress` | [`geometry`] | eq. (5.16) | `O(E)` |
 //!
@@ -67,7 +67,8 @@ pub const CERTIFICATE_LIMIT: usize = 10_000;
 /// # Runtime
 /// Linear in `E` for every check but `cell_connected` (exponential in the worst case,
 /// size- and budget-limited, linear on packings), `full_rank` (a sparse Cholesky factorization)
-/// and A1 (a sparse Cholesky factorization and a QP).
+/// and A1 (a sparse Cholesky factorization, then the few interior-point iterations that find a
+/// point of the constraint set; clarabel's QP when they find none).
 pub fn hypotheses(built: &Built, scene: &Scene) -> BTreeMap<String, Check> {
     let mut out = BTreeMap::new();
     let emb = planar::Embedding::new(&built.packing.centres, &built.graph);
