@@ -582,7 +582,7 @@ fn interior_route(
         // `granet bench warm --sizes 100000` at half its motion the 1e-14 stage stalls at
         // iteration 174 with its nearest iterate at 162; from 162 no support and no start of
         // the multiplier search verifies, from 174 the second start does (each iterate dumped
-        // by a temporary probe and the crossover run from it; docs/accuracy.md).
+        // by a temporary probe and the crossover run from it; docs/exact-history.md).
         let last = run.last.as_ref().map(|l| (&l.z, &l.lambda));
         for (z, lambda) in std::iter::once((&point.z, &point.lambda)).chain(last) {
             let from = Start { z, lambda };
@@ -904,7 +904,7 @@ fn crossover_from(
         // keep the round for a search once no support verifies ([`Origin`]). From a given
         // start the projected search runs once a crossover: where it failed in the traced
         // warm steps, no multiplier existed on a subset of B and `z` had to move
-        // (docs/accuracy.md, twelfth session), and the later rounds' supports differ from it
+        // (docs/exact-history.md, twelfth session), and the later rounds' supports differ from it
         // in a few rows. Each search costs up to 30 factorizations (`MULTIPLIER_ROUNDS`): the
         // failed crossover of one warm step spent 41, four searches failing in turn, before
         // the interior point (traced: the 64 × 64 sweep box, seed 2, jitter 0.02, at 15/32 of

@@ -45,7 +45,7 @@
 //! they lie on a front that moves in from the walls. It comes from the degenerate multipliers
 //! (the central path goes to the analytic centre of the many valid ones), not from the start:
 //! with the dual regularized (`½ρ|λ|²`, another problem) the iterations fell threefold.
-//! docs/accuracy.md, eleventh session, has the trace and what was tried.
+//! docs/exact-history.md, eleventh session, has the trace and what was tried.
 
 use crate::normal::Factorizer;
 use crate::problem::Problem;

@@ -406,7 +406,7 @@ fn the_interior_point_alone_restarts_at_scale_after_a_jam() {
 /// A start whose crossover fails: the interior point then starts near it
 /// (`ipm::Iterate::near`) before its default point. The answer at 14/32 of the sweep box's
 /// motion, extrapolated to 15/32: the crossover from it fails there (a few rows with
-/// multipliers of 1e-7 to 1e-3 that open or shut together, docs/accuracy.md, thirteenth
+/// multipliers of 1e-7 to 1e-3 that open or shut together, docs/exact-history.md, thirteenth
 /// session); from near it the interior point verifies in fewer iterations than from its
 /// default point (61 against 92 when this came; 106 factorizations against 120, the failed
 /// crossover's counted in the first).
