@@ -573,6 +573,14 @@ impl Factorizer {
         Some(kept.updated.as_deref().unwrap_or(&kept.weights))
     }
 
+    /// Frees the numeric memory (a kept or spare factor, the workspace); the symbolic analysis
+    /// stays, so the next factorization costs only its numeric part and its allocation.
+    pub fn release_numeric(&mut self) {
+        self.kept = None;
+        self.spare = None;
+        self.workspace = None;
+    }
+
     /// Lets the kept factor go (its memory is reused by the next factorization).
     pub fn release_kept(&mut self) {
         if let Some(old) = self.kept.take() {

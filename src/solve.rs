@@ -348,6 +348,12 @@ fn solve_form(problem: &Problem, settings: &SolveSettings, form: QpForm) -> Solu
 /// # Runtime
 /// One sparse Cholesky factorization of a `2n × 2n` matrix with `O(E)` entries.
 pub fn solve_unconstrained(problem: &Problem) -> Solution {
+    solve_unconstrained_with(problem, &mut Factorizer::new(problem))
+}
+
+/// [`solve_unconstrained`] with a factorizer of `problem`'s pattern (its symbolic analysis
+/// shared with other solves).
+pub(crate) fn solve_unconstrained_with(problem: &Problem, factorizer: &mut Factorizer) -> Solution {
     if problem.rows.is_empty() {
         return nothing_to_solve(problem, "cholesky");
     }
@@ -360,7 +366,7 @@ pub fn solve_unconstrained(problem: &Problem) -> Solution {
         .map(|(d, a)| d / problem.kappa - a)
         .collect();
     let rhs = problem.rt_mul(&rhs_rows);
-    let result = normal_solve(problem, &rhs);
+    let result = normal_solve_with(problem, &rhs, factorizer);
     let (status, detail, z) = match result {
         Ok(z) => (Status::Optimal, "Cholesky".to_string(), z),
         Err(message) => (Status::SolverFailed, message, vec![0.0; nz]),
@@ -404,11 +410,20 @@ fn nothing_to_solve(problem: &Problem, solver: &'static str) -> Solution {
 
 /// Solves `RᵀR x = rhs` with a sparse Cholesky factorization.
 pub fn normal_solve(problem: &Problem, rhs: &[f64]) -> Result<Vec<f64>, String> {
+    normal_solve_with(problem, rhs, &mut Factorizer::new(problem))
+}
+
+/// [`normal_solve`] with a factorizer of `problem`'s pattern.
+fn normal_solve_with(
+    problem: &Problem,
+    rhs: &[f64],
+    factorizer: &mut Factorizer,
+) -> Result<Vec<f64>, String> {
     let nz = problem.unknowns();
     if nz == 0 {
         return Ok(Vec::new());
     }
-    let factor = Factorizer::new(problem)
+    let factor = factorizer
         .factor_shifted(&vec![1.0; problem.rows.len()], 0.0)
         .map_err(|_| {
             "RᵀR is not positive definite: the network is not rigid (rank R < 2n), \
@@ -416,6 +431,7 @@ pub fn normal_solve(problem: &Problem, rhs: &[f64]) -> Result<Vec<f64>, String> 
                 .to_string()
         })?;
     let x = factor.solve(rhs);
+    factorizer.recycle(factor);
     if x.iter().any(|v| !v.is_finite()) {
         return Err("the Cholesky solve of RᵀR produced non-finite values".into());
     }

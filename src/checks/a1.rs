@@ -2,6 +2,7 @@
 
 use serde_json::json;
 
+use crate::normal::Factorizer;
 use crate::output::Check;
 use crate::problem::Problem;
 use crate::scene::Scene;
@@ -13,7 +14,13 @@ use crate::solve::{self, Status};
 /// # Runtime
 /// One sparse Cholesky factorization of `RᵀR` (faer), `O(E)` otherwise.
 pub fn a1_unconstrained(problem: &Problem) -> Check {
-    let solution = solve::solve_unconstrained(problem);
+    a1_unconstrained_with(problem, &mut Factorizer::new(problem))
+}
+
+/// [`a1_unconstrained`] with a factorizer of `problem`'s pattern (its symbolic analysis shared
+/// with the other checks that factor `RᵀR`, [`crate::checks::hypotheses`]).
+pub(crate) fn a1_unconstrained_with(problem: &Problem, factorizer: &mut Factorizer) -> Check {
+    let solution = solve::solve_unconstrained_with(problem, factorizer);
     if solution.status != Status::Optimal {
         return Check {
             holds: None,
@@ -69,6 +76,16 @@ pub const FEASIBLE_ITERATIONS: u32 = 30;
 /// A few numeric Cholesky factorizations of a matrix with the pattern of `RᵀR` (faer, one
 /// symbolic analysis); else those and one clarabel solve.
 pub fn a1_feasible(problem: &Problem, scene: &Scene) -> Check {
+    a1_feasible_with(problem, scene, &mut Factorizer::new(problem))
+}
+
+/// [`a1_feasible`] with a factorizer of `problem`'s pattern (the feasibility problem has the
+/// same rows, so the same pattern).
+pub(crate) fn a1_feasible_with(
+    problem: &Problem,
+    scene: &Scene,
+    factorizer: &mut Factorizer,
+) -> Check {
     let mut settings = scene.solve.clone();
     settings.exact = false;
     // Zero objective: a pure feasibility problem.
@@ -77,12 +94,11 @@ pub fn a1_feasible(problem: &Problem, scene: &Scene) -> Check {
         delta_scaled: vec![0.0; problem.rows.len()],
         ..problem.clone()
     };
-    let mut factorizer = crate::normal::Factorizer::new(&feasibility);
     let found = crate::ipm::feasible_point(
         &feasibility,
         settings.tolerance,
         FEASIBLE_ITERATIONS.min(settings.max_iter),
-        &mut factorizer,
+        factorizer,
     );
     let interior = match found {
         Ok((z, iterations)) => {
@@ -99,7 +115,8 @@ pub fn a1_feasible(problem: &Problem, scene: &Scene) -> Check {
         }
         Err(why) => why,
     };
-    drop(factorizer);
+    // Clarabel's factorization needs the memory.
+    factorizer.release_numeric();
     let solution = solve::solve_qp(&feasibility, &settings);
     match solution.status {
         Status::Optimal => Check {

@@ -100,12 +100,22 @@ pub fn hypotheses(built: &Built, scene: &Scene) -> BTreeMap<String, Check> {
         &scene.model,
         &effects,
     );
-    out.insert("full_rank".into(), rigidity::full_rank(built, &problem));
+    // One ordering and symbolic analysis for the three checks that factor matrices with the
+    // pattern of `RᵀR` (at N = 10⁶ each costs about 10 s, `granet bench ordering`).
+    let mut factorizer = crate::normal::Factorizer::new(&problem);
+    out.insert(
+        "full_rank".into(),
+        rigidity::full_rank_with(built, &problem, &mut factorizer),
+    );
     out.insert(
         "a1_unconstrained_infeasible".into(),
-        a1::a1_unconstrained(&problem),
+        a1::a1_unconstrained_with(&problem, &mut factorizer),
     );
-    out.insert("a1_feasible".into(), a1::a1_feasible(&problem, scene));
+    out.insert(
+        "a1_feasible".into(),
+        a1::a1_feasible_with(&problem, scene, &mut factorizer),
+    );
+    drop(factorizer);
     out.insert("a3_gaps".into(), geometry::a3_gaps(built));
     out.insert(
         "generic_prestress".into(),

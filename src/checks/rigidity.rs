@@ -79,6 +79,15 @@ pub struct NumericRank {
 /// One sparse Cholesky factorization of a `2n × 2n` matrix with `O(E)` entries (nested
 /// dissection fill, `O(n^1.5)` flops for planar graphs) and up to 60 triangular solves.
 pub fn numerical_rank(problem: &Problem) -> Result<NumericRank, String> {
+    numerical_rank_with(problem, &mut Factorizer::new(problem))
+}
+
+/// [`numerical_rank`] with a factorizer of `problem`'s pattern (its symbolic analysis shared
+/// with the other checks that factor `RᵀR`, [`crate::checks::hypotheses`]).
+pub(crate) fn numerical_rank_with(
+    problem: &Problem,
+    factorizer: &mut Factorizer,
+) -> Result<NumericRank, String> {
     let nz = problem.unknowns();
     let rows = problem.rows.len();
     if nz == 0 {
@@ -117,7 +126,7 @@ pub fn numerical_rank(problem: &Problem) -> Result<NumericRank, String> {
         });
     }
     let shift = RANK_SHIFT * lambda_max;
-    let llt = Factorizer::new(problem)
+    let llt = factorizer
         .factor_shifted(&vec![1.0; problem.rows.len()], shift)
         .map_err(|e| format!("the Cholesky factorization of RᵀR + μI failed: {e}"))?;
     let mut x: Vec<f64> = (0..nz).map(|_| rng.random::<f64>() - 0.5).collect();
@@ -139,6 +148,7 @@ pub fn numerical_rank(problem: &Problem) -> Result<NumericRank, String> {
             break;
         }
     }
+    factorizer.recycle(llt);
     Ok(NumericRank {
         unknowns: nz,
         rows,
@@ -608,6 +618,15 @@ impl Pebbles {
 /// # Runtime
 /// That of [`numerical_rank`] (a sparse Cholesky factorization) plus that of [`pebble_game`].
 pub fn full_rank(built: &Built, problem: &Problem) -> Check {
+    full_rank_with(built, problem, &mut Factorizer::new(problem))
+}
+
+/// [`full_rank`] with a factorizer of `problem`'s pattern.
+pub(crate) fn full_rank_with(
+    built: &Built,
+    problem: &Problem,
+    factorizer: &mut Factorizer,
+) -> Check {
     let game = pebble_game(built);
     let pebble = json!({
         "generic_rank": game.generic_rank,
@@ -633,7 +652,7 @@ pub fn full_rank(built: &Built, problem: &Problem) -> Check {
             game.floppy.len()
         )
     };
-    let numeric = match numerical_rank(problem) {
+    let numeric = match numerical_rank_with(problem, factorizer) {
         Ok(r) => r,
         Err(e) => {
             return Check {
