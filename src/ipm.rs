@@ -250,9 +250,10 @@ pub fn solve_to(
 /// residual), looked for by the interior point on `problem` from the default start: it stops
 /// at the first iterate whose `z` itself satisfies the constraints so. Every iterate keeps its
 /// slacks `s > 0` and the primal residual `θ - s` falls by `1 - α_p` at each step, so when the
-/// set has an interior a few steps find a point. `None` with the reason when the iterations run
-/// out first or the run ends otherwise (an empty set makes the iterates diverge; this proves
-/// nothing, and clarabel's certificate of infeasibility is what the caller asks next).
+/// set has an interior a few steps find a point. Returns `z` and the iterations, or the reason
+/// when the iterations run out first or the run ends otherwise (an empty set makes the iterates
+/// diverge; that proves nothing, and clarabel's certificate of infeasibility is what the caller
+/// asks next).
 ///
 /// # Examples
 /// ```
@@ -268,7 +269,8 @@ pub fn solve_to(
 ///     ..problem
 /// };
 /// let mut factorizer = Factorizer::new(&feasibility);
-/// let (z, _) = ipm::feasible_point(&feasibility, 1e-8, 50, &mut factorizer).expect("a feasible box");
+/// let (z, _) = ipm::feasible_point(&feasibility, 1e-8, 50, &mut factorizer)
+///     .expect("a feasible box");
 /// assert!(feasibility.theta(&z).iter().all(|&t| t >= -1e-8));
 /// # Ok::<(), granet::Error>(())
 /// ```
