@@ -144,6 +144,9 @@ pub struct IpmOutcome {
     /// before rounding could stop them, the iterates jammed against the boundary off the
     /// central path. A start at another scale may converge ([`Iterate::start_scaled`]).
     pub jammed: bool,
+    /// It stopped at the iteration cap, still making progress (no stall, no divergence): a run
+    /// resumed from the last iterate goes on where it stopped.
+    pub capped: bool,
 }
 
 /// The fraction of the step to the boundary of the positive orthant that is taken (0.9–0.999
@@ -331,6 +334,7 @@ fn run(
     let Iterate { z, s, lambda } = point;
     let mut detail = String::from("iteration cap reached");
     let mut jammed = false;
+    let mut capped = false;
     let mut best_merit = f64::INFINITY;
     let mut since_best = 0;
     let mut converged = false;
@@ -411,6 +415,7 @@ fn run(
             }
         }
         if iterations >= max_iterations {
+            capped = true;
             break;
         }
         // λ or s without bound: no interior point converges (an empty or unbounded feasible
@@ -565,6 +570,7 @@ fn run(
         detail,
         last,
         jammed,
+        capped,
     }
 }
 

@@ -367,8 +367,8 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     })
 }
 
-/// The solver of `[solve] solver` (by default granet's interior point, then clarabel if that
-/// does not converge); in exact mode the exact solver ([`crate::exact::solve`]), and when that
+/// The solver of `[solve] solver` (by default granet's interior point, resumed once when it
+/// reaches the cap still progressing, then clarabel if that does not converge); in exact mode the exact solver ([`crate::exact::solve`]), and when that
 /// cannot verify its answer, clarabel at a hundredth of the tolerance and the exact polish from
 /// clarabel's point.
 /// Returns the solution and the seconds of each sub-stage.
@@ -386,8 +386,10 @@ fn solve_constrained(
                 solve::solve_ipm(problem, settings)
             }),
             crate::scene::Solver::Auto => {
+                // An interior point stopped by the cap while still progressing goes on for up
+                // to `max_iter` more iterations before clarabel starts from scratch.
                 let first = timed(&mut parts, "solve.ipm", || {
-                    solve::solve_ipm(problem, settings)
+                    solve::solve_ipm_beyond_the_cap(problem, settings, settings.max_iter)
                 });
                 if first.status == Status::Optimal {
                     first

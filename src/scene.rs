@@ -371,7 +371,9 @@ pub struct SolveSettings {
     pub form: QpForm,
     /// The iteration cap of a non-exact solve's interior point (granet's, then clarabel's when
     /// `auto` goes on there) and of clarabel after an exact solve that does not verify; the
-    /// exact mode's own interior point stops at 300 iterations a stage.
+    /// exact mode's own interior point stops at 300 iterations a stage. Under `auto`, granet's
+    /// interior point that reaches the cap still making progress goes on for up to `max_iter`
+    /// more before clarabel is tried.
     #[serde(default = "default_max_iter")]
     pub max_iter: u32,
     /// The interior-point solver of a non-exact solve.

@@ -140,6 +140,21 @@ pub fn kkt_residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> Kkt {
 /// One numeric Cholesky factorization of a `2n × 2n` matrix with the pattern of `RᵀR` per
 /// iteration, the symbolic one once.
 pub fn solve_ipm(problem: &Problem, settings: &SolveSettings) -> Solution {
+    solve_ipm_beyond_the_cap(problem, settings, 0)
+}
+
+/// [`solve_ipm`], and when the run stops at the cap still making progress
+/// ([`crate::ipm::IpmOutcome::capped`]), resumed from its last iterate for up to `extra` more
+/// iterations: `solver = "auto"` gives its interior point the iterations clarabel would
+/// otherwise get. At N = 10⁶ the interior point converges in 214 iterations on the hex box of
+/// `examples/scenes/shear-box-1000.toml` (`solver = "ipm"`, `max_iter = 400`: 49 min, 4.8 GB,
+/// a CI run beside it), and `auto` used to stop it at 200 and start clarabel from scratch, at
+/// about three times the cost of an iteration.
+pub(crate) fn solve_ipm_beyond_the_cap(
+    problem: &Problem,
+    settings: &SolveSettings,
+    extra: u32,
+) -> Solution {
     let mut factorizer = crate::normal::Factorizer::new(problem);
     let mut point = crate::ipm::Iterate::start(problem);
     let run = |point: &mut crate::ipm::Iterate, cap, factorizer: &mut _| {
@@ -163,6 +178,22 @@ pub fn solve_ipm(problem: &Problem, settings: &SolveSettings) -> Solution {
             ..second
         };
         point = again;
+    }
+    if out.capped && extra > 0 {
+        // Resume from the last iterate (`point` holds the nearest one when they differ).
+        if let Some(last) = out.last.take() {
+            point = last;
+        }
+        let more = run(&mut point, extra, &mut factorizer);
+        let first_detail = std::mem::take(&mut out.detail);
+        out = crate::ipm::IpmOutcome {
+            iterations: out.iterations + more.iterations,
+            detail: format!(
+                "{} (resumed after {}: {first_detail})",
+                more.detail, out.iterations
+            ),
+            ..more
+        };
     }
     let theta = problem.theta(&point.z);
     let kkt = kkt_residuals(problem, &theta, &point.lambda);

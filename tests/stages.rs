@@ -76,6 +76,30 @@ fn a_default_run_has_no_checks_stage_and_solves_with_the_interior_point() {
     assert!(report.hypotheses.is_none());
 }
 
+/// `solver = "auto"` resumes its interior point when the cap stops it still progressing,
+/// instead of starting clarabel from scratch: the default scene's interior point needs 16
+/// iterations; with `max_iter = 10` `auto` answers with it in 16 (before: clarabel answered),
+/// while `solver = "ipm"` keeps the cap and stops at 10.
+#[test]
+fn auto_resumes_its_interior_point_past_the_cap() {
+    let mut scene = Scene::default_scene();
+    scene.solve.max_iter = 10;
+    let report = granet::run(&scene).expect("run");
+    assert_eq!(report.status, "optimal");
+    let solver = report.solver.as_ref().unwrap();
+    assert_eq!(solver.name, "ipm", "{solver:?}");
+    assert!(
+        (11..=20).contains(&solver.iterations),
+        "{} iterations",
+        solver.iterations
+    );
+    assert!(!names(&report).contains(&"solve.clarabel"));
+    scene.solve.solver = granet::scene::Solver::Ipm;
+    let capped = granet::run(&scene).expect("run");
+    assert_eq!(capped.status, "solver_failed");
+    assert_eq!(capped.solver.as_ref().unwrap().iterations, 10);
+}
+
 /// `solver = "auto"` on an empty constraint set: granet's interior point does not converge
 /// (it certifies nothing), clarabel runs after it and its Farkas certificate says `infeasible`.
 #[test]
