@@ -686,35 +686,6 @@ mod tests {
         }
     }
 
-    /// No point of an empty set: two walls squeeze a particle (the scene of `tests/checks.rs`'s
-    /// A1 cases); the interior point's iterates never satisfy the constraints, and
-    /// [`feasible_point`] says so within its iterations.
-    #[test]
-    fn no_feasible_point_of_an_empty_set() {
-        let squeeze = crate::Scene::from_toml_str(
-            r#"
-            [packing]
-            particles = [[-1.0, 0.0, 0.5], [1.0, 0.0, 0.5], [0.0, 0.0, 0.5], [0.0, 1.0, 0.5]]
-            [contacts]
-            rule = "explicit"
-            edges = [[0, 2], [1, 2], [2, 3]]
-            [[groups]]
-            particles = [0]
-            translate = [0.1, 0.0]
-            [[groups]]
-            particles = [1]
-            translate = [-0.1, 0.0]
-            [[groups]]
-            particles = [3]
-            "#,
-        )
-        .expect("a valid scene");
-        let problem = feasibility(&squeeze);
-        let mut factorizer = Factorizer::new(&problem);
-        let found = feasible_point(&problem, 1e-8, 30, &mut factorizer);
-        assert!(found.is_err(), "{found:?}");
-    }
-
     /// The centring target's floor. On the default scene with `d = 1` the gap fell from
     /// 1.4e-10 to 1.5e-12 in one step with the target unbounded, and on to 1e-16, while the
     /// dual residual rose from 2e-11 to 2e-5 (each solve's rounding grows with the weights

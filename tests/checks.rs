@@ -1026,9 +1026,23 @@ fn a1_cases() {
         "#,
     )
     .unwrap();
-    let (_, h) = all(&squeeze);
+    let (built, h) = all(&squeeze);
     let c = &h["a1_feasible"];
     assert_eq!(c.holds, Some(false), "{c:?}");
+    // granet's interior point finds no point there, and says so within its iterations.
+    let problem = built.assemble(&squeeze);
+    let feasibility = Problem {
+        kappa: 0.0,
+        delta_scaled: vec![0.0; problem.rows.len()],
+        ..problem
+    };
+    let found = granet::ipm::feasible_point(
+        &feasibility,
+        1e-8,
+        granet::checks::a1::FEASIBLE_ITERATIONS,
+        &mut granet::normal::Factorizer::new(&feasibility),
+    );
+    assert!(found.is_err(), "{found:?}");
     let edges: Vec<u64> = c.witness["farkas_edges"]
         .as_array()
         .unwrap()
