@@ -368,9 +368,9 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
 }
 
 /// The solver of `[solve] solver` (by default granet's interior point, resumed once when it
-/// reaches the cap still progressing, then clarabel if that does not converge); in exact mode the exact solver ([`crate::exact::solve`]), and when that
-/// cannot verify its answer, clarabel at a hundredth of the tolerance and the exact polish from
-/// clarabel's point.
+/// reaches the cap still progressing, then clarabel if that does not converge); in exact mode
+/// the exact solver ([`crate::exact::solve`]), and when that cannot verify its answer, clarabel
+/// at a hundredth of the tolerance and the exact polish from clarabel's point.
 /// Returns the solution and the seconds of each sub-stage.
 fn solve_constrained(
     problem: &Problem,
