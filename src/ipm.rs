@@ -260,17 +260,12 @@ pub fn solve_to(
 ///
 /// # Examples
 /// ```
-/// use granet::{ipm, normal::Factorizer, problem::Problem, Built, Scene};
+/// use granet::{ipm, normal::Factorizer, Built, Scene};
 ///
 /// let scene = Scene::default_scene();
 /// let built = Built::new(&scene)?;
 /// // A pure feasibility problem: no objective.
-/// let problem = built.assemble(&scene);
-/// let feasibility = Problem {
-///     kappa: 0.0,
-///     delta_scaled: vec![0.0; problem.rows.len()],
-///     ..problem
-/// };
+/// let feasibility = built.assemble(&scene).without_objective();
 /// let mut factorizer = Factorizer::new(&feasibility);
 /// let (z, _) = ipm::feasible_point(&feasibility, 1e-8, 50, &mut factorizer)
 ///     .expect("a feasible box");
@@ -659,12 +654,7 @@ mod tests {
     /// The zero-objective problem of `scene` (A1's feasibility problem).
     fn feasibility(scene: &crate::Scene) -> Problem {
         let built = crate::Built::new(scene).expect("a valid scene");
-        let problem = built.assemble(scene);
-        Problem {
-            kappa: 0.0,
-            delta_scaled: vec![0.0; problem.rows.len()],
-            ..problem
-        }
+        built.assemble(scene).without_objective()
     }
 
     /// A point of the constraint set is one: on shear boxes of 16² to 32² particles (hex and

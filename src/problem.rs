@@ -152,6 +152,16 @@ pub struct Problem {
 }
 
 impl Problem {
+    /// The same constraints with no objective (`κ = 0`, `δ = 0`): A1's feasibility problem,
+    /// whose solutions are the points of `R z + a >= 0`.
+    pub fn without_objective(&self) -> Problem {
+        Problem {
+            kappa: 0.0,
+            delta_scaled: vec![0.0; self.rows.len()],
+            ..self.clone()
+        }
+    }
+
     /// Assembles the problem.
     ///
     /// # Runtime

@@ -1030,12 +1030,7 @@ fn a1_cases() {
     let c = &h["a1_feasible"];
     assert_eq!(c.holds, Some(false), "{c:?}");
     // granet's interior point finds no point there, and says so within its iterations.
-    let problem = built.assemble(&squeeze);
-    let feasibility = Problem {
-        kappa: 0.0,
-        delta_scaled: vec![0.0; problem.rows.len()],
-        ..problem
-    };
+    let feasibility = built.assemble(&squeeze).without_objective();
     let found = granet::ipm::feasible_point(
         &feasibility,
         1e-8,
@@ -1078,11 +1073,7 @@ fn a1_feasible_agrees_with_clarabel() {
             let scene = strategy.new_tree(&mut runner).expect("a scene").current();
             let built = Built::new(&scene).expect("scene builds");
             let problem = built.assemble(&scene);
-            let feasibility = Problem {
-                kappa: 0.0,
-                delta_scaled: vec![0.0; problem.rows.len()],
-                ..problem.clone()
-            };
+            let feasibility = problem.without_objective();
             let check = granet::checks::a1::a1_feasible(&problem, &scene);
             let clarabel = granet::solve::solve_qp(&feasibility, &scene.solve);
             let expected = match clarabel.status {

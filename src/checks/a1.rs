@@ -88,12 +88,7 @@ pub(crate) fn a1_feasible_with(
 ) -> Check {
     let mut settings = scene.solve.clone();
     settings.exact = false;
-    // Zero objective: a pure feasibility problem.
-    let feasibility = Problem {
-        kappa: 0.0,
-        delta_scaled: vec![0.0; problem.rows.len()],
-        ..problem.clone()
-    };
+    let feasibility = problem.without_objective();
     let found = crate::ipm::feasible_point(
         &feasibility,
         settings.tolerance,
