@@ -575,6 +575,7 @@ fn interior_route(
     interior: &mut usize,
 ) -> Result<Exact, Option<crate::ipm::IpmOutcome>> {
     for gap in INTERIOR_GAPS {
+        log::info!("exact mode: the interior point to a gap of {gap:.0e}");
         let run = crate::ipm::solve_to(problem, point, gap, INTERIOR_RESIDUAL, 300, factorizer);
         *interior += run.iterations as usize;
         // A stalled run left its iterate nearest the targets in `point`; its last one, with the
@@ -787,6 +788,12 @@ fn exchanges(
         };
         let (z, theta, lambda) = solve_on_support(problem, from, theta0, &support, factorizer)?;
         let verdict = check(problem, &theta, &lambda);
+        log::debug!(
+            "exchange {rounds}: support {} rows, primal {:.1e}, dual {:.1e}",
+            support.iter().filter(|&&b| b).count(),
+            verdict.primal,
+            verdict.dual
+        );
         if verdict.verified {
             return Some((z, lambda));
         }
@@ -891,6 +898,13 @@ fn crossover_from(
         let violated: Vec<usize> = (0..m)
             .filter(|&r| !support[r] && theta[r] < -VERIFY_TOLERANCE)
             .collect();
+        log::debug!(
+            "crossover round {rounds}: support {} rows, primal {primal:.1e}, dual {dual:.1e}, \
+             {} negative multipliers, {} violated rows",
+            support.iter().filter(|&&b| b).count(),
+            negative.len(),
+            violated.len()
+        );
         if negative.is_empty() && violated.is_empty() {
             return None;
         }
@@ -1413,11 +1427,15 @@ fn crossover_answer(
     origin: Origin,
     factorizer: &mut Factorizer,
 ) -> Option<Exact> {
+    let before = factorizer.count;
     let found = crossover(problem, start, origin, factorizer);
+    let spent = factorizer.count - before;
     let Some((z, lambda, rounds)) = found else {
+        log::info!("crossover: not verified ({spent} factorizations)");
         factorizer.release_kept();
         return None;
     };
+    log::info!("crossover: verified in {rounds} rounds ({spent} factorizations)");
     let theta = problem.theta(&z);
     let (kkt, primal, active) = residuals(problem, &theta, &lambda);
     // The last support solved with the kept factor (or an update of it) has full column rank;
@@ -1486,6 +1504,7 @@ fn augmented_lagrangian(
     let mut shifted = false;
     'outer: while outer < MAX_OUTER_ITERATIONS {
         outer += 1;
+        log::debug!("augmented Lagrangian {outer}: σ {sigma:.1e}, {steps} Newton steps so far");
         let sub = Subproblem {
             problem,
             lambda: &lambda,
@@ -1614,6 +1633,10 @@ fn augmented_lagrangian(
     } else {
         None
     };
+    log::info!(
+        "augmented Lagrangian: {} after {outer} outer iterations, {steps} Newton steps",
+        if verified { "verified" } else { "not verified" }
+    );
     let certificate = Certificate {
         verified,
         method: "augmented Lagrangian".into(),

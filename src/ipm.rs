@@ -339,6 +339,8 @@ fn run(
     // iterate is the one evaluated in the last pass (every update ends a pass).
     let mut kept: Option<(f64, Iterate, u32)> = None;
     let mut pass = 0u32;
+    // The last step's primal and dual lengths, for `-vv`.
+    let mut taken = (0.0, 0.0);
     loop {
         pass += 1;
         let theta = problem.theta(z);
@@ -363,6 +365,12 @@ fn run(
             .map(|r| 0.5 * kappa * theta[r] * theta[r] - delta[r] * theta[r])
             .sum();
         let gap = mu * m as f64 / 1.0f64.max(objective.abs());
+        log::debug!(
+            "interior point {iterations}: gap {gap:.1e}, primal {primal:.1e}, dual {dual:.1e}, \
+             last steps {:.3} (primal) {:.3} (dual)",
+            taken.0,
+            taken.1
+        );
         // The gap goes to its target; the residuals stop at their rounding floor.
         let floor = residual.max(RESIDUAL_FLOOR);
         if primal <= floor && dual <= floor && gap <= gap_target {
@@ -536,6 +544,7 @@ fn run(
             break;
         }
         factorizer.recycle(llt);
+        taken = (alpha_p, alpha_d);
         for k in 0..nz {
             z[k] += alpha_p * dz[k];
         }
@@ -559,6 +568,7 @@ fn run(
             });
         }
     }
+    log::info!("interior point: {detail} ({iterations} iterations)");
     IpmOutcome {
         converged,
         iterations,

@@ -47,6 +47,12 @@
 //! [`analysis`] → [`output`]; [`pipeline`] runs them. [`stress`] runs random scenes through
 //! the pipeline and counts what went wrong.
 //!
+//! Progress goes to the [`log`](https://docs.rs/log) facade, which writes nothing until the
+//! application installs a logger: `info` for each stage, each hypothesis check, each
+//! interior-point run's end and the exact mode's phases, `debug` for every interior-point
+//! iteration and crossover round (targets `granet::pipeline`, `granet::ipm`, ...). `granet -v`
+//! and `-vv` print them on stderr; the Python module forwards them to `logging`.
+//!
 //! ## Cargo features
 //! - `cli`: the `granet` command line (`cargo build --release --features cli`), with clap; it
 //!   enables `proptest` for `granet fuzz` (progress bar: indicatif).

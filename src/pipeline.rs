@@ -97,9 +97,11 @@ impl Timer {
     }
     fn lap(&mut self, name: &str) {
         let now = Instant::now();
+        let seconds = (now - self.start).as_secs_f64();
+        log::info!("{name}: done in {seconds:.2} s");
         self.stages.push(Stage {
             name: name.to_string(),
-            seconds: (now - self.start).as_secs_f64(),
+            seconds,
         });
         self.start = Instant::now();
     }
@@ -179,6 +181,11 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     scene.validate()?;
     let mut timer = Timer::new();
     let built = Built::new(scene)?;
+    log::info!(
+        "build: {} particles, {} contacts",
+        built.packing.centres.len(),
+        built.graph.edges().len()
+    );
     timer.lap("build");
     let hypotheses = if scene.outputs.hypotheses {
         let h = checks::hypotheses(&built, scene);
@@ -188,6 +195,11 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
         None
     };
     let problem = built.assemble(scene);
+    log::info!(
+        "assemble: {} unknowns, {} constraint rows",
+        problem.unknowns(),
+        problem.rows.len()
+    );
     timer.lap("assemble");
     let mut load_steps = None;
     let (solution, parts) = if scene.effects.impenetrability && scene.effects.steps > 1 {
@@ -394,6 +406,7 @@ fn solve_constrained(
                 if first.status == Status::Optimal {
                     first
                 } else {
+                    log::info!("granet's interior point: {}; clarabel next", first.detail);
                     let mut second = timed(&mut parts, "solve.clarabel", || {
                         solve::solve_qp(problem, settings)
                     });
@@ -431,6 +444,11 @@ fn exact_fallback(
         tolerance: (settings.tolerance * 1e-2).max(1e-14),
         ..settings.clone()
     };
+    log::info!(
+        "exact mode: {}; clarabel at tolerance {:.0e} next, then the polish from its point",
+        failed.detail,
+        tighter.tolerance
+    );
     let mut seed = timed(&mut parts, "solve.clarabel", || {
         solve::solve_qp(problem, &tighter)
     });
@@ -486,6 +504,7 @@ fn solve_in_steps(
     for k in 1..=steps {
         let fraction = k as f64 / steps as f64;
         let step = problem.with_motion_fraction(fraction);
+        log::info!("load step {k} of {steps}");
         let started = Instant::now();
         let mut parts = Vec::new();
         let warm = last.as_ref().filter(|s| s.status == Status::Optimal);
@@ -544,9 +563,12 @@ fn solve_in_steps(
 
 /// Runs `f`, recording its seconds under `name`.
 fn timed<T>(parts: &mut Vec<(&'static str, f64)>, name: &'static str, f: impl FnOnce() -> T) -> T {
+    log::info!("{name}: started");
     let started = Instant::now();
     let out = f();
-    parts.push((name, started.elapsed().as_secs_f64()));
+    let seconds = started.elapsed().as_secs_f64();
+    log::info!("{name}: done in {seconds:.2} s");
+    parts.push((name, seconds));
     out
 }
 

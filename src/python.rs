@@ -528,6 +528,10 @@ impl PyOutcome {
 #[pyo3(name = "_core")]
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    // The core's progress messages go to Python's `logging`, under the logger `granet` (the
+    // module path: `granet.ipm`, `granet.exact`, ...); levels are looked up at each message,
+    // so a level set after the import holds. Another logger already installed keeps its place.
+    let _ = pyo3_log::Logger::new(py, pyo3_log::Caching::Loggers)?.install();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("DEFAULT_SCENE", DEFAULT_SCENE)?;
     m.add_class::<PyScene>()?;

@@ -248,3 +248,77 @@ fn bench_accuracy_runs_the_scenes_asked_for() {
         &["--scenes", "square"],
     );
 }
+
+/// `-v` tells each stage on stderr and leaves stdout alone; `-vv` adds the interior point's
+/// iterations; without it stderr stays empty.
+#[test]
+fn verbose_runs_tell_their_stages_on_stderr() {
+    let quiet = granet(&["run", "--json"]);
+    assert_eq!(quiet.status.code(), Some(0), "{}", stderr(&quiet));
+    assert!(quiet.stderr.is_empty(), "{}", stderr(&quiet));
+    let report: serde_json::Value = serde_json::from_slice(&quiet.stdout).unwrap();
+    let loud = granet(&["run", "--json", "-v"]);
+    assert_eq!(loud.status.code(), Some(0), "{}", stderr(&loud));
+    let told = stderr(&loud);
+    for stage in report["stages"].as_array().unwrap() {
+        let name = stage["name"].as_str().unwrap();
+        assert!(
+            told.contains(&format!("] {name}: done in ")),
+            "{name}: {told}"
+        );
+    }
+    assert!(told.contains("] interior point: converged"), "{told}");
+    assert!(
+        !told.contains("interior point 1:"),
+        "-v tells no iterations: {told}"
+    );
+    // stdout is the same JSON (but for the seconds).
+    let again: serde_json::Value = serde_json::from_slice(&loud.stdout).unwrap();
+    assert_eq!(again["contacts"], report["contacts"]);
+    let louder = stderr(&granet(&["run", "-vv"]));
+    let iterations = report["solver"]["iterations"].as_u64().unwrap();
+    for k in 0..=iterations {
+        assert!(
+            louder.contains(&format!("] interior point {k}: gap ")),
+            "{k}: {louder}"
+        );
+    }
+}
+
+/// `granet check -v` times every hypothesis; an exact run tells how its crossover ended.
+#[test]
+fn verbose_checks_and_exact_runs() {
+    let dir = scratch("verbose_checks_and_exact_runs");
+    let scene = dir.join("default.toml");
+    let text = granet::scene::DEFAULT_SCENE.replace("[solve]", "[solve]\nexact = true");
+    assert_ne!(
+        text,
+        granet::scene::DEFAULT_SCENE,
+        "the default scene has a [solve] table"
+    );
+    std::fs::write(&scene, text).unwrap();
+    let path = scene.to_str().unwrap();
+    let check = granet(&["check", "--json", "-v", path]);
+    assert_eq!(check.status.code(), Some(0), "{}", stderr(&check));
+    let report: serde_json::Value = serde_json::from_slice(&check.stdout).unwrap();
+    let told = stderr(&check);
+    for (name, entry) in report["hypotheses"].as_object().unwrap() {
+        let verdict = match entry["holds"].as_bool() {
+            Some(true) => "holds",
+            Some(false) => "fails",
+            None => "undecided",
+        };
+        assert!(
+            told.contains(&format!("] checks: {name} {verdict} in ")),
+            "{name}: {told}"
+        );
+    }
+    let run = granet(&["run", "-v", path]);
+    assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
+    let told = stderr(&run);
+    assert!(
+        told.contains("] exact mode: the interior point to a gap of"),
+        "{told}"
+    );
+    assert!(told.contains("] crossover: verified in "), "{told}");
+}

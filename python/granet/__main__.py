@@ -2,21 +2,24 @@
 
 Subcommands, flags, printed summary, JSON and exit status are those of the Rust binary::
 
-    python -m granet run [SCENE] [--out RESULT.json] [--json] [--plot FILE]
-    python -m granet check SCENE [--json]
+    python -m granet run [SCENE] [--out RESULT.json] [--json] [--plot FILE] [-v]
+    python -m granet check SCENE [--json] [-v]
     python -m granet default-scene
     python -m granet regular-scene NX NY [--radius R] [--jitter J] [--seed S] [--d D]
 
 Exit status: 0 done; 1 done but the problem is infeasible or the solver failed (the JSON says
 why), or a computation failed; 2 bad input or usage (the core decides which errors are bad
 input, as for the binary). ``--plot`` draws SVG in Rust as the
-binary does; any other extension (``.png``, ``.pdf``) is drawn with matplotlib. The binary's
+binary does; any other extension (``.png``, ``.pdf``) is drawn with matplotlib. ``-v`` tells
+on stderr each stage and solver phase with its seconds, ``-vv`` also every interior-point
+iteration (the core's messages, through the ``logging`` logger ``granet``). The binary's
 ``fuzz`` and ``bench`` subcommands are not offered here.
 """
 
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 from typing import Optional, Sequence
 
@@ -40,6 +43,7 @@ def _parser() -> argparse.ArgumentParser:
         "--json", action="store_true", help="Print the result JSON to stdout instead of the summary"
     )
     run.add_argument("--plot", help="Draw the network into this file (.svg, or .png etc. via matplotlib)")
+    _add_verbose(run)
     check = commands.add_parser(
         "check", help="Check the paper's hypotheses only; the scene's QP is not solved (A1 decides feasibility)"
     )
@@ -47,6 +51,7 @@ def _parser() -> argparse.ArgumentParser:
     check.add_argument(
         "--json", action="store_true", help="Print the result JSON to stdout instead of the summary"
     )
+    _add_verbose(check)
     commands.add_parser("default-scene", help="Print the embedded default scene")
     regular = commands.add_parser(
         "regular-scene", help="Print a scene that satisfies every hypothesis by construction"
@@ -58,6 +63,33 @@ def _parser() -> argparse.ArgumentParser:
     regular.add_argument("--seed", type=int, default=0, help="Seed of the jitter and of delta")
     regular.add_argument("--d", type=float, default=1e4, help="The pre-stress scale d")
     return parser
+
+
+def _add_verbose(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "-v",
+        "--verbose",
+        action="count",
+        default=0,
+        help="Tell on stderr what runs: -v each stage and solver phase, -vv every iteration too",
+    )
+
+
+def _log_to_stderr(verbose: int) -> None:
+    """The core's messages on stderr, each with the seconds since the start, as the binary's."""
+    if verbose <= 0:
+        return
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(_SecondsFormatter("[%(seconds)9.2f s] %(message)s"))
+    logger = logging.getLogger("granet")
+    logger.addHandler(handler)
+    logger.setLevel(logging.INFO if verbose == 1 else logging.DEBUG)
+
+
+class _SecondsFormatter(logging.Formatter):
+    def format(self, record: logging.LogRecord) -> str:
+        record.seconds = record.relativeCreated / 1000.0
+        return super().format(record)
 
 
 def _emit(text: str, summary: str, json: bool, out: Optional[str]) -> None:
@@ -118,6 +150,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     0
     """
     args = _parser().parse_args(argv)
+    _log_to_stderr(getattr(args, "verbose", 0))
     try:
         if args.command == "run":
             return _run(args)

@@ -23,6 +23,45 @@ mod warm_bench;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Tell on stderr what runs and how far it got: `-v` each stage and solver phase with its
+    /// seconds, `-vv` also every interior-point iteration and crossover round.
+    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
+    verbose: u8,
+}
+
+/// The `-v` messages: each line on stderr with the seconds since the process started.
+struct StderrLogger {
+    started: std::time::Instant,
+}
+
+impl log::Log for StderrLogger {
+    fn enabled(&self, metadata: &log::Metadata<'_>) -> bool {
+        metadata.target().starts_with("granet")
+    }
+
+    fn log(&self, record: &log::Record<'_>) {
+        if self.enabled(record.metadata()) {
+            let seconds = self.started.elapsed().as_secs_f64();
+            eprintln!("[{seconds:9.2} s] {}", record.args());
+        }
+    }
+
+    fn flush(&self) {}
+}
+
+/// Installs [`StderrLogger`] at the level `-v` asked for (none without it).
+fn init_logging(verbose: u8) {
+    let level = match verbose {
+        0 => return,
+        1 => log::LevelFilter::Info,
+        _ => log::LevelFilter::Debug,
+    };
+    let logger = Box::leak(Box::new(StderrLogger {
+        started: std::time::Instant::now(),
+    }));
+    if log::set_logger(logger).is_ok() {
+        log::set_max_level(level);
+    }
 }
 
 #[derive(Subcommand)]
@@ -364,6 +403,7 @@ fn main() -> ExitCode {
             };
         }
     };
+    init_logging(cli.verbose);
     let result = match &cli.command {
         Command::Run {
             scene,

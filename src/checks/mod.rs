@@ -71,25 +71,36 @@ pub const CERTIFICATE_LIMIT: usize = 10_000;
 /// point of the constraint set; clarabel's QP when they find none).
 pub fn hypotheses(built: &Built, scene: &Scene) -> BTreeMap<String, Check> {
     let mut out = BTreeMap::new();
+    // Each check is timed for `-v` (at N = 10⁶ A1's feasibility takes minutes).
+    let mut insert = |name: &str, check: &mut dyn FnMut() -> Check| {
+        let started = std::time::Instant::now();
+        let c = check();
+        log::info!(
+            "checks: {name} {} in {:.2} s",
+            match c.holds {
+                Some(true) => "holds",
+                Some(false) => "fails",
+                None => "undecided",
+            },
+            started.elapsed().as_secs_f64()
+        );
+        out.insert(name.to_string(), c);
+    };
     let emb = planar::Embedding::new(&built.packing.centres, &built.graph);
-    out.insert("triangulation".into(), planar::triangulation(built, &emb));
-    out.insert(
-        "delaunay".into(),
-        planar::delaunay(built, &emb, scene.contacts.tolerance),
-    );
-    out.insert(
-        "sequential_triangles".into(),
-        regular::sequential_triangles(built, &emb),
-    );
-    out.insert(
-        "boundary_adjacency".into(),
-        regular::boundary_adjacency(built),
-    );
-    out.insert(
-        "cell_connected".into(),
-        regular::cell_connected(built, &emb, regular::CELL_EXACT_LIMIT),
-    );
-    out.insert("anchored".into(), regular::anchored(built));
+    insert("triangulation", &mut || planar::triangulation(built, &emb));
+    insert("delaunay", &mut || {
+        planar::delaunay(built, &emb, scene.contacts.tolerance)
+    });
+    insert("sequential_triangles", &mut || {
+        regular::sequential_triangles(built, &emb)
+    });
+    insert("boundary_adjacency", &mut || {
+        regular::boundary_adjacency(built)
+    });
+    insert("cell_connected", &mut || {
+        regular::cell_connected(built, &emb, regular::CELL_EXACT_LIMIT)
+    });
+    insert("anchored", &mut || regular::anchored(built));
     // A1 and the rank are about the pre-stressed problem, whatever [effects] says for the run.
     let effects = Effects::default();
     let problem = Problem::assemble(
@@ -103,24 +114,20 @@ pub fn hypotheses(built: &Built, scene: &Scene) -> BTreeMap<String, Check> {
     // One ordering and symbolic analysis for the three checks that factor matrices with the
     // pattern of `RᵀR` (at N = 10⁶ each costs about 10 s, `granet bench ordering`).
     let mut factorizer = crate::normal::Factorizer::new(&problem);
-    out.insert(
-        "full_rank".into(),
-        rigidity::full_rank_with(built, &problem, &mut factorizer),
-    );
-    out.insert(
-        "a1_unconstrained_infeasible".into(),
-        a1::a1_unconstrained_with(&problem, &mut factorizer),
-    );
-    out.insert(
-        "a1_feasible".into(),
-        a1::a1_feasible_with(&problem, scene, &mut factorizer),
-    );
+    insert("full_rank", &mut || {
+        rigidity::full_rank_with(built, &problem, &mut factorizer)
+    });
+    insert("a1_unconstrained_infeasible", &mut || {
+        a1::a1_unconstrained_with(&problem, &mut factorizer)
+    });
+    insert("a1_feasible", &mut || {
+        a1::a1_feasible_with(&problem, scene, &mut factorizer)
+    });
     drop(factorizer);
-    out.insert("a3_gaps".into(), geometry::a3_gaps(built));
-    out.insert(
-        "generic_prestress".into(),
-        geometry::generic_prestress(built),
-    );
+    insert("a3_gaps", &mut || geometry::a3_gaps(built));
+    insert("generic_prestress", &mut || {
+        geometry::generic_prestress(built)
+    });
     out
 }
 

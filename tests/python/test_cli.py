@@ -61,6 +61,38 @@ def test_check(tmp_path: Path) -> None:
     assert "hypotheses" in granet_py("check", str(scene)).stdout
 
 
+def test_verbose_tells_the_stages_on_stderr(tmp_path: Path) -> None:
+    quiet = granet_py("run", "--json")
+    assert quiet.returncode == 0, quiet.stderr
+    assert quiet.stderr == ""
+    stages = [s["name"] for s in json.loads(quiet.stdout)["stages"]]
+    loud = granet_py("run", "--json", "-v")
+    assert loud.returncode == 0, loud.stderr
+    for name in stages:
+        assert f"] {name}: done in " in loud.stderr, (name, loud.stderr)
+    assert "] interior point: converged" in loud.stderr
+    assert "interior point 1:" not in loud.stderr
+    assert json.loads(loud.stdout)["contacts"] == json.loads(quiet.stdout)["contacts"]
+    assert "] interior point 1: gap " in granet_py("run", "-vv").stderr
+    scene = tmp_path / "box.toml"
+    granet.Scene.hex(5, 5, jitter=0.05, lift=0.01).write(scene)
+    check = granet_py("check", str(scene), "-v")
+    assert check.returncode == 0, check.stderr
+    assert "] checks: a1_feasible holds in " in check.stderr
+
+
+def test_the_core_logs_through_python_logging(caplog: pytest.LogCaptureFixture) -> None:
+    with caplog.at_level("INFO", logger="granet"):
+        granet.Scene.default().solve()
+    names = {r.name for r in caplog.records}
+    assert "granet.pipeline" in names and "granet.ipm" in names, names
+    assert any("interior point: converged" in r.getMessage() for r in caplog.records)
+    caplog.clear()
+    with caplog.at_level("WARNING", logger="granet"):
+        granet.Scene.default().solve()
+    assert not [r for r in caplog.records if r.name.startswith("granet")]
+
+
 def test_default_scene_prints_the_embedded_scene() -> None:
     out = granet_py("default-scene")
     assert out.returncode == 0
