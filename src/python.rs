@@ -270,6 +270,7 @@ impl PyScene {
     /// The hypotheses only (stages ``build`` and ``checks``); the GIL is released.
     fn check(&self, py: Python<'_>) -> PyResult<PyReport> {
         let scene = &self.inner;
+        refresh_log_levels();
         py.detach(|| crate::check(scene))
             .map(|inner| PyReport { inner })
             .map_err(to_py_err)
@@ -308,6 +309,7 @@ impl PyScene {
         if let Some(c) = contacts {
             scene.outputs.contacts = c;
         }
+        refresh_log_levels();
         py.detach(|| crate::run_detailed(&scene))
             .map(|inner| PyOutcome { inner })
             .map_err(to_py_err)
@@ -523,15 +525,30 @@ impl PyOutcome {
     }
 }
 
+/// The cache of Python's logging levels that the core's messages are filtered by (on the Rust
+/// side, so that a message nobody listens to does not take the GIL from a solve that released
+/// it). It is emptied at the start of every `solve` and `check`, so a level set since the last
+/// call holds.
+static LOG_LEVELS: std::sync::OnceLock<pyo3_log::ResetHandle> = std::sync::OnceLock::new();
+
+/// Empties [`LOG_LEVELS`] (called with the GIL held, before the work releases it).
+fn refresh_log_levels() {
+    if let Some(handle) = LOG_LEVELS.get() {
+        handle.reset();
+    }
+}
+
 /// The compiled core of the `granet` Python package.
 #[pymodule]
 #[pyo3(name = "_core")]
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     // The core's progress messages go to Python's `logging`, under the logger `granet` (the
-    // module path: `granet.ipm`, `granet.exact`, ...); levels are looked up at each message,
-    // so a level set after the import holds. Another logger already installed keeps its place.
-    let _ = pyo3_log::Logger::new(py, pyo3_log::Caching::Loggers)?.install();
+    // module path: `granet.ipm`, `granet.exact`, ...). Another logger already installed keeps
+    // its place.
+    if let Ok(handle) = pyo3_log::Logger::new(py, pyo3_log::Caching::LoggersAndLevels)?.install() {
+        let _ = LOG_LEVELS.set(handle);
+    }
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("DEFAULT_SCENE", DEFAULT_SCENE)?;
     m.add_class::<PyScene>()?;

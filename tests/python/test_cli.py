@@ -82,15 +82,16 @@ def test_verbose_tells_the_stages_on_stderr(tmp_path: Path) -> None:
 
 
 def test_the_core_logs_through_python_logging(caplog: pytest.LogCaptureFixture) -> None:
+    # Quiet first: the levels the core caches at one call must not hold at the next.
+    with caplog.at_level("WARNING", logger="granet"):
+        granet.Scene.default().solve()
+    assert not [r for r in caplog.records if r.name.startswith("granet")]
     with caplog.at_level("INFO", logger="granet"):
         granet.Scene.default().solve()
     names = {r.name for r in caplog.records}
     assert "granet.pipeline" in names and "granet.ipm" in names, names
     assert any("interior point: converged" in r.getMessage() for r in caplog.records)
-    caplog.clear()
-    with caplog.at_level("WARNING", logger="granet"):
-        granet.Scene.default().solve()
-    assert not [r for r in caplog.records if r.name.startswith("granet")]
+    assert not any(r.levelname == "DEBUG" for r in caplog.records)
 
 
 def test_default_scene_prints_the_embedded_scene() -> None:
