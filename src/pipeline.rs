@@ -113,6 +113,17 @@ impl Timer {
     }
 }
 
+/// The stage `build`, telling its counts for `-v`.
+fn built(scene: &Scene) -> Result<Built> {
+    let built = Built::new(scene)?;
+    log::info!(
+        "build: {} particles, {} contacts",
+        built.packing.centres.len(),
+        built.graph.edges().len()
+    );
+    Ok(built)
+}
+
 fn base_report(scene: &Scene, built: &Built, status: &str) -> Report {
     Report {
         name: scene.name.clone(),
@@ -153,7 +164,7 @@ fn base_report(scene: &Scene, built: &Built, status: &str) -> Report {
 pub fn check(scene: &Scene) -> Result<Report> {
     scene.validate()?;
     let mut timer = Timer::new();
-    let built = Built::new(scene)?;
+    let built = built(scene)?;
     timer.lap("build");
     let hypotheses = checks::hypotheses(&built, scene);
     timer.lap("checks");
@@ -180,12 +191,7 @@ pub fn run(scene: &Scene) -> Result<Report> {
 pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     scene.validate()?;
     let mut timer = Timer::new();
-    let built = Built::new(scene)?;
-    log::info!(
-        "build: {} particles, {} contacts",
-        built.packing.centres.len(),
-        built.graph.edges().len()
-    );
+    let built = built(scene)?;
     timer.lap("build");
     let hypotheses = if scene.outputs.hypotheses {
         let h = checks::hypotheses(&built, scene);
