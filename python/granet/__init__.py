@@ -6,7 +6,10 @@ displacements minimize the pre-stressed spring energy
 ``Q = 1/2 d^-3 sum_e (t_e - d delta_e)^2`` subject to the linearized impenetrability
 constraints ``t_e >= 0``; contacts with ``t_e = 0`` are solid-like, the others broken.
 
-The numerics run in Rust (``granet._core``); this package converts to and from numpy.
+The numerics run in Rust (``granet._core``); this package converts to and from numpy. What
+runs (each stage, each hypothesis check, the solvers' phases; every interior-point iteration at
+``DEBUG``) is told through :mod:`logging`, logger ``granet``, e.g.
+``logging.basicConfig(); logging.getLogger("granet").setLevel("INFO")``.
 
 Examples
 --------
