@@ -80,7 +80,7 @@ def _log_to_stderr(verbose: int) -> None:
     if verbose <= 0:
         return
     handler = logging.StreamHandler(sys.stderr)
-    handler.setFormatter(_SecondsFormatter("[%(seconds)9.2f s] %(message)s"))
+    handler.setFormatter(_SecondsFormatter())
     logger = logging.getLogger("granet")
     logger.addHandler(handler)
     logger.setLevel(logging.INFO if verbose == 1 else logging.DEBUG)
@@ -88,8 +88,7 @@ def _log_to_stderr(verbose: int) -> None:
 
 class _SecondsFormatter(logging.Formatter):
     def format(self, record: logging.LogRecord) -> str:
-        record.seconds = record.relativeCreated / 1000.0
-        return super().format(record)
+        return f"[{record.relativeCreated / 1000.0:9.2f} s] {record.getMessage()}"
 
 
 def _emit(text: str, summary: str, json: bool, out: Optional[str]) -> None:
