@@ -257,6 +257,44 @@ pub fn solve_qp(problem: &Problem, settings: &SolveSettings) -> Solution {
     best
 }
 
+/// A writer that hands each complete line written to it to the log at debug level, prefixed
+/// `clarabel: ` (blank lines dropped), and what is left unterminated when it is dropped.
+#[derive(Default)]
+struct LogLines {
+    pending: Vec<u8>,
+}
+
+impl LogLines {
+    fn emit(line: &[u8]) {
+        let line = String::from_utf8_lossy(line);
+        let line = line.trim_end();
+        if !line.trim().is_empty() {
+            log::debug!("clarabel: {line}");
+        }
+    }
+}
+
+impl std::io::Write for LogLines {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.pending.extend_from_slice(buf);
+        while let Some(end) = self.pending.iter().position(|&b| b == b'\n') {
+            Self::emit(&self.pending[..end]);
+            self.pending.drain(..=end);
+        }
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+impl Drop for LogLines {
+    fn drop(&mut self) {
+        Self::emit(&self.pending);
+    }
+}
+
 fn solve_form(problem: &Problem, settings: &SolveSettings, form: QpForm) -> Solution {
     use clarabel::solver::{
         DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
@@ -264,8 +302,11 @@ fn solve_form(problem: &Problem, settings: &SolveSettings, form: QpForm) -> Solu
     let nz = problem.unknowns();
     let m = problem.rows.len();
     let tol = settings.tolerance;
+    // clarabel prints its iterations to stdout, where the summary or the JSON goes: with `-vv`
+    // (the log at debug level) they go to the log instead, a line at a time ([`LogLines`]).
+    let verbose = log::log_enabled!(log::Level::Debug);
     let clarabel_settings = DefaultSettingsBuilder::default()
-        .verbose(false)
+        .verbose(verbose)
         .max_iter(settings.max_iter)
         .tol_gap_abs(tol)
         .tol_gap_rel(tol)
@@ -342,6 +383,10 @@ fn solve_form(problem: &Problem, settings: &SolveSettings, form: QpForm) -> Solu
         Ok(s) => s,
         Err(e) => return failed(format!("clarabel rejected the problem: {e}")),
     };
+    if verbose {
+        use clarabel::io::ConfigurablePrintTarget;
+        solver.print_to_stream(Box::new(LogLines::default()));
+    }
     solver.solve();
     let sol = &solver.solution;
     let status = match sol.status {

@@ -285,6 +285,46 @@ fn verbose_runs_tell_their_stages_on_stderr() {
     }
 }
 
+/// clarabel prints its iterations to stdout when verbose: with `-vv` they come on stderr, one
+/// log line each, and stdout stays the JSON alone, the same as a quiet run's; with `-v` clarabel
+/// tells nothing.
+#[test]
+fn clarabel_iterations_go_to_stderr_with_vv() {
+    let dir = scratch("clarabel_iterations_go_to_stderr_with_vv");
+    let scene = dir.join("default.toml");
+    let text = granet::scene::DEFAULT_SCENE.replace("[solve]", "[solve]\nsolver = \"clarabel\"");
+    assert_ne!(text, granet::scene::DEFAULT_SCENE);
+    std::fs::write(&scene, text).unwrap();
+    let path = scene.to_str().unwrap();
+    let quiet = granet(&["run", "--json", path]);
+    assert_eq!(quiet.status.code(), Some(0), "{}", stderr(&quiet));
+    let report: serde_json::Value = serde_json::from_slice(&quiet.stdout).unwrap();
+    assert_eq!(report["solver"]["name"], "clarabel", "{report}");
+    let loud = granet(&["run", "--json", "-vv", path]);
+    assert_eq!(loud.status.code(), Some(0), "{}", stderr(&loud));
+    let again: serde_json::Value = serde_json::from_slice(&loud.stdout).unwrap_or_else(|e| {
+        panic!(
+            "stdout is not the JSON alone ({e}): {}",
+            String::from_utf8_lossy(&loud.stdout)
+        )
+    });
+    assert_eq!(again["contacts"], report["contacts"]);
+    let told = stderr(&loud);
+    let iterations = report["solver"]["iterations"].as_u64().unwrap();
+    assert!(iterations > 0);
+    // clarabel's table: one row per iteration, from 0, each starting with its number.
+    for k in 0..=iterations {
+        assert!(
+            told.lines().any(|l| l
+                .split_once("] clarabel: ")
+                .is_some_and(|(_, row)| row.trim_start().starts_with(&format!("{k} ")))),
+            "iteration {k}: {told}"
+        );
+    }
+    let less = stderr(&granet(&["run", "--json", "-v", path]));
+    assert!(!less.contains("] clarabel: "), "{less}");
+}
+
 /// `granet check -v` times every hypothesis; an exact run tells how its crossover ended.
 #[test]
 fn verbose_checks_and_exact_runs() {

@@ -7,8 +7,8 @@ displacements minimize the pre-stressed spring energy
 constraints ``t_e >= 0``; contacts with ``t_e = 0`` are solid-like, the others broken.
 
 The numerics run in Rust (``granet._core``); this package converts to and from numpy. What
-runs (each stage, each hypothesis check, the solvers' phases; every interior-point iteration at
-``DEBUG``) is told through :mod:`logging`, logger ``granet``, e.g.
+runs (each stage, each hypothesis check, the solvers' phases; every interior-point iteration and
+clarabel's iteration table at ``DEBUG``) is told through :mod:`logging`, logger ``granet``, e.g.
 ``logging.basicConfig(); logging.getLogger("granet").setLevel("INFO")``.
 
 Examples

@@ -92,6 +92,13 @@ def test_the_core_logs_through_python_logging(caplog: pytest.LogCaptureFixture) 
     assert "granet.pipeline" in names and "granet.ipm" in names, names
     assert any("interior point: converged" in r.getMessage() for r in caplog.records)
     assert not any(r.levelname == "DEBUG" for r in caplog.records)
+    # clarabel's iteration table, which it would print to stdout, comes as DEBUG records.
+    caplog.clear()
+    with caplog.at_level("DEBUG", logger="granet"):
+        result = granet.Scene.default().solve(solver="clarabel")
+    rows = [r.getMessage() for r in caplog.records if r.getMessage().startswith("clarabel: ")]
+    told = {int(row.split()[1]) for row in rows if row.split()[1].isdigit()}
+    assert told >= set(range(result.solver["iterations"] + 1)), rows
 
 
 def test_default_scene_prints_the_embedded_scene() -> None:
