@@ -12,8 +12,8 @@ why), or a computation failed; 2 bad input or usage (the core decides which erro
 input, as for the binary). ``--plot`` draws SVG in Rust as the
 binary does; any other extension (``.png``, ``.pdf``) is drawn with matplotlib. ``-v`` tells
 on stderr each stage and solver phase with its seconds, ``-vv`` also every interior-point
-iteration and clarabel's iteration table (the core's messages, through the ``logging`` logger ``granet``). The binary's
-``fuzz`` and ``bench`` subcommands are not offered here.
+iteration and clarabel's iteration table (the core's messages, through the ``logging`` logger
+``granet``). The binary's ``fuzz`` and ``bench`` subcommands are not offered here.
 """
 
 from __future__ import annotations

@@ -24,7 +24,8 @@ struct Cli {
     #[command(subcommand)]
     command: Command,
     /// Tell on stderr what runs and how far it got: `-v` each stage and solver phase with its
-    /// seconds, `-vv` also every interior-point iteration and crossover round.
+    /// seconds, `-vv` also every interior-point iteration, crossover round and row of
+    /// clarabel's iteration table.
     #[arg(short, long, global = true, action = clap::ArgAction::Count)]
     verbose: u8,
 }
