@@ -268,7 +268,7 @@ impl LogLines {
     fn emit(line: &[u8]) {
         let line = String::from_utf8_lossy(line);
         let line = line.trim_end();
-        if !line.trim().is_empty() {
+        if !line.is_empty() {
             log::debug!("clarabel: {line}");
         }
     }

@@ -300,6 +300,8 @@ fn clarabel_iterations_go_to_stderr_with_vv() {
     assert_eq!(quiet.status.code(), Some(0), "{}", stderr(&quiet));
     let report: serde_json::Value = serde_json::from_slice(&quiet.stdout).unwrap();
     assert_eq!(report["solver"]["name"], "clarabel", "{report}");
+    // One form solved it (a retry in the other form would sum both runs' iterations).
+    assert_eq!(report["solver"]["status"], "Solved", "{report}");
     let loud = granet(&["run", "--json", "-vv", path]);
     assert_eq!(loud.status.code(), Some(0), "{}", stderr(&loud));
     let again: serde_json::Value = serde_json::from_slice(&loud.stdout).unwrap_or_else(|e| {

@@ -96,6 +96,7 @@ def test_the_core_logs_through_python_logging(caplog: pytest.LogCaptureFixture) 
     caplog.clear()
     with caplog.at_level("DEBUG", logger="granet"):
         result = granet.Scene.default().solve(solver="clarabel")
+    assert result.solver["status"] == "Solved"  # one form: its iterations are the table's
     rows = [r.getMessage() for r in caplog.records if r.getMessage().startswith("clarabel: ")]
     told = {int(row.split()[1]) for row in rows if row.split()[1].isdigit()}
     assert told >= set(range(result.solver["iterations"] + 1)), rows
