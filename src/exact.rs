@@ -478,7 +478,7 @@ fn residuals(problem: &Problem, theta: &[f64], lambda: &[f64]) -> (Kkt, f64, usi
 /// One symbolic factorization, then numeric sparse Cholesky factorizations of `2n × 2n`
 /// matrices with the pattern of `RᵀR`: one per interior-point iteration (20–120 on these
 /// degenerate problems), one per crossover round (at most 4 per support ratio) and per step
-/// of the multiplier search with the displacements fixed or of the exchanges (at most 41 a
+/// of the multiplier search with the displacements fixed or of the exchanges (at most 101 a
 /// crossover) whose support is more than 16 rows from the last one factored (nearer ones
 /// update that factor), and one per augmented Lagrangian
 /// step with a new active-set guess (a guess that changed in at most 4 rows reuses the
@@ -726,12 +726,17 @@ const WEIGHT_CAP: f64 = 1e8;
 /// `θ_B = 0` to 6e2 and 1e3 (rows left out that hold a mechanism shut).
 const WEIGHTED_SUPPORT: f64 = 1e-11;
 
-/// Exchanges at most.
-const EXCHANGES: usize = 40;
+/// Exchanges at most. Forty until the twenty-fourth session; the 64 × 64 box of
+/// [`admissible_drop`] verified after 76 (each a solve on the support, most with the kept
+/// factor updated, 36 factorizations in all), and at N = 10⁶ the dual residual alone took 77
+/// (docs/exact-history.md, twenty-third session).
+const EXCHANGES: usize = 100;
 
 /// Exchanges in a row that do not lower the best merit (the larger of the primal and the
-/// dual residual) before the stage gives up.
-const EXCHANGE_STALL: usize = 6;
+/// dual residual) before the stage gives up. Six until the twenty-fourth session: the drops of
+/// [`admissible_drop`] lower the primal residual in plateaus, 12 exchanges the longest on the
+/// 64 × 64 box (as logged, two digits).
+const EXCHANGE_STALL: usize = 16;
 
 /// The last stage of the crossover from the interior point, when no support guess and no
 /// multiplier search verified: single-row exchanges on a support `B` in the manner of the
@@ -744,6 +749,12 @@ const EXCHANGE_STALL: usize = 6;
 ///   first row whose multiplier reaches 0 leaves, and `μ = λ + t dλ` with `μ_v = t`;
 /// - else `θ_B = 0` fell short (the support holds shut a row that opens by about the
 ///   tolerance): the row of largest `θ_r/λ_r` leaves.
+///
+/// Where `θ_B = 0` falls short by more than any row outside is violated, a row leaves first
+/// by [`admissible_drop`] (when one can): such a support is inconsistent, `θ_B` is the
+/// residual of its least squares (twenty-fourth session: on the 64 × 64 sweep box at 14/32
+/// of its motion, a dense QR of a support of 9,663 rows with the residual refined in long
+/// double gave the same 5.9e-12), and no solve of it verifies while those rows stay in.
 ///
 /// Returns `(z, λ)` of the first verified exchange, `None` after [`EXCHANGES`], after
 /// [`EXCHANGE_STALL`] exchanges without progress, or when a support is rank-deficient.
@@ -813,6 +824,24 @@ fn exchanges(
         let most_violated = (0..m)
             .filter(|&r| !support[r] && theta[r] < -VERIFY_TOLERANCE * scale)
             .min_by(|&a, &b| theta[a].total_cmp(&theta[b]));
+        let shortfall = (0..m)
+            .filter(|&r| support[r] && lambda[r] > 0.0)
+            .fold(0.0f64, |worst, r| worst.max(theta[r].abs()));
+        let violation = most_violated.map_or(0.0, |v| -theta[v]);
+        if shortfall > violation.max(VERIFY_TOLERANCE * scale) {
+            if let Some((k, mu)) = admissible_drop(problem, factorizer, &support, &theta, &lambda)?
+            {
+                log::debug!(
+                    "exchange {rounds}: row {k} leaves (θ {:.1e}, multiplier {:.1e}; θ_B short \
+                     by {shortfall:.1e})",
+                    theta[k],
+                    lambda[k]
+                );
+                support[k] = false;
+                carried = mu;
+                continue;
+            }
+        }
         if let Some(v) = most_violated {
             let mut row = vec![0.0; problem.unknowns()];
             problem.rows[v].add_to(1.0, &mut row);
@@ -851,6 +880,71 @@ fn exchanges(
         carried[widest] = 0.0;
     }
     None
+}
+
+/// The rows [`admissible_drop`] weighs: the support's rows of largest positive `θ_r`, one
+/// solve each. On the 64 × 64 box of [`exchanges`] (with `R z` formed as `q·(z_j − z_i)`,
+/// which makes that box reach this stage; a probe of this rule without the stall rule) 16 and
+/// 60 both verified by the 82nd crossover round, 30 by the 83rd; the row taken was anywhere
+/// among the 60 by `θ_r`.
+const DROP_CANDIDATES: usize = 16;
+
+/// A multiplier this far below zero (relative to `max(1, |λ|_∞)`) counts as zero in
+/// [`admissible_drop`]'s test: the rounding of the multiplier update.
+const DROP_FLOOR: f64 = 1e-13;
+
+/// The exchange for a support `B` whose `θ_B = 0` falls short: of the [`DROP_CANDIDATES`]
+/// rows `k` of `B` with the largest `θ_k > 0`, the one whose removal lowers the support's
+/// least-squares residual most, `θ_k²/(1 − h_k)` with the leverage
+/// `h_k = R_k(R_BᵀR_B)⁻¹R_kᵀ`, among those whose removal keeps every multiplier
+/// non-negative: stationarity without `k` moves the rest to `λ + λ_k R_B c/(1 − h_k)`,
+/// `c = (R_BᵀR_B)⁻¹R_kᵀ` (Sherman–Morrison). `Some(Some((k, that multiplier)))`, `Some(None)`
+/// when no candidate qualifies, `None` when a solve on `B` fails.
+///
+/// Weighing the residual alone takes rows that carry the stress (on the 64 × 64 box a row of
+/// multiplier 0.31: the dual residual jumped to 0.34), and the ratio `θ_r/λ_r` alone rows of
+/// multiplier 1e-6 that lower nothing (the primal residual from 7.7e-12 to 5.2e-12 in 40
+/// exchanges, not verified); together they verified that box in 76 exchanges.
+fn admissible_drop(
+    problem: &Problem,
+    factorizer: &mut Factorizer,
+    support: &[bool],
+    theta: &[f64],
+    lambda: &[f64],
+) -> Option<Option<(usize, Vec<f64>)>> {
+    let m = problem.rows.len();
+    let mut candidates: Vec<usize> = (0..m).filter(|&r| support[r] && theta[r] > 0.0).collect();
+    candidates.sort_by(|&a, &b| theta[b].total_cmp(&theta[a]));
+    candidates.truncate(DROP_CANDIDATES);
+    let floor = -DROP_FLOOR * 1.0f64.max(inf(lambda));
+    let mut best: Option<(f64, usize, Vec<f64>)> = None;
+    for k in candidates {
+        let mut row = vec![0.0; problem.unknowns()];
+        problem.rows[k].add_to(1.0, &mut row);
+        let rc = on_support(problem, factorizer, support, &row, |_, _, first| {
+            problem.r_mul(&first)
+        })?;
+        let h = rc[k];
+        // A leverage of 1: `k` alone fixes a direction, whose mechanism its removal frees.
+        if h >= 1.0 - 1e-10 {
+            continue;
+        }
+        let mu: Vec<f64> = (0..m)
+            .map(|r| {
+                if r != k && support[r] {
+                    lambda[r] + lambda[k] * rc[r] / (1.0 - h)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let score = theta[k] * theta[k] / (1.0 - h);
+        let admissible = (0..m).all(|r| !support[r] || r == k || mu[r] >= floor);
+        if admissible && best.as_ref().is_none_or(|b| score > b.0) {
+            best = Some((score, k, mu));
+        }
+    }
+    Some(best.map(|(_, k, mu)| (k, mu.into_iter().map(|v| v.max(0.0)).collect())))
 }
 
 /// A crossover round from the interior point whose `z` violates no row and satisfies
@@ -1683,6 +1777,52 @@ fn active_rank(rows: &[bool], factorizer: &mut Factorizer) -> Option<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`admissible_drop`] passes over the row whose removal lowers the residual most when the
+    /// multipliers left could not stay non-negative, and the multiplier it returns keeps
+    /// stationarity. One particle, three wall rows `q` = (1, 0), (0, 1), (1, −1)/√2 in the
+    /// support, `θ` = (1, −1, 3)·1e-12, `λ` = (1, 0.1, 1): removing the third row (score
+    /// 1.8e-23 against 4e-24) would take the second multiplier to 0.1 − 1/√2 < 0; removing
+    /// the first leaves (0, 1.1, 1 + √2).
+    #[test]
+    fn a_drop_keeps_the_multipliers_non_negative() {
+        let base = crate::ordering::tests::problem(3);
+        let wall = |x: f64, y: f64| crate::problem::Row {
+            edge: 0,
+            from: None,
+            to: Some(0),
+            q: nalgebra::Vector2::new(x, y),
+        };
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let problem = Problem {
+            interior: 1,
+            positions: vec![base.positions[0]],
+            rows: vec![wall(1.0, 0.0), wall(0.0, 1.0), wall(h, -h)],
+            a_scaled: vec![0.0; 3],
+            delta_scaled: vec![0.0; 3],
+            ..base
+        };
+        let mut factorizer = Factorizer::new(&problem);
+        let support = [true; 3];
+        let theta = [1e-12, -1e-12, 3e-12];
+        let lambda = [1.0, 0.1, 1.0];
+        let (k, mu) = admissible_drop(&problem, &mut factorizer, &support, &theta, &lambda)
+            .expect("the support has full column rank")
+            .expect("the first row can leave");
+        assert_eq!(k, 0);
+        let expected = [0.0, 1.1, 1.0 + std::f64::consts::SQRT_2];
+        for (r, (got, want)) in mu.iter().zip(expected).enumerate() {
+            assert!((got - want).abs() <= 1e-12, "row {r}: {got} against {want}");
+        }
+        // Stationarity kept: the rest carry what the support carried.
+        let before = problem.rt_mul(&lambda);
+        let after = problem.rt_mul(&mu);
+        let moved = before
+            .iter()
+            .zip(&after)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(moved <= 1e-12, "{before:?} against {after:?}");
+    }
 
     /// A start of the wrong size (a caller's mistake; the pipeline never passes one) is
     /// ignored, the cold route verifies, and the certificate says the start was ignored rather
