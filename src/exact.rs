@@ -843,12 +843,8 @@ fn exchanges(
             }
         }
         if let Some(v) = most_violated {
-            let mut row = vec![0.0; problem.unknowns()];
-            problem.rows[v].add_to(1.0, &mut row);
-            // `R_B c` for `c = (R_BᵀR_B)⁻¹R_vᵀ`, so `dλ_B = −R_B c`.
-            let rc = on_support(problem, factorizer, &support, &row, |_, _, first| {
-                problem.r_mul(&first)
-            })?;
+            // `dλ_B = −R_B c`.
+            let rc = row_through_support(problem, factorizer, &support, v)?;
             let leaving = (0..m)
                 .filter(|&r| support[r] && rc[r] > 0.0)
                 .map(|r| (r, lambda[r] / rc[r]))
@@ -913,38 +909,60 @@ fn admissible_drop(
     lambda: &[f64],
 ) -> Option<Option<(usize, Vec<f64>)>> {
     let m = problem.rows.len();
+    let by_theta = |a: &usize, b: &usize| theta[*b].total_cmp(&theta[*a]);
     let mut candidates: Vec<usize> = (0..m).filter(|&r| support[r] && theta[r] > 0.0).collect();
-    candidates.sort_by(|&a, &b| theta[b].total_cmp(&theta[a]));
-    candidates.truncate(DROP_CANDIDATES);
+    if candidates.len() > DROP_CANDIDATES {
+        candidates.select_nth_unstable_by(DROP_CANDIDATES, by_theta);
+        candidates.truncate(DROP_CANDIDATES);
+    }
+    candidates.sort_by(by_theta);
     let floor = -DROP_FLOOR * 1.0f64.max(inf(lambda));
-    let mut best: Option<(f64, usize, Vec<f64>)> = None;
+    // The multiplier of the support without `k`, from `R_B c` and the leverage `h = R_k c`.
+    let without =
+        |k: usize, rc: &[f64], h: f64, r: usize| lambda[r] + lambda[k] * rc[r] / (1.0 - h);
+    // (score, k, R_B c, h) of the best admissible candidate so far.
+    let mut best: Option<(f64, usize, Vec<f64>, f64)> = None;
     for k in candidates {
-        let mut row = vec![0.0; problem.unknowns()];
-        problem.rows[k].add_to(1.0, &mut row);
-        let rc = on_support(problem, factorizer, support, &row, |_, _, first| {
-            problem.r_mul(&first)
-        })?;
+        let rc = row_through_support(problem, factorizer, support, k)?;
         let h = rc[k];
         // A leverage of 1: `k` alone fixes a direction, whose mechanism its removal frees.
         if h >= 1.0 - 1e-10 {
             continue;
         }
-        let mu: Vec<f64> = (0..m)
+        let score = theta[k] * theta[k] / (1.0 - h);
+        let admissible = (0..m).all(|r| !support[r] || r == k || without(k, &rc, h, r) >= floor);
+        if admissible && best.as_ref().is_none_or(|b| score > b.0) {
+            best = Some((score, k, rc, h));
+        }
+    }
+    Some(best.map(|(_, k, rc, h)| {
+        let mu = (0..m)
             .map(|r| {
                 if r != k && support[r] {
-                    lambda[r] + lambda[k] * rc[r] / (1.0 - h)
+                    without(k, &rc, h, r).max(0.0)
                 } else {
                     0.0
                 }
             })
             .collect();
-        let score = theta[k] * theta[k] / (1.0 - h);
-        let admissible = (0..m).all(|r| !support[r] || r == k || mu[r] >= floor);
-        if admissible && best.as_ref().is_none_or(|b| score > b.0) {
-            best = Some((score, k, mu));
-        }
-    }
-    Some(best.map(|(_, k, mu)| (k, mu.into_iter().map(|v| v.max(0.0)).collect())))
+        (k, mu)
+    }))
+}
+
+/// `R c` for `c = (R_BᵀR_B)⁻¹R_kᵀ`, the row `k` of `R` through the support `rows`
+/// ([`on_support`]): the change of every multiplier that keeps stationarity when row `k`'s
+/// multiplier moves (the exchanges' ratio test; its entry `k` is `k`'s leverage).
+fn row_through_support(
+    problem: &Problem,
+    factorizer: &mut Factorizer,
+    rows: &[bool],
+    k: usize,
+) -> Option<Vec<f64>> {
+    let mut row = vec![0.0; problem.unknowns()];
+    problem.rows[k].add_to(1.0, &mut row);
+    on_support(problem, factorizer, rows, &row, |_, _, first| {
+        problem.r_mul(&first)
+    })
 }
 
 /// A crossover round from the interior point whose `z` violates no row and satisfies
