@@ -70,16 +70,26 @@ pub struct Row {
 }
 
 impl Row {
-    /// `R_r z`: this row of `R` applied to `z`.
+    /// `R_r z`: this row of `R` applied to `z`. With two interior ends it is formed as
+    /// `q · (z_j - z_i)`, so that its rounding is relative to the relative displacement rather
+    /// than to `|z|` (where a cluster moves with a wall, `|z_j - z_i|` is far below `|z|`).
     pub fn dot(&self, z: &[f64]) -> f64 {
-        let mut t = 0.0;
-        if let Some(k) = self.to {
-            t += self.q.x * z[2 * k] + self.q.y * z[2 * k + 1];
+        let at = |k: usize| (z[2 * k], z[2 * k + 1]);
+        match (self.to, self.from) {
+            (Some(j), Some(i)) => {
+                let ((xj, yj), (xi, yi)) = (at(j), at(i));
+                self.q.x * (xj - xi) + self.q.y * (yj - yi)
+            }
+            (Some(j), None) => {
+                let (x, y) = at(j);
+                self.q.x * x + self.q.y * y
+            }
+            (None, Some(i)) => {
+                let (x, y) = at(i);
+                -(self.q.x * x + self.q.y * y)
+            }
+            (None, None) => 0.0,
         }
-        if let Some(k) = self.from {
-            t -= self.q.x * z[2 * k] + self.q.y * z[2 * k + 1];
-        }
-        t
     }
 
     /// `out += v R_rᵀ`: this row of `R`, times `v`, added to `out`.
@@ -399,4 +409,35 @@ pub fn csc_from_triplets(m: usize, n: usize, mut t: Vec<(usize, usize, f64)>) ->
         colptr[c + 1] += colptr[c];
     }
     clarabel::algebra::CscMatrix::new(m, n, colptr, rowval, nzval)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two interior ends far from the origin, a small exact relative displacement: `R_r z` is
+    /// `q · (z_j - z_i)` to one rounding of the result. Formed as `q · z_j - q · z_i` it was
+    /// off by about `ε |z|` (here 1.9e-10, a relative error of 1.1e-4).
+    #[test]
+    fn a_row_is_rounded_relative_to_the_relative_displacement() {
+        let q = Vector2::new(0.6, 0.8);
+        let row = Row {
+            edge: 0,
+            from: Some(0),
+            to: Some(1),
+            q,
+        };
+        let (far, d) = (1.0e6, 2f64.powi(-20));
+        let z = [far, far, far + d, far - 3.0 * d];
+        let exact = q.x * d - q.y * 3.0 * d;
+        let got = row.dot(&z);
+        assert!(
+            (got - exact).abs() <= 2.0 * f64::EPSILON * exact.abs(),
+            "{got:e} against {exact:e}"
+        );
+        let boundary = Row { from: None, ..row };
+        assert_eq!(boundary.dot(&z), q.x * z[2] + q.y * z[3]);
+        let other = Row { to: None, ..row };
+        assert_eq!(other.dot(&z), -(q.x * z[0] + q.y * z[1]));
+    }
 }

@@ -366,14 +366,59 @@ fn a_rank_deficient_support_with_a_slow_direction_verifies() {
 /// the rescaled start (`ipm::RESCALED_START`) each verifies. Before, neither verified and
 /// clarabel answered with KKT residuals of 2.4e-7 and 3.1e-10 (clarabel in Python at 1e-12
 /// ends `AlmostSolved` on case 47, rows violated by 1.6e-9: a throwaway check).
+///
+/// Case 47's 266 solid rows are robust: the same count comes back when every `ã_e` is moved
+/// by up to 1e-14 at random ([`perturbed_data_keep_a_robust_count_and_move_a_fragile_one`]).
+/// Case 678's count is not a property of the problem at double precision: under the same
+/// perturbations, each answer verified, it ranges from 541 to 558 (559 unperturbed before
+/// `Row::dot` formed `q · (z_j - z_i)`, 557 after). The rows that change state carry
+/// multipliers of at most 0.11 (against a largest of 1.7e3 to 1.9e3) and open by at most
+/// 3.3e-9 of the wall scale.
+/// Both unperturbed supports, of 559 and 557 rows, are inconsistent by 3.9e-13 even in
+/// 50-digit arithmetic, and their smallest singular value is 1.8e-5. So the test asserts the
+/// rank and a count within that range (docs/exact-history.md, twenty-fifth session).
 #[test]
 fn nearly_linear_programs_verify_from_the_rescaled_start() {
     // Solid rows and their rank: both answers fix every displacement (242 and 442 unknowns);
     // the default start did jam (without the rescaled start these would not verify).
-    for (case, expected) in [(47, (266, 242)), (678, (559, 442))] {
+    for (case, solid_range, expected_rank) in [(47, 266..=266, 242), (678, 541..=559, 442)] {
         let (solid, rank, detail) = stress_case_by_the_crossover_with_detail(8, case);
-        assert_eq!((solid, rank), expected, "case {case}");
+        assert!(solid_range.contains(&solid), "case {case}: {solid} solid");
+        assert_eq!(rank, expected_rank, "case {case}");
         assert!(detail.contains("(no progress)"), "case {case}: {detail}");
+    }
+}
+
+/// The solid count under a perturbation of the data far below the certificate's tolerance:
+/// `ã` moved by up to 1e-14 at random on every row (four draws), each answer verified. Case 47
+/// of `granet stress --cases 1000 --seed 8` keeps its 266 solid rows of rank 242 every time.
+/// Case 678 keeps its rank, 442, but not its count: in eleven draws it ranged from 541 to
+/// 558 (559 or 557 unperturbed, by the rounding of `R z`), the rows that change state of
+/// multiplier at most 0.11 against a largest of 1.7e3 to 1.9e3 (docs/exact-history.md,
+/// twenty-fifth session).
+#[test]
+fn perturbed_data_keep_a_robust_count_and_move_a_fragile_one() {
+    use rand::{Rng, SeedableRng};
+    for (case, solid_range, rank) in [(47, 266..=266, 242), (678, 541..=559, 442)] {
+        let scene = stress_case(8, case);
+        let problem = granet::Built::new(&scene).unwrap().assemble(&scene);
+        for draw in 1..=4u64 {
+            let mut perturbed = problem.clone();
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(draw);
+            for a in &mut perturbed.a_scaled {
+                *a += 1e-14 * (2.0 * rng.random::<f64>() - 1.0);
+            }
+            let answer = granet::exact::solve(&perturbed, None);
+            let c = &answer.certificate;
+            let label = format!("case {case}, draw {draw}");
+            assert!(c.verified, "{label}: {c:?}");
+            assert!(
+                solid_range.contains(&c.active),
+                "{label}: {} solid",
+                c.active
+            );
+            assert_eq!(c.rank, Some(rank), "{label}");
+        }
     }
 }
 
