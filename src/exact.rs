@@ -115,8 +115,12 @@ const UPDATED_ROWS: usize = 16;
 /// Rounds of the crossover from one support guess.
 const CROSSOVER_ROUNDS: usize = 4;
 
+/// The violated rows [`blocking_rows`] takes: those reached within this factor of the first.
+const BLOCKING: f64 = 2.0;
+
 /// From a given start, a crossover round whose `z` violates a row by more than this (relative,
-/// `Check::primal`) ends its support guess: dropping many rows at once freed mechanisms and
+/// `Check::primal`) ends its support guess when no round before it came near `θ_B = 0`
+/// ([`blocking_rows`] otherwise): dropping many rows at once freed mechanisms and
 /// the support solve ran off, and the rounds after it trade thousands of rows. Traced on the
 /// hex box of `granet bench warm --sizes 100000` in four load steps: rounds of the failing
 /// third and fourth steps at 3.6e-2 to 6.0 with 1,443 to 5,802 rows violated, each followed by
@@ -995,6 +999,8 @@ fn crossover_from(
     projected: &mut bool,
 ) -> Option<(Vec<f64>, Vec<f64>)> {
     let m = problem.rows.len();
+    // From a given start, the `θ` of the last round near `θ_B = 0` (see below).
+    let mut anchor: Option<Vec<f64>> = None;
     for _ in 0..CROSSOVER_ROUNDS {
         *rounds += 1;
         let (z, theta, lambda) = solve_on_support(problem, start, theta0, &support, factorizer)?;
@@ -1020,8 +1026,26 @@ fn crossover_from(
         if negative.is_empty() && violated.is_empty() {
             return None;
         }
-        if origin == Origin::Given && primal > RUN_OFF {
-            return None;
+        // From a given start, a round within `NEAR_PRIMAL` of the tolerance is the anchor. A
+        // later round that violates rows by more (dropping rows freed a mechanism and `z` ran
+        // off) takes only the rows that block first on the way from the anchor's `θ` to its
+        // own, as a primal active-set step would, and keeps the dropped rows out.
+        if origin == Origin::Given {
+            if primal <= NEAR_PRIMAL * VERIFY_TOLERANCE {
+                anchor = Some(theta.clone());
+            } else if let Some(anchor) = anchor.as_ref().filter(|_| !violated.is_empty()) {
+                let entering = blocking_rows(anchor, &theta, &violated);
+                log::debug!(
+                    "crossover round {rounds}: {} blocking rows enter",
+                    entering.len()
+                );
+                for r in entering {
+                    support[r] = true;
+                }
+                continue;
+            } else if primal > RUN_OFF {
+                return None;
+            }
         }
         // This z satisfies θ_B = 0 and violates no row: only the multiplier is wrong, and any
         // λ >= 0 on a subset of B that satisfies stationarity certifies z. From a given start
@@ -1079,6 +1103,26 @@ fn crossover_from(
         }
     }
     None
+}
+
+/// The rows of `violated` that block first on the segment from `anchor` (a `θ` within
+/// [`NEAR_PRIMAL`] of the tolerance) to `theta`: row `r` reaches zero at
+/// `t_r = a_r/(a_r − θ_r)`, `a_r = max(anchor_r, 0)`; those with `t_r` within [`BLOCKING`]
+/// times the least (with a least of 0, the rows already shut or violated at the anchor).
+fn blocking_rows(anchor: &[f64], theta: &[f64], violated: &[usize]) -> Vec<usize> {
+    let at = |r: usize| {
+        let a = anchor[r].max(0.0);
+        a / (a - theta[r])
+    };
+    let first = violated
+        .iter()
+        .map(|&r| at(r))
+        .fold(f64::INFINITY, f64::min);
+    violated
+        .iter()
+        .copied()
+        .filter(|&r| at(r) <= BLOCKING * first)
+        .collect()
 }
 
 /// `1` on the rows of `rows`, `0` elsewhere: the weights of `R_BᵀR_B`.
@@ -1795,6 +1839,23 @@ fn active_rank(rows: &[bool], factorizer: &mut Factorizer) -> Option<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The rows that block first on the way from the anchor: a row shut at the anchor (or
+    /// violated there) blocks at once, so only such rows enter while any is violated; without
+    /// one, the rows reached within [`BLOCKING`] times the first, and none later.
+    #[test]
+    fn blocking_rows_are_those_reached_first_from_the_anchor() {
+        // Row 0 is shut at the anchor, row 1 violated there, rows 2-4 open.
+        let anchor = [0.0, -1e-13, 1.0, 1.0, 1.0];
+        let theta = [-1.0, -1.0, -1.0, -0.4, -0.2];
+        assert_eq!(blocking_rows(&anchor, &theta, &[0, 1, 2, 3, 4]), vec![0, 1]);
+        // t = 0.5, 1/1.4 ≈ 0.714 and 1/1.2 ≈ 0.833: the first and those within twice it.
+        assert_eq!(blocking_rows(&anchor, &theta, &[2, 3, 4]), vec![2, 3, 4]);
+        let theta = [-1.0, -1.0, -1.0, -0.4, -0.9 / 1.1];
+        let anchor = [0.0, 0.0, 0.1, 1.0, 0.9];
+        // t = 0.1/1.1 ≈ 0.091, 1/1.4 ≈ 0.714 and 0.9/(0.9 + 0.818) ≈ 0.524: only the first.
+        assert_eq!(blocking_rows(&anchor, &theta, &[2, 3, 4]), vec![2]);
+    }
 
     /// [`admissible_drop`] passes over the row whose removal lowers the residual most when the
     /// multipliers left could not stay non-negative, and the multiplier it returns keeps
