@@ -985,7 +985,8 @@ struct WrongMultiplier {
 /// round (one numeric factorization) is counted in `rounds`. From the interior point, a round
 /// that only lacks a non-negative multiplier joins `nearest` (the [`MULTIPLIER_STARTS`] of
 /// smallest dual residual, in that order). From a given start the multiplier search runs in
-/// the round; `projected` says whether its projected search may still run (see below).
+/// the round; `projected` says whether its projected search may still run (see below), and a
+/// round that runs off after one near `θ_B = 0` takes only the [`blocking_rows`].
 #[allow(clippy::too_many_arguments)]
 fn crossover_from(
     problem: &Problem,
