@@ -14,7 +14,7 @@ factorizations, interior-point iterations and solve seconds (to compare two buil
 With `--steps K` every box is solved in K load steps (`[effects] steps = K`): the counts are then
 the whole run's, a box counts as verified only when every step verified, and the warm steps (2 to
 K, each started from the step before) are summed apart: their factorizations, how many verified,
-and how many took more than two factorizations. With
+how many took more than two factorizations, and their seconds (each step's `seconds`). With
 `--interior` the boxes are solved without the exact mode, by the default solver (`auto`: granet's
 interior point at tolerance 1e-10, clarabel when that does not converge): the counts are then the
 interior point's iterations of the boxes it solved, and the boxes that needed clarabel are listed.
@@ -93,8 +93,9 @@ def main() -> int:
     infeasible = 0
     rejected = []
     total = 0
-    # The warm load steps (2..K): factorizations, count, verified, more than two factorizations.
-    warm = {"factorizations": 0, "steps": 0, "verified": 0, "costly": 0}
+    # The warm load steps (2..K): factorizations, count, verified, more than two factorizations,
+    # seconds.
+    warm = {"factorizations": 0, "steps": 0, "verified": 0, "costly": 0, "seconds": 0.0}
     started = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         for size in sizes:
@@ -166,6 +167,7 @@ def main() -> int:
                             warm["steps"] += 1
                             warm["verified"] += bool(s.get("verified"))
                             warm["costly"] += c > 2
+                            warm["seconds"] += s.get("seconds") or 0.0
                         if args.each:
                             print(
                                 f"{what}: verified {bool(certificate.get('verified'))}, "
@@ -211,7 +213,8 @@ def main() -> int:
     if warm["steps"]:
         print(
             f"warm steps: {warm['steps']}, {warm['verified']} verified, "
-            f"{warm['factorizations']} factorizations, {warm['costly']} with more than two"
+            f"{warm['factorizations']} factorizations, {warm['costly']} with more than two, "
+            f"{warm['seconds']:.1f} s"
         )
     return 0
 

@@ -115,6 +115,27 @@ const UPDATED_ROWS: usize = 16;
 /// Rounds of the crossover from one support guess.
 const CROSSOVER_ROUNDS: usize = 4;
 
+/// Rounds of the crossover from one support guess of a given start, whose rounds drop at most
+/// [`DROPPED_PER_ROUND`] rows each and so move in smaller steps. Measured together with those
+/// two rules (`python benches/exact_sweep.py --sizes 64,100 --steps 4`, docs/exact-history.md,
+/// twenty-seventh session): 8 rounds alone 625 warm factorizations against 644, with both
+/// rules 555; both rules with 4 rounds 653.
+const GIVEN_ROUNDS: usize = 8;
+
+/// From a given start, a crossover round drops at most this many of the rows with negative
+/// multipliers, the most negative first: in a warm load step of the hex 10⁵ box the rows
+/// dropped at once (97 to 450) freed a mechanism and `z` ran off, while 16 at a time kept
+/// `θ_B = 0` to the tolerance (the support's least-squares multiplier then has about as many
+/// negative entries after each drop: they come from the dependent rows, not from rows that
+/// open). A drop of at most 16 rows and a few violated ones is mostly an updated factor
+/// ([`UPDATED_ROWS`]).
+const DROPPED_PER_ROUND: usize = 16;
+
+/// When the projected multiplier search stalls (no non-negative multiplier with `z` fixed),
+/// the rows that open along the direction its iterates ran off in: those whose `R_B c` fell
+/// below this share of the largest `|R_B c|` ([`projected_multiplier`]).
+const RECESSION: f64 = 1e-2;
+
 /// The violated rows [`blocking_rows`] takes: those reached within this factor of the first.
 const BLOCKING: f64 = 2.0;
 
@@ -696,7 +717,7 @@ fn crossover(
     // before the caller resumes the interior point or gives up.
     for w in nearest {
         let fixed = (&w.z[..], &w.theta[..]);
-        if let Some((z, lambda)) = multiplier_rounds(
+        if let Ok((z, lambda)) = multiplier_rounds(
             problem,
             start,
             fixed,
@@ -1002,7 +1023,11 @@ fn crossover_from(
     let m = problem.rows.len();
     // From a given start, the `θ` of the last round near `θ_B = 0` (see below).
     let mut anchor: Option<Vec<f64>> = None;
-    for _ in 0..CROSSOVER_ROUNDS {
+    let limit = match origin {
+        Origin::Given => GIVEN_ROUNDS,
+        Origin::InteriorPoint => CROSSOVER_ROUNDS,
+    };
+    for _ in 0..limit {
         *rounds += 1;
         let (z, theta, lambda) = solve_on_support(problem, start, theta0, &support, factorizer)?;
         let Check {
@@ -1066,7 +1091,7 @@ fn crossover_from(
         if violated.is_empty() && primal <= NEAR_PRIMAL * VERIFY_TOLERANCE {
             if origin == Origin::Given && primal <= VERIFY_TOLERANCE {
                 let fixed = (&z[..], &theta[..]);
-                if let Some(answer) = multiplier_rounds(
+                match multiplier_rounds(
                     problem,
                     start,
                     fixed,
@@ -1076,9 +1101,24 @@ fn crossover_from(
                     rounds,
                     *projected,
                 ) {
-                    return Some(answer);
+                    Ok(answer) => return Some(answer),
+                    // `z` has to move: the rows that open along the search's recession
+                    // direction leave `B`, not the rows of negative least-squares multiplier.
+                    Err(opening) if !opening.is_empty() => {
+                        *projected = false;
+                        log::debug!(
+                            "crossover round {rounds}: {} rows open along the recession \
+                             direction ({} negative multipliers)",
+                            opening.len(),
+                            negative.len()
+                        );
+                        for r in opening {
+                            support[r] = false;
+                        }
+                        continue;
+                    }
+                    Err(_) => *projected = false,
                 }
-                *projected = false;
             } else {
                 let at = nearest.partition_point(|w| w.dual <= dual);
                 if at < MULTIPLIER_STARTS {
@@ -1095,6 +1135,13 @@ fn crossover_from(
                     nearest.truncate(MULTIPLIER_STARTS);
                 }
             }
+        }
+        let mut negative = negative;
+        if origin == Origin::Given && negative.len() > DROPPED_PER_ROUND {
+            negative.select_nth_unstable_by(DROPPED_PER_ROUND, |&a, &b| {
+                lambda[a].total_cmp(&lambda[b])
+            });
+            negative.truncate(DROPPED_PER_ROUND);
         }
         for r in negative {
             support[r] = false;
@@ -1188,7 +1235,8 @@ fn multiplier(
 /// With `theta` fixed (it satisfies `θ_B = 0` to [`NEAR_PRIMAL`] times the tolerance and
 /// violates no row), a non-negative multiplier on a subset of `B` that satisfies
 /// stationarity: [`dropped_multiplier`], then, when `projected`, [`projected_multiplier`].
-/// Returns `(z, λ)` once verified.
+/// Returns `(z, λ)` once verified, else the rows the projected search found opening (empty
+/// when it did not run or did not stall).
 #[allow(clippy::too_many_arguments)]
 fn multiplier_rounds(
     problem: &Problem,
@@ -1199,12 +1247,16 @@ fn multiplier_rounds(
     factorizer: &mut Factorizer,
     rounds: &mut usize,
     projected: bool,
-) -> Option<(Vec<f64>, Vec<f64>)> {
-    dropped_multiplier(problem, start, fixed, support, negative, factorizer, rounds).or_else(|| {
-        projected
-            .then(|| projected_multiplier(problem, start, fixed, support, factorizer, rounds))
-            .flatten()
-    })
+) -> Result<(Vec<f64>, Vec<f64>), Vec<usize>> {
+    if let Some(answer) =
+        dropped_multiplier(problem, start, fixed, support, negative, factorizer, rounds)
+    {
+        return Ok(answer);
+    }
+    if !projected {
+        return Err(Vec::new());
+    }
+    projected_multiplier(problem, start, fixed, support, factorizer, rounds)
 }
 
 /// The rows with negative multipliers leave the multiplier's support `D ⊆ B` for good, and the
@@ -1259,7 +1311,16 @@ fn dropped_multiplier(
 /// lost rank) and an exact line search; `λ = max(0, λ⁰_B + R_B c)` is non-negative by
 /// construction and `∇φ` is its stationarity residual. Rows leave and re-enter `D` freely, so
 /// no row is dropped for good on the sign of one least-squares multiplier. Returns `(z, λ)`
-/// once verified, or `None` after [`MULTIPLIER_ROUNDS`] steps.
+/// once verified.
+///
+/// When no such multiplier exists (`z` has to move), `φ` is unbounded below along some `d`
+/// with `R_B d <= 0` and `gᵀd > 0` (Farkas): `-d` is a descent direction that opens the rows
+/// with `(R_B d)_r < 0` and keeps the others shut. Once the residual stalls, the rows whose
+/// `R_B c` fell below [`RECESSION`] of the largest `|R_B c|` (and whose multiplier is clipped
+/// to 0) are returned as the error: those the iterates ran off from. An estimate, not a
+/// certificate: the caller re-solves `z` without them and checks. Traced on the hex 10⁵ box of
+/// `granet bench warm` in four load steps: 1 or 2 rows, where 81 to 433 multipliers of the
+/// support's least-squares multiplier were negative. Else (no stall) an empty error.
 fn projected_multiplier(
     problem: &Problem,
     start: Start<'_>,
@@ -1267,7 +1328,8 @@ fn projected_multiplier(
     support: &[bool],
     factorizer: &mut Factorizer,
     rounds: &mut usize,
-) -> Option<(Vec<f64>, Vec<f64>)> {
+) -> Result<(Vec<f64>, Vec<f64>), Vec<usize>> {
+    let settled = |answer: Option<(Vec<f64>, Vec<f64>)>| answer.ok_or_else(Vec::new);
     let m = problem.rows.len();
     let g = problem.rt_mul(
         &(0..m)
@@ -1289,12 +1351,31 @@ fn projected_multiplier(
         let dual = check(problem, theta, &lambda).dual;
         if dual <= VERIFY_TOLERANCE {
             // Stationary and non-negative: verified, or only θ_B = 0 fell short.
-            return settle(problem, start, (z, theta), lambda, factorizer, rounds);
+            return settled(settle(
+                problem,
+                start,
+                (z, theta),
+                lambda,
+                factorizer,
+                rounds,
+            ));
         }
         // No non-negative multiplier exists when z is wrong (φ is then unbounded below): give up
-        // once the stationarity residual stops falling.
+        // once the stationarity residual stops falling, with the rows that ran off.
         if progress.stalled(dual) {
-            return None;
+            let moved: Vec<f64> = (0..m)
+                .map(|r| {
+                    if support[r] {
+                        shifted[r] - start.lambda[r]
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            let floor = -RECESSION * inf(&moved);
+            return Err((0..m)
+                .filter(|&r| support[r] && shifted[r] < 0.0 && moved[r] < floor)
+                .collect());
         }
         let active: Vec<bool> = (0..m).map(|r| support[r] && shifted[r] > 0.0).collect();
         let gradient: Vec<f64> = problem
@@ -1306,7 +1387,7 @@ fn projected_multiplier(
         *rounds += 1;
         let weights = indicator(&active);
         let Ok((llt, _)) = factorizer.factor(&weights) else {
-            return None;
+            return Err(Vec::new());
         };
         let dc = refined_solve(problem, &llt, &weights, &gradient, 5, Refinement::ToFloor);
         factorizer.recycle(llt);
@@ -1328,7 +1409,14 @@ fn projected_multiplier(
         }
     }
     let lambda = clip(&shifted);
-    settle(problem, start, (z, theta), lambda, factorizer, rounds)
+    settled(settle(
+        problem,
+        start,
+        (z, theta),
+        lambda,
+        factorizer,
+        rounds,
+    ))
 }
 
 /// A non-negative multiplier `lambda` for the fixed `(z, θ)`: `(z, λ)` when verified; else,
@@ -1856,6 +1944,56 @@ mod tests {
         let anchor = [0.0, 0.0, 0.1, 1.0, 0.9];
         // t = 0.1/1.1 ≈ 0.091, 1/1.4 ≈ 0.714 and 0.9/(0.9 + 0.818) ≈ 0.524: only the first.
         assert_eq!(blocking_rows(&anchor, &theta, &[2, 3, 4]), vec![2]);
+    }
+
+    /// [`projected_multiplier`], stalled, names the row that opens. One particle at a vertex of
+    /// three walls, `x >= 0`, `-x >= 0`, `y >= 0`: the pre-stress of the third row pulls the
+    /// particle up (`g = -Rᵀδ = (0, -1)`), which no `λ >= 0` on the walls balances (`λ_3 =
+    /// -1`). Farkas' `d = (0, -1)` has `R_B d = (0, 0, -1)`: moving along `-d` opens the third
+    /// row alone and keeps the other two shut.
+    #[test]
+    fn a_stalled_projected_search_names_the_row_that_opens() {
+        let base = crate::ordering::tests::problem(3);
+        let wall = |x: f64, y: f64| crate::problem::Row {
+            edge: 0,
+            from: None,
+            to: Some(0),
+            q: nalgebra::Vector2::new(x, y),
+        };
+        let problem = Problem {
+            interior: 1,
+            positions: vec![base.positions[0]],
+            rows: vec![wall(1.0, 0.0), wall(-1.0, 0.0), wall(0.0, 1.0)],
+            a_scaled: vec![0.0; 3],
+            delta_scaled: vec![0.0, 0.0, 1.0],
+            ..base
+        };
+        let mut factorizer = Factorizer::new(&problem);
+        let start = Start {
+            z: &[0.0, 0.0],
+            lambda: &[1.0, 1.0, 1.0],
+        };
+        let fixed = (&[0.0, 0.0][..], &[0.0; 3][..]);
+        let mut rounds = 0;
+        let found = projected_multiplier(
+            &problem,
+            start,
+            fixed,
+            &[true; 3],
+            &mut factorizer,
+            &mut rounds,
+        );
+        assert_eq!(found, Err(vec![2]), "after {rounds} rounds");
+        // The crossover from that start opens the third row and verifies: the particle rises
+        // to `y = δ_3/κ`, held sideways by the first two walls.
+        let (z, lambda, _) = crossover(&problem, start, Origin::Given, &mut factorizer)
+            .expect("a verified crossover");
+        assert!(check(&problem, &problem.theta(&z), &lambda).verified);
+        let rise = 1.0 / problem.kappa;
+        assert!(
+            z[0].abs() <= 1e-12 && (z[1] - rise).abs() <= 1e-12 * rise,
+            "{z:?}"
+        );
     }
 
     /// [`admissible_drop`] passes over the row whose removal lowers the residual most when the
