@@ -1329,7 +1329,9 @@ fn projected_multiplier(
     factorizer: &mut Factorizer,
     rounds: &mut usize,
 ) -> Result<(Vec<f64>, Vec<f64>), Vec<usize>> {
-    let settled = |answer: Option<(Vec<f64>, Vec<f64>)>| answer.ok_or_else(Vec::new);
+    let settled = |lambda, factorizer: &mut Factorizer, rounds: &mut usize| {
+        settle(problem, start, (z, theta), lambda, factorizer, rounds).ok_or_else(Vec::new)
+    };
     let m = problem.rows.len();
     let g = problem.rt_mul(
         &(0..m)
@@ -1351,14 +1353,7 @@ fn projected_multiplier(
         let dual = check(problem, theta, &lambda).dual;
         if dual <= VERIFY_TOLERANCE {
             // Stationary and non-negative: verified, or only θ_B = 0 fell short.
-            return settled(settle(
-                problem,
-                start,
-                (z, theta),
-                lambda,
-                factorizer,
-                rounds,
-            ));
+            return settled(lambda, factorizer, rounds);
         }
         // No non-negative multiplier exists when z is wrong (φ is then unbounded below): give up
         // once the stationarity residual stops falling, with the rows that ran off.
@@ -1408,15 +1403,7 @@ fn projected_multiplier(
             }
         }
     }
-    let lambda = clip(&shifted);
-    settled(settle(
-        problem,
-        start,
-        (z, theta),
-        lambda,
-        factorizer,
-        rounds,
-    ))
+    settled(clip(&shifted), factorizer, rounds)
 }
 
 /// A non-negative multiplier `lambda` for the fixed `(z, θ)`: `(z, λ)` when verified; else,
@@ -1946,6 +1933,26 @@ mod tests {
         assert_eq!(blocking_rows(&anchor, &theta, &[2, 3, 4]), vec![2]);
     }
 
+    /// One interior particle at the origin against walls with these `q` (`θ_r = q_r · z`) and
+    /// pre-stress `delta`.
+    fn one_particle(walls: &[(f64, f64)], delta: Vec<f64>) -> Problem {
+        let base = crate::ordering::tests::problem(3);
+        let wall = |&(x, y): &(f64, f64)| crate::problem::Row {
+            edge: 0,
+            from: None,
+            to: Some(0),
+            q: nalgebra::Vector2::new(x, y),
+        };
+        Problem {
+            interior: 1,
+            positions: vec![base.positions[0]],
+            rows: walls.iter().map(wall).collect(),
+            a_scaled: vec![0.0; walls.len()],
+            delta_scaled: delta,
+            ..base
+        }
+    }
+
     /// [`projected_multiplier`], stalled, names the row that opens. One particle at a vertex of
     /// three walls, `x >= 0`, `-x >= 0`, `y >= 0`: the pre-stress of the third row pulls the
     /// particle up (`g = -Rᵀδ = (0, -1)`), which no `λ >= 0` on the walls balances (`λ_3 =
@@ -1953,21 +1960,7 @@ mod tests {
     /// row alone and keeps the other two shut.
     #[test]
     fn a_stalled_projected_search_names_the_row_that_opens() {
-        let base = crate::ordering::tests::problem(3);
-        let wall = |x: f64, y: f64| crate::problem::Row {
-            edge: 0,
-            from: None,
-            to: Some(0),
-            q: nalgebra::Vector2::new(x, y),
-        };
-        let problem = Problem {
-            interior: 1,
-            positions: vec![base.positions[0]],
-            rows: vec![wall(1.0, 0.0), wall(-1.0, 0.0), wall(0.0, 1.0)],
-            a_scaled: vec![0.0; 3],
-            delta_scaled: vec![0.0, 0.0, 1.0],
-            ..base
-        };
+        let problem = one_particle(&[(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0)], vec![0.0, 0.0, 1.0]);
         let mut factorizer = Factorizer::new(&problem);
         let start = Start {
             z: &[0.0, 0.0],
@@ -2004,22 +1997,8 @@ mod tests {
     /// the first leaves (0, 1.1, 1 + √2).
     #[test]
     fn a_drop_keeps_the_multipliers_non_negative() {
-        let base = crate::ordering::tests::problem(3);
-        let wall = |x: f64, y: f64| crate::problem::Row {
-            edge: 0,
-            from: None,
-            to: Some(0),
-            q: nalgebra::Vector2::new(x, y),
-        };
         let h = std::f64::consts::FRAC_1_SQRT_2;
-        let problem = Problem {
-            interior: 1,
-            positions: vec![base.positions[0]],
-            rows: vec![wall(1.0, 0.0), wall(0.0, 1.0), wall(h, -h)],
-            a_scaled: vec![0.0; 3],
-            delta_scaled: vec![0.0; 3],
-            ..base
-        };
+        let problem = one_particle(&[(1.0, 0.0), (0.0, 1.0), (h, -h)], vec![0.0; 3]);
         let mut factorizer = Factorizer::new(&problem);
         let support = [true; 3];
         let theta = [1e-12, -1e-12, 3e-12];
