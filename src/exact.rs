@@ -1007,7 +1007,9 @@ struct WrongMultiplier {
 /// that only lacks a non-negative multiplier joins `nearest` (the [`MULTIPLIER_STARTS`] of
 /// smallest dual residual, in that order). From a given start the multiplier search runs in
 /// the round; `projected` says whether its projected search may still run (see below), and a
-/// round that runs off after one near `θ_B = 0` takes only the [`blocking_rows`].
+/// round that runs off after one near `θ_B = 0` takes only the [`blocking_rows`]; a round
+/// drops at most [`DROPPED_PER_ROUND`] rows, or, when the projected search found rows that
+/// open, those instead, for up to [`GIVEN_ROUNDS`] rounds.
 #[allow(clippy::too_many_arguments)]
 fn crossover_from(
     problem: &Problem,
