@@ -1040,7 +1040,7 @@ fn crossover_from(
         if verified {
             return Some((z, lambda));
         }
-        let negative: Vec<usize> = (0..m).filter(|&r| lambda[r] < 0.0).collect();
+        let mut negative: Vec<usize> = (0..m).filter(|&r| lambda[r] < 0.0).collect();
         let violated: Vec<usize> = (0..m)
             .filter(|&r| !support[r] && theta[r] < -VERIFY_TOLERANCE)
             .collect();
@@ -1093,7 +1093,7 @@ fn crossover_from(
         if violated.is_empty() && primal <= NEAR_PRIMAL * VERIFY_TOLERANCE {
             if origin == Origin::Given && primal <= VERIFY_TOLERANCE {
                 let fixed = (&z[..], &theta[..]);
-                match multiplier_rounds(
+                let found = multiplier_rounds(
                     problem,
                     start,
                     fixed,
@@ -1102,12 +1102,13 @@ fn crossover_from(
                     factorizer,
                     rounds,
                     *projected,
-                ) {
+                );
+                *projected = false;
+                match found {
                     Ok(answer) => return Some(answer),
                     // `z` has to move: the rows that open along the search's recession
                     // direction leave `B`, not the rows of negative least-squares multiplier.
                     Err(opening) if !opening.is_empty() => {
-                        *projected = false;
                         log::debug!(
                             "crossover round {rounds}: {} rows open along the recession \
                              direction ({} negative multipliers)",
@@ -1119,7 +1120,7 @@ fn crossover_from(
                         }
                         continue;
                     }
-                    Err(_) => *projected = false,
+                    Err(_) => {}
                 }
             } else {
                 let at = nearest.partition_point(|w| w.dual <= dual);
@@ -1138,7 +1139,6 @@ fn crossover_from(
                 }
             }
         }
-        let mut negative = negative;
         if origin == Origin::Given && negative.len() > DROPPED_PER_ROUND {
             negative.select_nth_unstable_by(DROPPED_PER_ROUND, |&a, &b| {
                 lambda[a].total_cmp(&lambda[b])
