@@ -717,7 +717,7 @@ fn crossover(
     // before the caller resumes the interior point or gives up.
     for w in nearest {
         let fixed = (&w.z[..], &w.theta[..]);
-        if let Ok((z, lambda)) = multiplier_rounds(
+        if let Search::Verified(z, lambda) = multiplier_rounds(
             problem,
             start,
             fixed,
@@ -1105,10 +1105,10 @@ fn crossover_from(
                 );
                 *projected = false;
                 match found {
-                    Ok(answer) => return Some(answer),
+                    Search::Verified(z, lambda) => return Some((z, lambda)),
                     // `z` has to move: the rows that open along the search's recession
                     // direction leave `B`, not the rows of negative least-squares multiplier.
-                    Err(opening) if !opening.is_empty() => {
+                    Search::Opening(opening) => {
                         log::debug!(
                             "crossover round {rounds}: {} rows open along the recession \
                              direction ({} negative multipliers)",
@@ -1120,7 +1120,7 @@ fn crossover_from(
                         }
                         continue;
                     }
-                    Err(_) => {}
+                    Search::NotFound => {}
                 }
             } else {
                 let at = nearest.partition_point(|w| w.dual <= dual);
@@ -1234,11 +1234,32 @@ fn multiplier(
     refinement_rounds(lambda, MULTIPLIER_REFINEMENTS, residual, correct)
 }
 
+/// How a multiplier search with `z` fixed ended.
+#[derive(Debug, PartialEq)]
+enum Search {
+    /// A verified `(z, λ)`.
+    Verified(Vec<f64>, Vec<f64>),
+    /// No non-negative multiplier: the projected search stalled, and these rows (never empty)
+    /// are those its iterates ran off from, the rows that open when `z` moves.
+    Opening(Vec<usize>),
+    /// No non-negative multiplier, and no rows to open: the search did not run, did not stall
+    /// within its rounds, opened no row, or a factorization failed.
+    NotFound,
+}
+
+impl Search {
+    /// The answer of a search that can end only verified or not found.
+    fn from_answer(answer: Option<(Vec<f64>, Vec<f64>)>) -> Search {
+        match answer {
+            Some((z, lambda)) => Search::Verified(z, lambda),
+            None => Search::NotFound,
+        }
+    }
+}
+
 /// With `theta` fixed (it satisfies `θ_B = 0` to [`NEAR_PRIMAL`] times the tolerance and
 /// violates no row), a non-negative multiplier on a subset of `B` that satisfies
 /// stationarity: [`dropped_multiplier`], then, when `projected`, [`projected_multiplier`].
-/// Returns `(z, λ)` once verified, else the rows the projected search found opening (empty
-/// when it did not run or did not stall).
 #[allow(clippy::too_many_arguments)]
 fn multiplier_rounds(
     problem: &Problem,
@@ -1249,14 +1270,14 @@ fn multiplier_rounds(
     factorizer: &mut Factorizer,
     rounds: &mut usize,
     projected: bool,
-) -> Result<(Vec<f64>, Vec<f64>), Vec<usize>> {
-    if let Some(answer) =
+) -> Search {
+    if let Some((z, lambda)) =
         dropped_multiplier(problem, start, fixed, support, negative, factorizer, rounds)
     {
-        return Ok(answer);
+        return Search::Verified(z, lambda);
     }
     if !projected {
-        return Err(Vec::new());
+        return Search::NotFound;
     }
     projected_multiplier(problem, start, fixed, support, factorizer, rounds)
 }
@@ -1313,16 +1334,16 @@ fn dropped_multiplier(
 /// lost rank) and an exact line search; `λ = max(0, λ⁰_B + R_B c)` is non-negative by
 /// construction and `∇φ` is its stationarity residual. Rows leave and re-enter `D` freely, so
 /// no row is dropped for good on the sign of one least-squares multiplier. Returns `(z, λ)`
-/// once verified.
+/// once verified ([`Search::Verified`]).
 ///
 /// When no such multiplier exists (`z` has to move), `φ` is unbounded below along some `d`
 /// with `R_B d <= 0` and `gᵀd > 0` (Farkas): `-d` is a descent direction that opens the rows
 /// with `(R_B d)_r < 0` and keeps the others shut. Once the residual stalls, the rows whose
 /// `R_B c` fell below [`RECESSION`] of the largest `|R_B c|` (and whose multiplier is clipped
-/// to 0) are returned as the error: those the iterates ran off from. An estimate, not a
-/// certificate: the caller re-solves `z` without them and checks. Traced on the hex 10⁵ box of
+/// to 0) are returned ([`Search::Opening`]): those the iterates ran off from. An estimate, not
+/// a certificate: the caller re-solves `z` without them and checks. Traced on the hex 10⁵ box of
 /// `granet bench warm` in four load steps: 1 or 2 rows, where 81 to 433 multipliers of the
-/// support's least-squares multiplier were negative. Else (no stall) an empty error.
+/// support's least-squares multiplier were negative. Else [`Search::NotFound`].
 fn projected_multiplier(
     problem: &Problem,
     start: Start<'_>,
@@ -1330,9 +1351,16 @@ fn projected_multiplier(
     support: &[bool],
     factorizer: &mut Factorizer,
     rounds: &mut usize,
-) -> Result<(Vec<f64>, Vec<f64>), Vec<usize>> {
+) -> Search {
     let settled = |lambda, factorizer: &mut Factorizer, rounds: &mut usize| {
-        settle(problem, start, (z, theta), lambda, factorizer, rounds).ok_or_else(Vec::new)
+        Search::from_answer(settle(
+            problem,
+            start,
+            (z, theta),
+            lambda,
+            factorizer,
+            rounds,
+        ))
     };
     let m = problem.rows.len();
     let g = problem.rt_mul(
@@ -1370,9 +1398,14 @@ fn projected_multiplier(
                 })
                 .collect();
             let floor = -RECESSION * inf(&moved);
-            return Err((0..m)
+            let opening: Vec<usize> = (0..m)
                 .filter(|&r| support[r] && shifted[r] < 0.0 && moved[r] < floor)
-                .collect());
+                .collect();
+            return if opening.is_empty() {
+                Search::NotFound
+            } else {
+                Search::Opening(opening)
+            };
         }
         let active: Vec<bool> = (0..m).map(|r| support[r] && shifted[r] > 0.0).collect();
         let gradient: Vec<f64> = problem
@@ -1384,7 +1417,7 @@ fn projected_multiplier(
         *rounds += 1;
         let weights = indicator(&active);
         let Ok((llt, _)) = factorizer.factor(&weights) else {
-            return Err(Vec::new());
+            return Search::NotFound;
         };
         let dc = refined_solve(problem, &llt, &weights, &gradient, 5, Refinement::ToFloor);
         factorizer.recycle(llt);
@@ -1978,7 +2011,7 @@ mod tests {
             &mut factorizer,
             &mut rounds,
         );
-        assert_eq!(found, Err(vec![2]), "after {rounds} rounds");
+        assert_eq!(found, Search::Opening(vec![2]), "after {rounds} rounds");
         // The crossover from that start opens the third row and verifies: the particle rises
         // to `y = δ_3/κ`, held sideways by the first two walls.
         let (z, lambda, _) = crossover(&problem, start, Origin::Given, &mut factorizer)
