@@ -1259,7 +1259,8 @@ impl Search {
 
 /// With `theta` fixed (it satisfies `θ_B = 0` to [`NEAR_PRIMAL`] times the tolerance and
 /// violates no row), a non-negative multiplier on a subset of `B` that satisfies
-/// stationarity: [`dropped_multiplier`], then, when `projected`, [`projected_multiplier`].
+/// stationarity: [`dropped_multiplier`], then, when `projected`, [`projected_multiplier`];
+/// [`Search::Opening`] only from the latter.
 #[allow(clippy::too_many_arguments)]
 fn multiplier_rounds(
     problem: &Problem,
