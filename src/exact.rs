@@ -589,8 +589,9 @@ pub fn solve_with_factorizer(
 }
 
 /// The interior point from `point` to each of [`INTERIOR_GAPS`] in turn (counting its
-/// iterations in `interior`), and the crossover from its iterate (and from its last one when
-/// the run stalled) after each: the first verified answer, else why the interior point
+/// iterations in `interior`), and the crossover after each from its iterate (when the run
+/// stalled, from its last one first, then from the one nearest the targets): the first
+/// verified answer, else why the interior point
 /// stopped when it did not converge (a stalled run ends the route). `point` is left at the
 /// iterate nearest the targets.
 fn interior_route(
@@ -604,13 +605,20 @@ fn interior_route(
         let run = crate::ipm::solve_to(problem, point, gap, INTERIOR_RESIDUAL, 300, factorizer);
         *interior += run.iterations as usize;
         // A stalled run left its iterate nearest the targets in `point`; its last one, with the
-        // smaller gap, can separate the rows better and is tried next. On the hex box of
+        // smaller gap, separates the rows better and is tried first. On the hex box of
         // `granet bench warm --sizes 100000` at half its motion the 1e-14 stage stalls at
         // iteration 174 with its nearest iterate at 162; from 162 no support and no start of
         // the multiplier search verifies, from 174 the second start does (each iterate dumped
-        // by a temporary probe and the crossover run from it; docs/exact-history.md).
+        // by a temporary probe and the crossover run from it; docs/exact-history.md). With
+        // that box's `steps = 4` (`granet run -vv`), where every interior point stalls, the
+        // nearest iterate first took 169, 159, 139 and 126 factorizations, the last first
+        // 168, 113, 130 and 113: every crossover from a last iterate verified at once (14 to
+        // 19 factorizations), where in step 2 the nearest one's had failed after 53.
+        // No stall at N <= 10⁴: the same counts over `python benches/exact_sweep.py` (2,754)
+        // and its `--sizes 64,100 --steps 4` (3,532, warm 555).
+        let nearest = (&point.z, &point.lambda);
         let last = run.last.as_ref().map(|l| (&l.z, &l.lambda));
-        for (z, lambda) in std::iter::once((&point.z, &point.lambda)).chain(last) {
+        for (z, lambda) in last.into_iter().chain(std::iter::once(nearest)) {
             let from = Start { z, lambda };
             if let Some(answer) = crossover_answer(problem, from, Origin::InteriorPoint, factorizer)
             {
