@@ -591,9 +591,8 @@ pub fn solve_with_factorizer(
 /// The interior point from `point` to each of [`INTERIOR_GAPS`] in turn (counting its
 /// iterations in `interior`), and the crossover after each from its iterate (when the run
 /// stalled, from its last one first, then from the one nearest the targets): the first
-/// verified answer, else why the interior point
-/// stopped when it did not converge (a stalled run ends the route). `point` is left at the
-/// iterate nearest the targets.
+/// verified answer, else why the interior point stopped when it did not converge (a stalled
+/// run ends the route). `point` is left at the iterate nearest the targets.
 fn interior_route(
     problem: &Problem,
     point: &mut crate::ipm::Iterate,
@@ -613,7 +612,8 @@ fn interior_route(
         // that box's `steps = 4` (`granet run -vv`), where every interior point stalls, the
         // nearest iterate first took 169, 159, 139 and 126 factorizations, the last first
         // 168, 113, 130 and 113: every crossover from a last iterate verified at once (14 to
-        // 19 factorizations), where in step 2 the nearest one's had failed after 53.
+        // 19 factorizations), where in step 2 the nearest one's had failed after 53. The
+        // disordered box's fourth step verifies from neither, as before.
         // No stall at N <= 10⁴: the same counts over `python benches/exact_sweep.py` (2,754)
         // and its `--sizes 64,100 --steps 4` (3,532, warm 555).
         let nearest = (&point.z, &point.lambda);
