@@ -590,9 +590,9 @@ pub fn solve_with_factorizer(
 
 /// The interior point from `point` to each of [`INTERIOR_GAPS`] in turn (counting its
 /// iterations in `interior`), and the crossover after each from its iterate (when the run
-/// stalled, from its last one first, then from the one nearest the targets): the first
-/// verified answer, else why the interior point stopped when it did not converge (a stalled
-/// run ends the route). `point` is left at the iterate nearest the targets.
+/// did not converge, from its last one first, then from the one nearest the targets): the
+/// first verified answer, else why the interior point stopped when it did not converge (a
+/// stalled run ends the route). `point` is left at the iterate nearest the targets.
 fn interior_route(
     problem: &Problem,
     point: &mut crate::ipm::Iterate,
@@ -612,10 +612,10 @@ fn interior_route(
         // that box's `steps = 4` (`granet run -vv`), where every interior point stalls, the
         // nearest iterate first took 169, 159, 139 and 126 factorizations, the last first
         // 168, 113, 130 and 113: every crossover from a last iterate verified at once (14 to
-        // 19 factorizations), where in step 2 the nearest one's had failed after 53. The
-        // disordered box's fourth step verifies from neither, as before.
+        // 19 factorizations), where in step 2 the nearest one's had failed after 53. From the
+        // same iterates, the disordered box's fourth step verified from neither before.
         // No stall at N <= 10⁴: the same counts over `python benches/exact_sweep.py` (2,754)
-        // and its `--sizes 64,100 --steps 4` (3,532, warm 555).
+        // and its `--sizes 64,100 --steps 4 --each` (3,532, warm 555).
         let nearest = (&point.z, &point.lambda);
         let last = run.last.as_ref().map(|l| (&l.z, &l.lambda));
         for (z, lambda) in last.into_iter().chain(std::iter::once(nearest)) {
@@ -1250,8 +1250,9 @@ enum Search {
     /// No non-negative multiplier: the projected search stalled, and these rows (never empty)
     /// are those its iterates ran off from, the rows that open when `z` moves.
     Opening(Vec<usize>),
-    /// No non-negative multiplier, and no rows to open: the search did not run, did not stall
-    /// within its rounds, opened no row, or a factorization failed.
+    /// No verified answer, and no rows to open: the search did not run, did not stall within
+    /// its rounds, opened no row, found a multiplier that did not verify, or a factorization
+    /// failed.
     NotFound,
 }
 
