@@ -1256,16 +1256,6 @@ enum Search {
     NotFound,
 }
 
-impl Search {
-    /// The answer of a search that can end only verified or not found.
-    fn from_answer(answer: Option<(Vec<f64>, Vec<f64>)>) -> Search {
-        match answer {
-            Some((z, lambda)) => Search::Verified(z, lambda),
-            None => Search::NotFound,
-        }
-    }
-}
-
 /// With `theta` fixed (it satisfies `θ_B = 0` to [`NEAR_PRIMAL`] times the tolerance and
 /// violates no row), a non-negative multiplier on a subset of `B` that satisfies
 /// stationarity: [`dropped_multiplier`], then, when `projected`, [`projected_multiplier`];
@@ -1363,14 +1353,8 @@ fn projected_multiplier(
     rounds: &mut usize,
 ) -> Search {
     let settled = |lambda, factorizer: &mut Factorizer, rounds: &mut usize| {
-        Search::from_answer(settle(
-            problem,
-            start,
-            (z, theta),
-            lambda,
-            factorizer,
-            rounds,
-        ))
+        settle(problem, start, (z, theta), lambda, factorizer, rounds)
+            .map_or(Search::NotFound, |(z, lambda)| Search::Verified(z, lambda))
     };
     let m = problem.rows.len();
     let g = problem.rt_mul(
