@@ -1,17 +1,17 @@
 """The same scene solved the way a Python user would without granet, timed beside `granet run`.
 
-    python benches/baseline_cvxpy.py [--n 16384] [--granet target/release/granet] [--exact]
-                                     [--solver auto|clarabel|ipm]
+    python benches/baseline_cvxpy.py [--n 16384] [--granet target/release/granet]
+                                     [--uncertified [--solver auto|clarabel|ipm]]
 
 Writes one scene file (a dilatant shear box with every particle, group and δ explicit, so that
 both sides read the same data), then times, each as a whole process from reading the file:
 
 - the baseline: tomllib, scipy.spatial.Delaunay for the contact graph, scipy.sparse for the
-  rigidity matrix, cvxpy with the CLARABEL solver for the QP (the scaled objective of MODEL.md,
+  rigidity matrix, cvxpy with the CLARABEL solver for the QP (the scaled objective of docs/model.md,
   as a careful user would write it), contact states from θ;
-- `granet run SCENE --out RESULT.json` (the default `auto`: granet's interior point, then
-  clarabel if it does not converge; `--solver clarabel` or `ipm` for one of them; or
-  `--exact` the exact mode).
+- `granet run SCENE --out RESULT.json` (certified, the default; with `--uncertified` one solve
+  without the certificate: `auto`, granet's interior point, then clarabel if it does not
+  converge, or `--solver clarabel` or `ipm` for one of them).
 
 Prints both times, their ratio and how far the two answers differ (displacements over the wall
 scale, and contact states). Needs numpy, scipy and cvxpy (`pip install numpy scipy cvxpy`).
@@ -142,7 +142,7 @@ def baseline(path: Path) -> dict:
     d = float(scene["model"]["d"])
     delta = scene["model"]["delta"]
     delta = np.full(e, float(delta)) if np.isscalar(delta) else np.asarray(delta, float)
-    s = max(np.abs(u_b).max(), 1e-300)  # the wall scale, as MODEL.md "Scaling" advises
+    s = max(np.abs(u_b).max(), 1e-300)  # the wall scale, as docs/model.md "Scaling" advises
     z = cp.Variable(2 * len(interior))
     theta = R @ z + a / s
     kappa = s / d
@@ -160,16 +160,18 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=16384)
     ap.add_argument("--granet", default="target/release/granet")
-    ap.add_argument("--exact", action="store_true", help="granet in exact mode")
     ap.add_argument(
-        "--solver", choices=["auto", "clarabel", "ipm"], default="auto", help="granet's [solve] solver"
+        "--uncertified", action="store_true", help="granet without the certificate"
+    )
+    ap.add_argument(
+        "--solver", choices=["auto", "clarabel", "ipm"], default="auto", help="granet's [solve] solver (with --uncertified)"
     )
     args = ap.parse_args()
     import numpy as np
 
     with tempfile.TemporaryDirectory() as tmp:
         scene = Path(tmp) / "scene.toml"
-        write_scene(scene, args.n, args.exact, args.solver)
+        write_scene(scene, args.n, not args.uncertified, args.solver)
         out = Path(tmp) / "result.json"
         t0 = time.perf_counter()
         done = subprocess.run([args.granet, "run", str(scene), "--out", str(out)], capture_output=True, text=True)

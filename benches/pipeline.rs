@@ -1,4 +1,4 @@
-//! Build, assembly and solve of hex shear boxes at N = 10³, 10⁴ (and 10⁵ with
+//! Build, assembly and solve (certified, and the interior point alone) of hex shear boxes at N = 10³, 10⁴ (and 10⁵ with
 //! `GRANET_BENCH_LARGE=1`), and the reduced against the lifted form of the QP.
 //!
 //! `cargo bench --bench pipeline` (all), `cargo bench --bench pipeline -- form` (the forms).
@@ -41,9 +41,16 @@ fn stages(c: &mut Criterion) {
             b.iter(|| built.assemble(s))
         });
         let problem = built.assemble(&scene);
-        group.bench_with_input(BenchmarkId::new("solve", n), &scene, |b, s| {
-            b.iter(|| granet::solve::solve_qp(&problem, &s.solve))
-        });
+        for (name, exact) in [("solve.exact", true), ("solve.ipm", false)] {
+            let mut settings = granet::solver::Settings::from_scene(&scene.solve);
+            settings.solve.exact = exact;
+            group.bench_with_input(BenchmarkId::new(name, n), &settings, |b, s| {
+                b.iter(|| {
+                    let mut factorizer = granet::solver::normal::Factorizer::new(&problem);
+                    granet::solver::solve(&problem, s, None, &mut factorizer)
+                })
+            });
+        }
         group.bench_with_input(BenchmarkId::new("run", n), &scene, |b, s| {
             b.iter(|| granet::run(s).unwrap())
         });
@@ -63,7 +70,7 @@ fn forms(c: &mut Criterion) {
             let mut settings = scene.solve.clone();
             settings.form = form;
             group.bench_with_input(BenchmarkId::new(name, n), &settings, |b, s| {
-                b.iter(|| granet::solve::solve_qp(&problem, s))
+                b.iter(|| granet::solver::clarabel::solve(&problem, s))
             });
         }
     }

@@ -4,12 +4,17 @@
 //!   bound) holds on regular scenes, by lattice size, 8 seeds each;
 //! - `shear-control`: the walls of `granet fuzz --drop generic_prestress` (only the top wall
 //!   moves, sheared by 1.2..1.7 times its lift) on generic scenes (jitter, random δ), to tell
-//!   the effect of the non-generic pre-stress from that of the walls.
+//!   the effect of the non-generic pre-stress from that of the walls;
+//! - `clusters`: the rigid clusters of the solid network on the scenes of every strategy
+//!   (regular, and each way of dropping a hypothesis): rattlers, floppy modes, clusters that
+//!   join two walls, and whether every Theorem 5.1 violation is a rattler.
 //!
 //! `cargo run --release --features proptest --example fuzz_studies -- critical-d`
 
 use granet::fuzz::{critical_d, evaluate};
-use granet::strategies::RegularParams;
+use granet::strategies::{self, RegularParams};
+use proptest::strategy::{Strategy, ValueTree};
+use proptest::test_runner::TestRunner;
 
 fn params(n: usize, seed: u64, jitter: f64) -> RegularParams {
     RegularParams {
@@ -71,12 +76,74 @@ fn shear_control() {
     println!("shear walls, generic scenes: {cases} cases, {a1} satisfy every hypothesis, Theorem 5.1 fails on {fails}");
 }
 
+fn clusters() {
+    println!(
+        "{:<28} {:>5} {:>8} {:>9} {:>9} {:>8} {:>9} {:>9} {:>8}",
+        "scenes",
+        "cases",
+        "theorem",
+        "rattlers",
+        "⊇ viol.",
+        "floppy",
+        "differ",
+        "spanning",
+        "seconds"
+    );
+    let kinds = [
+        "regular",
+        "boundary_adjacency",
+        "anchored",
+        "full_rank",
+        "generic_prestress",
+        "a3_gaps",
+        "delaunay",
+    ];
+    for kind in kinds {
+        let strategy = if kind == "regular" {
+            strategies::regular_scenes(8, 1e6..=1e6).boxed()
+        } else {
+            strategies::dropping(kind, 8, 1e6..=1e6).expect("a strategy")
+        };
+        let mut runner = TestRunner::deterministic();
+        let started = std::time::Instant::now();
+        let (mut cases, mut violated, mut with_rattlers, mut covered) = (0, 0, 0, 0);
+        let (mut floppy, mut differ, mut spanning) = (0, 0, 0);
+        for _ in 0..200 {
+            let mut scene = strategy.new_tree(&mut runner).expect("a scene").current();
+            scene.outputs.rigid_clusters = true;
+            let Ok(report) = granet::run(&scene) else {
+                continue;
+            };
+            let (Some(rc), Some(theorem)) = (&report.rigid_clusters, &report.theorem) else {
+                continue;
+            };
+            cases += 1;
+            violated += usize::from(!theorem.violations.is_empty());
+            with_rattlers += usize::from(!rc.rattlers.is_empty());
+            covered += usize::from(theorem.violations.iter().all(|v| rc.rattlers.contains(v)));
+            floppy +=
+                usize::from(rc.floppy_modes.generic > 0 || rc.floppy_modes.numerical > Some(0));
+            differ += usize::from(
+                rc.floppy_modes
+                    .numerical
+                    .is_some_and(|k| k != rc.floppy_modes.generic),
+            );
+            spanning += usize::from(rc.clusters.iter().any(|c| c.groups.len() >= 2));
+        }
+        println!(
+            "{kind:<28} {cases:>5} {violated:>8} {with_rattlers:>9} {covered:>9} {floppy:>8} {differ:>9} {spanning:>9} {:>8.1}",
+            started.elapsed().as_secs_f64()
+        );
+    }
+}
+
 fn main() {
     match std::env::args().nth(1).as_deref() {
         Some("critical-d") => critical(),
         Some("shear-control") => shear_control(),
+        Some("clusters") => clusters(),
         _ => {
-            eprintln!("usage: fuzz_studies critical-d | shear-control");
+            eprintln!("usage: fuzz_studies critical-d | shear-control | clusters");
             std::process::exit(2);
         }
     }

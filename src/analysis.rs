@@ -13,7 +13,7 @@
 //! `m_e <= -1` and `λ̃_e >= 10 √τ` (the multiplier clearly above the degenerate level and the
 //! elongation at least ten times below it), broken when `m_e >= 1` and `θ̃_e >= 10 √τ`, and
 //! *undecided* otherwise: the output at this tolerance cannot tell — a degenerate active contact
-//! and one open by less than `√τ` look the same (a tighter tolerance or the exact mode can).
+//! and one open by less than `√τ` look the same (a tighter tolerance or the certificate can).
 //! `|m_e|` is the per-contact decision margin in decades.
 
 use nalgebra::Vector2;
@@ -22,10 +22,10 @@ use serde::{Deserialize, Serialize};
 use crate::boundary::Boundary;
 use crate::graph::ContactGraph;
 use crate::problem::Problem;
-use crate::solve::Solution;
+use crate::solver::Solution;
 
 /// Solid-like (active) or broken (inactive), or undecidable from this solution.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum State {
     /// `θ_e = 0`: the constraint is active.
@@ -38,14 +38,48 @@ pub enum State {
     Overlap,
 }
 
-/// The split of solid-like contacts (MODEL.md, "Contact states").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+impl std::fmt::Display for State {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.word())
+    }
+}
+
+impl State {
+    /// The result JSON's word.
+    pub fn word(self) -> &'static str {
+        match self {
+            State::Solid => "solid",
+            State::Broken => "broken",
+            State::Undecided => "undecided",
+            State::Overlap => "overlap",
+        }
+    }
+}
+
+/// The split of solid-like contacts (docs/model.md, "Contact states").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Motion {
     /// `u_j - u_i = 0`: the pair moves as one translation.
     Stuck,
     /// `u_j - u_i ⊥ q_e`, not zero: the pair slides (an infinitesimal relative rotation).
     Sheared,
+}
+
+impl std::fmt::Display for Motion {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.word())
+    }
+}
+
+impl Motion {
+    /// The result JSON's word.
+    pub fn word(self) -> &'static str {
+        match self {
+            Motion::Stuck => "stuck",
+            Motion::Sheared => "sheared",
+        }
+    }
 }
 
 /// The decision for one contact.
@@ -126,8 +160,12 @@ pub fn contact_states(
         .iter()
         .enumerate()
         .map(|(e, &[i, j])| {
-            let (state, margin) = match problem.row_of_edge[e] {
-                Some(r) => decide(
+            let (state, margin) = match (problem.row_of_edge[e], &solution.solid) {
+                // A certified answer: solid means in the certified active set.
+                (Some(r), Some(solid)) => {
+                    certified(solid[r], solution.theta[r], solution.lambda[r])
+                }
+                (Some(r), None) => decide(
                     solution.theta[r],
                     solution.lambda[r].max(0.0),
                     false,
@@ -135,7 +173,7 @@ pub fn contact_states(
                 ),
                 // Data fixed by the walls: zero within the boundary-feasibility tolerance, the
                 // same one that accepted the input.
-                None => decide_data(problem.a[e], problem.a_tolerance[e]),
+                (None, _) => decide_data(problem.a[e], problem.a_tolerance[e]),
             };
             let rel = displacements[j] - displacements[i];
             let q = problem.directions[e];
@@ -155,6 +193,15 @@ pub fn contact_states(
             }
         })
         .collect()
+}
+
+/// The state of a row of a certified answer and its margin, `log10(max(θ̃, ε₀) / max(λ̃, ε₀))`
+/// with `ε₀` the certificate's tolerance: how many decades the elongation or the reaction stands
+/// above the level the certificate resolves.
+fn certified(solid: bool, theta: f64, lambda: f64) -> (State, f64) {
+    let floor = crate::solver::settings::CertifySettings::default().tolerance;
+    let margin = (theta.max(floor) / lambda.max(floor)).log10();
+    (if solid { State::Solid } else { State::Broken }, margin)
 }
 
 /// The decision on an elongation that is exact data up to `tolerance` (same units): solid when
@@ -208,8 +255,8 @@ pub struct Theorem {
     pub collinearity_tolerance: f64,
 }
 
-/// Whether two solid contacts among `dirs` are non-collinear.
-fn spans_plane(dirs: &[Vector2<f64>], tolerance: f64) -> bool {
+/// Whether two contacts among `dirs` are non-collinear.
+pub(crate) fn spans_plane(dirs: &[Vector2<f64>], tolerance: f64) -> bool {
     for a in 0..dirs.len() {
         for b in a + 1..dirs.len() {
             if (dirs[a].x * dirs[b].y - dirs[a].y * dirs[b].x).abs() > tolerance {
@@ -271,7 +318,7 @@ pub fn theorem(
 /// The order parameter `ρ(i, k)` (Def. 6.2): solid edges over all edges among the vertices
 /// within `k` hops of `i` (an edge counts when both ends are in the ball); `None` when the ball
 /// holds no edge (always for `k = 0`). Undecided edges count in the denominator and not in the
-/// numerator, so with undecided contacts `ρ` is a lower bound (the exact mode decides them all).
+/// numerator, so with undecided contacts `ρ` is a lower bound (a certified answer decides them all).
 ///
 /// # Runtime
 /// `O(N · |ball| · degree)`: a breadth-first search per vertex.

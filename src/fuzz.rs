@@ -2,12 +2,12 @@
 //! conclusion of the paper hold when its hypotheses do, and what happens when one is dropped?
 //!
 //! A campaign draws `cases` scenes from [`crate::strategies`] — the regular family, or with
-//! `drop` the strategy that breaks that hypothesis — solves each in exact mode (a verified KKT
-//! certificate, see [`crate::exact`]) and records
+//! `drop` the strategy that breaks that hypothesis — solves each certified (see
+//! [`crate::solver::certify`]) and records
 //! - every hypothesis check (held / failed / undecided);
 //! - the **conclusion**: Theorem 5.1 at every interior vertex (the analysis' verdict; a vertex
 //!   that only undecided contacts could save counts as `undecided`, not as a failure) and the
-//!   corrected order-parameter bound `ρ(i, ∞) >= (N - N_b)/E` (MODEL.md); the printed bound
+//!   corrected order-parameter bound `ρ(i, ∞) >= (N - N_b)/E` (docs/model.md); the printed bound
 //!   `ρ >= N/E` is tallied separately and is not part of the conclusion;
 //! - solver trouble as its own category: a status other than `optimal` or `infeasible`, a KKT
 //!   certificate that could not be verified, or an `infeasible` status while `a1_feasible` holds;
@@ -45,7 +45,7 @@ pub const MAX_SIDE: usize = 64;
 
 /// Why [`DEFAULT_D`] counts as sufficiently large (printed in every summary).
 pub const D_REASON: &str = "the problem depends on d only through κ = s/d (s the wall-motion \
-scale, MODEL.md 'Scaling'), and as κ → 0 it tends to the LP whose vertex solutions have >= 2n \
+scale, docs/model.md 'Scaling'), and as κ → 0 it tends to the LP whose vertex solutions have >= 2n \
 active constraints; the campaign measures, by bisection on passing cases, the smallest d at which \
 the conclusion holds and reports how many decades the d used lies above it";
 
@@ -144,7 +144,7 @@ pub struct Verdict {
     pub hypotheses: BTreeMap<String, Option<bool>>,
     /// The run's status word (`optimal`, `infeasible`, ...), or `error`.
     pub status: String,
-    /// Whether the exact mode verified a KKT certificate.
+    /// Whether the answer is certified.
     pub certificate: bool,
     /// The Theorem 5.1 verdict (`None`: undecided, or not solved).
     pub theorem: Option<bool>,
@@ -173,7 +173,7 @@ impl Verdict {
     }
 }
 
-/// The scene as a campaign runs it: exact mode, the hypotheses and the theorem reported, no
+/// The scene as a campaign runs it: certified, the hypotheses and the theorem reported, no
 /// per-contact list or plot. Counterexample files hold this scene.
 pub fn prepared(scene: &Scene) -> Scene {
     let mut s = scene.clone();
@@ -251,9 +251,9 @@ fn judge(scene: &Scene, hypotheses: bool) -> Verdict {
     if rho.is_some_and(|r| r + 1e-12 < rho_bound) {
         failed.push("rho_bound".to_string());
     }
-    let solver_trouble = match report.status.as_str() {
-        "optimal" => !certificate,
-        "infeasible" => hyps.get("a1_feasible") == Some(&Some(true)),
+    let solver_trouble = match report.status {
+        crate::solver::Status::Optimal => !certificate,
+        crate::solver::Status::Infeasible => hyps.get("a1_feasible") == Some(&Some(true)),
         _ => true,
     };
     if solver_trouble {
@@ -264,7 +264,7 @@ fn judge(scene: &Scene, hypotheses: bool) -> Verdict {
         interior: report.interior,
         edges: report.edges,
         hypotheses: hyps,
-        status: report.status.clone(),
+        status: report.status.word().to_string(),
         certificate,
         theorem,
         rho,
@@ -395,7 +395,7 @@ pub struct DProbe {
     pub no_threshold: usize,
 }
 
-/// The result of a campaign: the `granet fuzz --json` document (CONTRACT.md) with extra fields.
+/// The result of a campaign: the `granet fuzz --json` document (docs/reference.md) with extra fields.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Campaign {
     /// Number of scenes.
@@ -748,7 +748,7 @@ fn path_display(p: &std::path::Path) -> String {
 }
 
 impl Campaign {
-    /// The campaign JSON (CONTRACT.md), without the per-case verdicts unless `verbose`.
+    /// The campaign JSON (docs/reference.md), without the per-case verdicts unless `verbose`.
     pub fn to_json(&self, verbose: bool) -> String {
         let mut c = self.clone();
         if !verbose {

@@ -35,10 +35,13 @@
 //!     d = 1e4
 //! "#)?;
 //! let report = granet::run(&scene)?;
-//! assert_eq!(report.status, "optimal");
-//! assert!(report.solver.as_ref().unwrap().kkt.dual < 1e-6);
+//! assert_eq!(report.status, granet::solver::Status::Optimal);
+//! // The answer is certified: the exact KKT point of the scene with its data moved by at most
+//! // ε (relative), and every contact solid or broken.
+//! let certificate = &report.solver.as_ref().unwrap().certificate;
+//! assert!(certificate.verified && certificate.epsilon <= 1e-10);
 //! let states = report.states.unwrap();
-//! assert_eq!(states.solid + states.broken + states.undecided, report.edges);
+//! assert_eq!(states.solid + states.broken, report.edges);
 //! # Ok::<(), granet::Error>(())
 //! ```
 //!
@@ -49,8 +52,8 @@
 //!
 //! Progress goes to the [`log`](https://docs.rs/log) facade, which writes nothing until the
 //! application installs a logger: `info` for each stage, each hypothesis check, each
-//! interior-point run's end and the exact mode's phases, `debug` for every interior-point
-//! iteration and crossover round (targets `granet::pipeline`, `granet::ipm`, ...). `granet -v`
+//! interior-point run's end and each projection, `debug` for every interior-point iteration and
+//! projection round (targets `granet::pipeline`, `granet::solver::ipm`, ...). `granet -v`
 //! and `-vv` print them on stderr; the Python module forwards them to `logging`.
 //!
 //! ## Cargo features
@@ -65,29 +68,30 @@
 
 pub mod analysis;
 pub mod boundary;
+pub mod build;
 pub mod checks;
+pub mod clusters;
 pub mod error;
-pub mod exact;
 #[cfg(feature = "proptest")]
 pub mod fuzz;
 pub mod graph;
-pub mod ipm;
-pub mod normal;
-pub mod ordering;
+
 pub mod output;
 pub mod packing;
+mod pebble;
 pub mod pipeline;
 pub mod plot;
 pub mod problem;
 #[cfg(feature = "python")]
 mod python;
 pub mod scene;
-pub mod solve;
+pub mod solver;
 #[cfg(feature = "proptest")]
 pub mod strategies;
 pub mod stress;
 
+pub use build::Built;
 pub use error::{Error, Result};
 pub use output::Report;
-pub use pipeline::{check, run, run_detailed, Built, Outcome};
+pub use pipeline::{check, run, run_detailed, Outcome};
 pub use scene::Scene;

@@ -1,8 +1,12 @@
-//! The result: what a run reports, in the shape of the result JSON of `CONTRACT.md`.
+//! The result: what a run reports, in the shape of the result JSON of `docs/reference.md`.
 
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
+
+use crate::analysis::{Motion, State};
+use crate::scene::QpForm;
+use crate::solver::types::{Certificate, Kkt, Method, Phase, Status};
 
 /// One stage that ran, with its wall-clock time.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -26,106 +30,39 @@ pub struct Contact {
     pub reaction: f64,
     /// `solid`, `broken`, `undecided`, or `overlap` (negative elongation, only without
     /// impenetrability).
-    pub state: String,
+    pub state: State,
     /// For solid contacts: `stuck` or `sheared`.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub motion: Option<String>,
+    pub motion: Option<Motion>,
     /// Tangential relative displacement `(u_j - u_i) · q_e^⊥`.
     pub tangential: f64,
     /// Decision margin in decades (negative: solid side).
     pub margin: f64,
 }
 
-/// KKT residuals, relative to the data's scale.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct KktReport {
-    /// Most negative elongation over the wall-motion scale.
-    pub primal: f64,
-    /// Stationarity (and sign of the multipliers), relative.
-    pub dual: f64,
-    /// Complementarity, relative.
-    pub complementarity: f64,
-}
-
 /// What the solver did.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SolverReport {
-    /// `clarabel` or `cholesky`.
-    pub name: String,
+    /// `exact`, `ipm`, `clarabel` or `cholesky`.
+    pub name: Method,
     /// `lifted` or `reduced` for clarabel.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub form: Option<String>,
-    /// The solver's own status word.
+    pub form: Option<QpForm>,
+    /// The last phase's own words (clarabel's status, the interior point's end, the
+    /// certificate's verdict).
     pub status: String,
-    /// Iterations.
+    /// Interior-point iterations (clarabel's for clarabel).
     pub iterations: u32,
     /// The tolerance asked for.
     pub tolerance: f64,
     /// Residuals computed by granet from the returned point.
-    pub kkt: KktReport,
+    pub kkt: Kkt,
     /// The length scale `s` of the nondimensionalization (the largest wall displacement).
     pub length_scale: f64,
-    /// The certificate of the exact mode; `verified` is false for interior-point output.
+    /// The certificate; `verified` is false for the interior point alone.
     pub certificate: Certificate,
-}
-
-/// The KKT certificate of an exact solve (see [`crate::exact::Certificate`]).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct Certificate {
-    /// Whether an active set was identified and its KKT conditions verified.
-    pub verified: bool,
-    /// What produced the answer (`crossover`, `augmented Lagrangian`).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub method: Option<String>,
-    /// Interior-point iterations before it (granet's own, on the normal equations).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub interior_point_iterations: Option<usize>,
-    /// Active rows.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub active: Option<usize>,
-    /// Unknowns `2n`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub unknowns: Option<usize>,
-    /// Rank of the active rows (`2n` when they determine every displacement).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub rank: Option<usize>,
-    /// Newton steps.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub iterations: Option<usize>,
-    /// Outer (multiplier) iterations.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub outer: Option<usize>,
-    /// Numeric Cholesky factorizations.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub factorizations: Option<usize>,
-    /// Residuals of the verified point (relative).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub kkt: Option<KktReport>,
-    /// How the verification ended.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub detail: Option<String>,
-}
-
-impl From<&crate::exact::Certificate> for Certificate {
-    fn from(c: &crate::exact::Certificate) -> Self {
-        Certificate {
-            verified: c.verified,
-            method: Some(c.method.clone()),
-            interior_point_iterations: Some(c.interior_point_iterations),
-            active: Some(c.active),
-            unknowns: Some(c.unknowns),
-            rank: c.rank,
-            iterations: Some(c.iterations),
-            outer: Some(c.outer),
-            factorizations: Some(c.factorizations),
-            kkt: Some(KktReport {
-                primal: c.primal,
-                dual: c.dual,
-                complementarity: c.complementarity,
-            }),
-            detail: Some(c.detail.clone()),
-        }
-    }
+    /// What ran, in order.
+    pub phases: Vec<Phase>,
 }
 
 /// The peak resident memory of this process so far, in bytes (`VmHWM` of `/proc/self/status`;
@@ -147,20 +84,23 @@ pub struct LoadStep {
     /// Seconds of this step's solve.
     pub seconds: f64,
     /// The solver that answered the step.
-    pub solver: String,
-    /// Its iterations.
+    pub solver: Method,
+    /// Its interior-point iterations.
     pub iterations: u32,
-    /// Numeric factorizations (exact mode).
+    /// Numeric factorizations of the certification (certified solves).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub factorizations: Option<usize>,
-    /// Whether the step's answer was verified (exact mode).
+    /// Whether the step's answer was verified (certified solves).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub verified: Option<bool>,
-    /// Active rows (`θ = 0` or `λ > 0`) at the end of the step (exact mode).
+    /// The certificate's `ε` (certified solves).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub epsilon: Option<f64>,
+    /// Solid rows of the certified answer (certified solves).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub active: Option<usize>,
-    /// The solve's status word.
-    pub status: String,
+    /// How the step's solve ended.
+    pub status: Status,
 }
 
 /// Counts of contact states.
@@ -201,7 +141,7 @@ pub struct Report {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
     /// `optimal`, `infeasible`, `solver_failed` or `not_solved`.
-    pub status: String,
+    pub status: Status,
     /// Why the status is not `optimal`, when it is not.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub message: Option<String>,
@@ -237,6 +177,9 @@ pub struct Report {
     /// Per `k`, per particle (`null` where the ball holds no edge).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub order_parameter: Option<BTreeMap<String, Vec<Option<f64>>>>,
+    /// The rigid clusters of the solid network, when `[outputs] rigid_clusters` asks.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rigid_clusters: Option<crate::clusters::RigidClusters>,
     /// Whether the displacements are unique (rank R = 2n, Prop. 4.4); absent when nothing
     /// was solved.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -282,7 +225,7 @@ impl Report {
             "particles  {} ({} interior), contacts {}\n",
             self.particles, self.interior, self.edges
         );
-        out += &format!("status     {}", self.status);
+        out += &format!("status     {}", self.status.word());
         if let Some(m) = &self.message {
             out += &format!(": {m}");
         }
@@ -300,8 +243,8 @@ impl Report {
         if let Some(solver) = &self.solver {
             out += &format!(
                 "solver     {}{} {} in {} iterations; KKT primal {:.1e}, dual {:.1e}, complementarity {:.1e}\n",
-                solver.name,
-                solver.form.as_ref().map(|f| format!(" ({f})")).unwrap_or_default(),
+                solver.name.word(),
+                solver.form.map(|f| format!(" ({})", f.word())).unwrap_or_default(),
                 solver.status,
                 solver.iterations,
                 solver.kkt.primal,

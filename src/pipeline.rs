@@ -8,63 +8,20 @@ use std::time::Instant;
 use nalgebra::Vector2;
 
 use crate::analysis::{self, ContactState, Motion, State, Thresholds};
-use crate::boundary::Boundary;
 use crate::checks;
 use crate::error::Result;
-use crate::graph::ContactGraph;
-use crate::output::{Certificate, Contact, KktReport, Report, SolverReport, Stage, StateCounts};
-use crate::packing::Packing;
-use crate::problem::{resolve_delta, Problem};
-use crate::scene::{QpForm, Scene};
-use crate::solve::{self, Solution, Status};
+use crate::output::{Contact, Report, SolverReport, Stage, StateCounts};
+use crate::problem::Problem;
+use crate::scene::Scene;
+use crate::solver::normal::Factorizer;
+use crate::solver::types::Certificate;
+use crate::solver::{self, Settings, Solution, Status};
 
 /// The boundary-feasibility tolerance under its former name; the check is now per edge
 /// ([`Boundary::feasibility_tolerance`]).
 pub use crate::boundary::FEASIBILITY_TOLERANCE as INTERPENETRATION_TOLERANCE;
 
-/// The geometry of a scene: validated particles, contact graph, boundary, per-edge `δ`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Built {
-    /// The particles.
-    pub packing: Packing,
-    /// The contact graph.
-    pub graph: ContactGraph,
-    /// Boundary groups and prescribed motions.
-    pub boundary: Boundary,
-    /// `δ_e` in canonical edge order.
-    pub delta: Vec<f64>,
-}
-
-impl Built {
-    /// Builds the packing, the contact graph and the boundary, and rejects wall motions that
-    /// make boundary particles interpenetrate.
-    pub fn new(scene: &Scene) -> Result<Self> {
-        let packing = Packing::from_spec(&scene.packing)?;
-        let boundary = Boundary::from_spec(&packing, &scene.groups)?;
-        let graph = ContactGraph::from_spec(&packing, &scene.contacts)?;
-        let delta = resolve_delta(&scene.model.delta, graph.edge_count())?;
-        let directions = graph.directions(&packing.centres);
-        boundary.check_feasibility(&packing, &graph, &directions)?;
-        Ok(Built {
-            packing,
-            graph,
-            boundary,
-            delta,
-        })
-    }
-
-    /// Assembles the problem of the scene's `[model]` and `[effects]`.
-    pub fn assemble(&self, scene: &Scene) -> Problem {
-        Problem::assemble(
-            &self.packing,
-            &self.graph,
-            &self.boundary,
-            &self.delta,
-            &scene.model,
-            &scene.effects,
-        )
-    }
-}
+pub use crate::build::Built;
 
 /// Everything a run computed, for library users who want more than the report.
 #[derive(Debug, Clone)]
@@ -124,10 +81,10 @@ fn built(scene: &Scene) -> Result<Built> {
     Ok(built)
 }
 
-fn base_report(scene: &Scene, built: &Built, status: &str) -> Report {
+fn base_report(scene: &Scene, built: &Built, status: Status) -> Report {
     Report {
         name: scene.name.clone(),
-        status: status.to_string(),
+        status,
         message: None,
         particles: built.packing.len(),
         interior: built.boundary.interior.len(),
@@ -141,6 +98,7 @@ fn base_report(scene: &Scene, built: &Built, status: &str) -> Report {
         theorem: None,
         hypotheses: None,
         order_parameter: None,
+        rigid_clusters: None,
         unique: None,
         peak_memory_bytes: None,
         steps: None,
@@ -168,7 +126,7 @@ pub fn check(scene: &Scene) -> Result<Report> {
     timer.lap("build");
     let hypotheses = checks::hypotheses(&built, scene);
     timer.lap("checks");
-    let mut report = base_report(scene, &built, "not_solved");
+    let mut report = base_report(scene, &built, Status::NotSolved);
     report.hypotheses = Some(hypotheses);
     report.stages = timer.stages;
     Ok(report)
@@ -180,7 +138,10 @@ pub fn check(scene: &Scene) -> Result<Report> {
 /// ```
 /// let scene = granet::Scene::default_scene();
 /// let report = granet::run(&scene)?;
-/// assert_eq!(report.status, "optimal");
+/// assert_eq!(report.status, granet::solver::Status::Optimal);
+/// // Certified: every contact solid or broken.
+/// assert!(report.solver.unwrap().certificate.verified);
+/// assert_eq!(report.states.unwrap().undecided, 0);
 /// # Ok::<(), granet::Error>(())
 /// ```
 pub fn run(scene: &Scene) -> Result<Report> {
@@ -208,16 +169,22 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     );
     timer.lap("assemble");
     let mut load_steps = None;
+    let settings = Settings::from_scene(&scene.solve);
     let (solution, parts) = if scene.effects.impenetrability && scene.effects.steps > 1 {
-        let (solution, parts, steps) = solve_in_steps(&problem, &scene.solve, scene.effects.steps);
+        let (solution, parts, steps) = solve_in_steps(&problem, &settings, scene.effects.steps);
         load_steps = Some(steps);
         (solution, parts)
     } else if scene.effects.impenetrability {
-        solve_constrained(&problem, &scene.solve)
+        let mut parts = Vec::new();
+        let name = stage_name(&settings);
+        let s = timed(&mut parts, name, || {
+            solver::solve(&problem, &settings, None, &mut Factorizer::new(&problem))
+        });
+        (s, parts)
     } else {
         let mut parts = Vec::new();
         let s = timed(&mut parts, "solve.cholesky", || {
-            solve::solve_unconstrained(&problem)
+            solver::direct::solve(&problem)
         });
         (s, parts)
     };
@@ -228,11 +195,17 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     let displacements = problem.displacements(&built.boundary, &solution.z);
     let outputs = &scene.outputs;
     let solved = solution.status == Status::Optimal;
-    let wants_states = outputs.contacts || outputs.theorem || !outputs.order_parameter.is_empty();
+    let wants_clusters = outputs.rigid_clusters || outputs.percolates.is_some();
+    let wants_states = outputs.contacts
+        || outputs.theorem
+        || !outputs.order_parameter.is_empty()
+        || wants_clusters;
     let mut theorem = None;
     let mut order = None;
+    let mut clusters = None;
+    let mut parts = Vec::new();
     let states = if solved && wants_states {
-        let verified = solution.certificate.as_ref().is_some_and(|c| c.verified);
+        let verified = solution.solid.is_some();
         let thresholds = if scene.effects.impenetrability && !verified {
             Thresholds::for_tolerance(scene.solve.tolerance)
         } else {
@@ -264,12 +237,26 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
             }
             order = Some(map);
         }
+        if wants_clusters {
+            clusters = Some(timed(&mut parts, "analysis.clusters", || {
+                crate::clusters::rigid_clusters(
+                    &problem,
+                    &built.graph,
+                    &built.boundary,
+                    &states,
+                    outputs.percolates.as_ref(),
+                )
+            }));
+        }
         timer.lap("analysis");
+        for (name, seconds) in parts.drain(..) {
+            timer.record(name, seconds);
+        }
         Some(states)
     } else {
         None
     };
-    let mut report = base_report(scene, &built, status_word(solution.status));
+    let mut report = base_report(scene, &built, solution.status);
     report.steps = load_steps;
     report.hypotheses = hypotheses.map(|mut h| {
         if solved {
@@ -286,12 +273,30 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
             _ => format!("the solver stopped without a solution: {}", solution.detail),
         });
     }
+    if let Some(c) = solution
+        .certificate
+        .as_ref()
+        .filter(|c| solved && !c.verified)
+    {
+        let why = c
+            .reason
+            .unwrap_or(crate::solver::types::Unverified::ToleranceNotReached);
+        let undecided = format!(
+            "the answer is not certified ({}; the best backward error was {:.1e}, above {:.0e}); \
+             contacts the interior point cannot decide are reported undecided",
+            why.describe(),
+            c.epsilon,
+            c.tolerance
+        );
+        log::warn!("{undecided}");
+        report.warnings.push(undecided);
+    }
     let elongations = problem.elongations(&solution.theta);
     if solved {
         // Prop. 4.4: unique when rank R = 2n. Γ_max proves it in linear time; otherwise a
         // Cholesky factorization of RᵀR decides.
         let unique = checks::regular::anchored(&built).holds == Some(true)
-            || solve::normal_solve(&problem, &vec![0.0; problem.unknowns()]).is_ok();
+            || solver::direct::normal_solve(&problem, &vec![0.0; problem.unknowns()]).is_ok();
         report.unique = Some(unique);
         if !unique {
             report.message = Some(
@@ -304,32 +309,17 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
         report.energy = Some(problem.energy(&elongations));
     }
     report.solver = Some(SolverReport {
-        name: solution.solver.to_string(),
-        form: solution.form.map(|f| match f {
-            QpForm::Lifted => "lifted".to_string(),
-            QpForm::Reduced => "reduced".to_string(),
-        }),
+        name: solution.method,
+        form: solution.form,
         status: solution.detail.clone(),
         iterations: solution.iterations,
         tolerance: scene.solve.tolerance,
-        kkt: KktReport {
-            primal: solution.kkt.primal,
-            dual: solution.kkt.dual,
-            complementarity: solution.kkt.complementarity,
-        },
+        kkt: solution.kkt,
         length_scale: problem.scale,
-        certificate: match &solution.certificate {
-            Some(c) => Certificate::from(c),
-            None => Certificate {
-                verified: false,
-                detail: Some(if scene.effects.impenetrability {
-                    "interior-point output: no active set was verified".into()
-                } else {
-                    "direct solve without constraints: no active set to verify".into()
-                }),
-                ..Certificate::default()
-            },
-        },
+        certificate: solution.certificate.clone().unwrap_or_else(|| {
+            Certificate::not_asked(problem.unknowns(), settings.certify.tolerance)
+        }),
+        phases: solution.phases.clone(),
     });
     if let Some(states) = &states {
         report.states = Some(count_states(states));
@@ -345,13 +335,14 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
                         i,
                         j,
                         elongation: elongations[e],
+                        // A zero multiplier is a zero reaction even where the factor
+                        // overflows (d near the smallest double).
                         reaction: problem.row_of_edge[e]
-                            .map_or(0.0, |r| solution.lambda[r].max(0.0) * factor),
-                        state: state_word(states[e].state).to_string(),
-                        motion: states[e].motion.map(|m| match m {
-                            Motion::Stuck => "stuck".to_string(),
-                            Motion::Sheared => "sheared".to_string(),
-                        }),
+                            .map(|r| solution.lambda[r])
+                            .filter(|&l| l > 0.0)
+                            .map_or(0.0, |l| l * factor),
+                        state: states[e].state,
+                        motion: states[e].motion,
                         tangential: states[e].tangential,
                         margin: states[e].margin,
                     })
@@ -361,6 +352,7 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     }
     report.theorem = theorem;
     report.order_parameter = order;
+    report.rigid_clusters = clusters;
     if !outputs.plot.is_empty() {
         crate::plot::write_svg(
             &outputs.plot,
@@ -370,6 +362,7 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
                 .is_some()
                 .then_some(displacements.as_slice()),
             states.as_deref(),
+            report.rigid_clusters.as_ref(),
         )?;
     }
     timer.lap("output");
@@ -385,118 +378,23 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     })
 }
 
-/// The solver of `[solve] solver` (by default granet's interior point, resumed once when it
-/// reaches the cap still progressing, then clarabel if that does not converge); in exact mode
-/// the exact solver ([`crate::exact::solve`]), and when that cannot verify its answer, clarabel
-/// at a hundredth of the tolerance and the exact polish from clarabel's point.
-/// Returns the solution and the seconds of each sub-stage.
-fn solve_constrained(
-    problem: &Problem,
-    settings: &crate::scene::SolveSettings,
-) -> (Solution, Vec<(&'static str, f64)>) {
-    let mut parts = Vec::new();
-    if !settings.exact {
-        let solution = match settings.solver {
-            crate::scene::Solver::Clarabel => timed(&mut parts, "solve.clarabel", || {
-                solve::solve_qp(problem, settings)
-            }),
-            crate::scene::Solver::Ipm => timed(&mut parts, "solve.ipm", || {
-                solve::solve_ipm(problem, settings)
-            }),
-            crate::scene::Solver::Auto => {
-                // An interior point stopped by the cap while still progressing goes on for up
-                // to `max_iter` more iterations before clarabel starts from scratch.
-                let first = timed(&mut parts, "solve.ipm", || {
-                    solve::solve_ipm_beyond_the_cap(problem, settings, settings.max_iter)
-                });
-                if first.status == Status::Optimal {
-                    first
-                } else {
-                    log::info!("granet's interior point: {}; clarabel next", first.detail);
-                    let mut second = timed(&mut parts, "solve.clarabel", || {
-                        solve::solve_qp(problem, settings)
-                    });
-                    second.detail = format!(
-                        "{} (after granet's interior point: {})",
-                        second.detail, first.detail
-                    );
-                    second
-                }
-            }
-        };
-        return (solution, parts);
+/// The sub-stage a solve is timed under: `solve.exact`, `solve.ipm` or `solve.clarabel`.
+fn stage_name(settings: &Settings) -> &'static str {
+    match (settings.solve.exact, settings.solve.solver) {
+        (true, _) => "solve.exact",
+        (false, crate::scene::Solver::Clarabel) => "solve.clarabel",
+        (false, _) => "solve.ipm",
     }
-    let cold = timed(&mut parts, "solve.exact", || {
-        crate::exact::solve(problem, None)
-    });
-    if cold.certificate.verified {
-        return (cold.into_solution(), parts);
-    }
-    let (solution, more) = exact_fallback(problem, settings, cold.certificate);
-    parts.extend(more);
-    (solution, parts)
 }
 
-/// After an exact solve that did not verify (`failed`, its certificate; the cold route was part
-/// of it): clarabel at a hundredth of the tolerance and the exact polish from clarabel's point.
-/// Returns the solution, verified or clarabel's with the reasons, and the sub-stage seconds.
-fn exact_fallback(
-    problem: &Problem,
-    settings: &crate::scene::SolveSettings,
-    failed: crate::exact::Certificate,
-) -> (Solution, Vec<(&'static str, f64)>) {
-    let mut parts = Vec::new();
-    let tighter = crate::scene::SolveSettings {
-        tolerance: (settings.tolerance * 1e-2).max(1e-14),
-        ..settings.clone()
-    };
-    log::info!(
-        "exact mode: {}; clarabel at tolerance {:.0e} next, then the polish from its point",
-        failed.detail,
-        tighter.tolerance
-    );
-    let mut seed = timed(&mut parts, "solve.clarabel", || {
-        solve::solve_qp(problem, &tighter)
-    });
-    if seed.status != Status::Optimal {
-        seed.certificate = Some(failed);
-        return (seed, parts);
-    }
-    let warm = timed(&mut parts, "solve.exact", || {
-        crate::exact::polish(
-            problem,
-            crate::exact::Start {
-                z: &seed.z,
-                lambda: &seed.lambda,
-            },
-            &mut crate::normal::Factorizer::new(problem),
-        )
-    });
-    if warm.certificate.verified {
-        return (warm.into_solution(), parts);
-    }
-    let mut certificate = warm.certificate;
-    // Each attempt's detail says "not verified: " first; the whole says it once.
-    let prefix = "not verified: ";
-    certificate.detail = format!(
-        "not verified: exact mode: {}; from clarabel at tolerance {:.0e}: {}",
-        failed.detail.trim_start_matches(prefix),
-        tighter.tolerance,
-        certificate.detail.trim_start_matches(prefix)
-    );
-    seed.certificate = Some(certificate);
-    (seed, parts)
-}
-
-/// The wall motion in `steps` equal increments, each solve started from the previous answer
-/// (exact mode: the crossover from its extrapolation, the symbolic factorization shared by
-/// every step, then the interior route within the same call, from near that start and then
-/// cold, and only then clarabel's fallback;
-/// clarabel and the interior point have no warm start and solve each step cold). Returns the
-/// last step's solution, the sub-stage seconds summed over the steps, and one record per step.
+/// The wall motion in `steps` equal increments with one symbolic analysis for all. In exact
+/// mode each step after the first starts from the previous answer, its displacements
+/// extrapolated to the new fraction of the motion ([`solver::Warm`]); the interior point alone
+/// and clarabel solve each step cold. Returns the last step's solution, the sub-stage seconds
+/// summed over the steps, and one record per step.
 fn solve_in_steps(
     problem: &Problem,
-    settings: &crate::scene::SolveSettings,
+    settings: &Settings,
     steps: usize,
 ) -> (
     Solution,
@@ -505,62 +403,49 @@ fn solve_in_steps(
 ) {
     let mut totals: Vec<(&'static str, f64)> = Vec::new();
     let mut records = Vec::with_capacity(steps);
-    let mut factorizer = crate::normal::Factorizer::new(problem);
+    let mut factorizer = Factorizer::new(problem);
     let mut last: Option<Solution> = None;
+    let name = stage_name(settings);
     for k in 1..=steps {
         let fraction = k as f64 / steps as f64;
         let step = problem.with_motion_fraction(fraction);
         log::info!("load step {k} of {steps}");
         let started = Instant::now();
         let mut parts = Vec::new();
-        let warm = last.as_ref().filter(|s| s.status == Status::Optimal);
-        let solution = match (settings.exact, warm) {
-            (true, Some(previous)) => {
-                // θ = R z + f a: with the active set unchanged z grows in proportion to the
-                // motion, so the previous z is extrapolated (λ ≈ δ does not scale).
+        // θ = R z + f a: with the active set unchanged z grows in proportion to the motion, so
+        // the previous z is extrapolated (λ ≈ δ does not scale).
+        let extrapolated = last
+            .as_ref()
+            .filter(|s| s.status == Status::Optimal && settings.solve.exact)
+            .map(|previous| {
                 let ratio = k as f64 / (k - 1) as f64;
                 let z: Vec<f64> = previous.z.iter().map(|v| v * ratio).collect();
-                let answer = timed(&mut parts, "solve.exact", || {
-                    crate::exact::solve_with_factorizer(
-                        &step,
-                        Some(crate::exact::Start {
-                            z: &z,
-                            lambda: &previous.lambda,
-                        }),
-                        &mut factorizer,
-                    )
-                });
-                if answer.certificate.verified {
-                    answer.into_solution()
-                } else {
-                    // The warm attempt ended in the cold route already: not again.
-                    let (s, p) = exact_fallback(&step, settings, answer.certificate);
-                    parts.extend(p);
-                    s
-                }
-            }
-            _ => {
-                let (s, p) = solve_constrained(&step, settings);
-                parts.extend(p);
-                s
-            }
-        };
+                (z, previous.lambda.clone())
+            });
+        let warm = extrapolated
+            .as_ref()
+            .map(|(z, lambda)| solver::Warm { z, lambda });
+        let solution = timed(&mut parts, name, || {
+            solver::solve(&step, settings, warm, &mut factorizer)
+        });
         for (name, seconds) in parts {
             match totals.iter_mut().find(|(n, _)| *n == name) {
                 Some(entry) => entry.1 += seconds,
                 None => totals.push((name, seconds)),
             }
         }
+        let certificate = solution.certificate.as_ref();
         records.push(crate::output::LoadStep {
             step: k,
             fraction,
             seconds: started.elapsed().as_secs_f64(),
-            solver: solution.solver.to_string(),
+            solver: solution.method,
             iterations: solution.iterations,
-            factorizations: solution.certificate.as_ref().map(|c| c.factorizations),
-            verified: solution.certificate.as_ref().map(|c| c.verified),
-            active: solution.certificate.as_ref().map(|c| c.active),
-            status: status_word(solution.status).to_string(),
+            factorizations: certificate.map(|c| c.factorizations),
+            verified: certificate.map(|c| c.verified),
+            epsilon: certificate.map(|c| c.epsilon),
+            active: certificate.map(|c| c.active),
+            status: solution.status,
         });
         last = Some(solution);
     }
@@ -576,24 +461,6 @@ fn timed<T>(parts: &mut Vec<(&'static str, f64)>, name: &'static str, f: impl Fn
     log::info!("{name}: done in {seconds:.2} s");
     parts.push((name, seconds));
     out
-}
-
-fn status_word(status: Status) -> &'static str {
-    match status {
-        Status::Optimal => "optimal",
-        Status::Infeasible => "infeasible",
-        Status::SolverFailed => "solver_failed",
-        Status::NotSolved => "not_solved",
-    }
-}
-
-fn state_word(state: State) -> &'static str {
-    match state {
-        State::Solid => "solid",
-        State::Broken => "broken",
-        State::Undecided => "undecided",
-        State::Overlap => "overlap",
-    }
 }
 
 fn count_states(states: &[ContactState]) -> StateCounts {

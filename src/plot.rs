@@ -1,16 +1,24 @@
 //! A dependency-free SVG drawing of the network: disks, boundary groups in colour, solid
-//! contacts as lines, broken contacts dashed, undecided ones in orange.
+//! contacts as lines, broken contacts dashed, undecided ones in orange; with rigid clusters,
+//! each cluster's contacts in a colour of its own and rattlers ringed in red.
 
 use std::fmt::Write as _;
 
 use nalgebra::Vector2;
 
 use crate::analysis::{ContactState, State};
+use crate::build::Built;
+use crate::clusters::RigidClusters;
 use crate::error::{Error, Result};
-use crate::pipeline::Built;
 
 const PALETTE: [&str; 8] = [
     "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22",
+];
+
+/// The colours of rigid clusters, largest cluster first, cycled.
+const CLUSTER_PALETTE: [&str; 10] = [
+    "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
+    "#bcbd22", "#17becf",
 ];
 
 /// Renders the network as SVG text. Displacements, when given, are drawn as arrows scaled so
@@ -19,6 +27,7 @@ pub fn svg(
     built: &Built,
     displacements: Option<&[Vector2<f64>]>,
     states: Option<&[ContactState]>,
+    clusters: Option<&RigidClusters>,
 ) -> String {
     let p = &built.packing;
     let (mut lo, mut hi) = (
@@ -52,10 +61,25 @@ pub fn svg(
             r * k
         );
     }
+    for &i in clusters.map_or(&[][..], |c| &c.rattlers) {
+        let (x, y) = map(p.centres[i].coords);
+        let _ = writeln!(
+            s,
+            r##"<circle cx="{x:.2}" cy="{y:.2}" r="{:.2}" fill="none" stroke="#d62728" stroke-width="1.5" stroke-dasharray="2,2"/>"##,
+            p.radii[i] * k
+        );
+    }
     for (e, &[i, j]) in built.graph.edges().iter().enumerate() {
         let (x1, y1) = map(p.centres[i].coords);
         let (x2, y2) = map(p.centres[j].coords);
+        let cluster = clusters.and_then(|c| c.contact_cluster[e]);
+        let coloured;
         let style = match states.map(|st| st[e].state) {
+            Some(State::Solid) if cluster.is_some() => {
+                let colour = CLUSTER_PALETTE[cluster.unwrap_or(0) % CLUSTER_PALETTE.len()];
+                coloured = format!(r#"stroke="{colour}" stroke-width="2""#);
+                coloured.as_str()
+            }
             Some(State::Solid) | None => r##"stroke="#000000" stroke-width="1.6""##,
             Some(State::Broken) => {
                 r##"stroke="#777777" stroke-width="0.8" stroke-dasharray="3,3""##
@@ -92,8 +116,9 @@ pub fn write_svg(
     built: &Built,
     displacements: Option<&[Vector2<f64>]>,
     states: Option<&[ContactState]>,
+    clusters: Option<&RigidClusters>,
 ) -> Result<()> {
-    std::fs::write(path, svg(built, displacements, states)).map_err(|e| Error::Io {
+    std::fs::write(path, svg(built, displacements, states, clusters)).map_err(|e| Error::Io {
         path: path.to_string(),
         message: e.to_string(),
     })

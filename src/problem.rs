@@ -2,7 +2,7 @@
 //!
 //! Unknowns `z` are the interior displacements, `θ = R z + a` the elongations. In physical units
 //! the problem is `min 1/2 d⁻³ |θ - d δ|²` subject to `θ >= 0`. Dividing by `d⁻²` and measuring
-//! lengths in the wall-motion scale `s` (MODEL.md, "Scaling") gives the form that is solved:
+//! lengths in the wall-motion scale `s` (docs/model.md, "Scaling") gives the form that is solved:
 //!
 //! ```text
 //! min  1/2 κ |θ̃|² - δ̃ · θ̃     s.t.  θ̃ = R z̃ + ã >= 0,     θ = s θ̃,  z = s z̃,  a = s ã,
@@ -131,7 +131,7 @@ pub struct Problem {
     /// Number of interior particles `n` (unknowns: `2n`).
     pub interior: usize,
     /// The centre of each interior particle, in interior order (what the fill-reducing
-    /// ordering of [`crate::ordering`] cuts along).
+    /// ordering of [`crate::solver::ordering`] cuts along).
     pub positions: Vec<Vector2<f64>>,
     /// `q_e` for every edge.
     pub directions: Vec<Vector2<f64>>,
@@ -284,7 +284,7 @@ impl Problem {
     }
 
     /// `Rᵀ W R x` for weights `W` per row: the product with the normal matrix that
-    /// [`crate::normal::NormalMatrix`] holds for the same weights.
+    /// [`crate::solver::normal::NormalMatrix`] holds for the same weights.
     pub fn normal_mul(&self, weights: &[f64], x: &[f64]) -> Vec<f64> {
         let wrx: Vec<f64> = self
             .r_mul(x)

@@ -178,7 +178,7 @@ fn pairs<'py, T: Element + Copy>(py: Python<'py>, rows: &[[T; 2]]) -> Bound<'py,
         .into_pyarray(py)
 }
 
-/// A validated scene (see the scene file of CONTRACT.md). `granet.Scene` wraps it.
+/// A validated scene (see the scene file of docs/reference.md). `granet.Scene` wraps it.
 #[pyclass(frozen, eq, module = "granet._core", name = "Scene")]
 #[derive(Clone, PartialEq)]
 pub struct PyScene {
@@ -267,6 +267,42 @@ impl PyScene {
         self.inner.name.clone()
     }
 
+    /// The assembled, nondimensionalized problem `min 1/2 κ|θ|² - δ·θ`, `θ = R z + a >= 0`
+    /// (lengths in units of `length_scale`): `R` as triplets (`rows`, `cols`, `values`), `a`
+    /// and `delta` per row, `kappa`, `length_scale`, `d`, the edge `(i, j)` of each row and the
+    /// particle of each pair of columns.
+    fn problem<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let built = crate::Built::new(&self.inner).map_err(to_py_err)?;
+        let problem = built.assemble(&self.inner);
+        let triplets = problem.r_triplets();
+        let out = PyDict::new(py);
+        let column =
+            |f: fn(&(usize, usize, f64)) -> f64| -> Vec<f64> { triplets.iter().map(f).collect() };
+        let rows: Vec<i64> = triplets.iter().map(|t| t.0 as i64).collect();
+        let cols: Vec<i64> = triplets.iter().map(|t| t.1 as i64).collect();
+        out.set_item("rows", rows.into_pyarray(py))?;
+        out.set_item("cols", cols.into_pyarray(py))?;
+        out.set_item("values", column(|t| t.2).into_pyarray(py))?;
+        out.set_item("shape", (problem.rows.len(), problem.unknowns()))?;
+        out.set_item("a", PyArray1::from_slice(py, &problem.a_scaled))?;
+        out.set_item("delta", PyArray1::from_slice(py, &problem.delta_scaled))?;
+        out.set_item("kappa", problem.kappa)?;
+        out.set_item("length_scale", problem.scale)?;
+        out.set_item("d", problem.d)?;
+        let edges: Vec<[i64; 2]> = problem
+            .rows
+            .iter()
+            .map(|r| {
+                let [i, j] = built.graph.edges()[r.edge];
+                [i as i64, j as i64]
+            })
+            .collect();
+        out.set_item("edges", pairs(py, &edges))?;
+        let interior: Vec<i64> = built.boundary.interior.iter().map(|&i| i as i64).collect();
+        out.set_item("interior", interior.into_pyarray(py))?;
+        Ok(out)
+    }
+
     /// The hypotheses only (stages ``build`` and ``checks``); the GIL is released.
     fn check(&self, py: Python<'_>) -> PyResult<PyReport> {
         let scene = &self.inner;
@@ -277,7 +313,8 @@ impl PyScene {
     }
 
     /// Runs every stage the scene calls for (as the command line does), the given settings
-    /// overriding ``[solve]`` and ``outputs.contacts``; the GIL is released.
+    /// overriding ``[solve]`` and ``outputs.contacts`` (a `solver` without `exact` runs that
+    /// interior point alone); the GIL is released.
     #[pyo3(signature = (tolerance=None, exact=None, contacts=None, solver=None))]
     fn solve(
         &self,
@@ -303,9 +340,8 @@ impl PyScene {
         if let Some(t) = tolerance {
             scene.solve.tolerance = t;
         }
-        if let Some(e) = exact {
-            scene.solve.exact = e;
-        }
+        // Naming an interior point asks for it alone, unless a certificate is asked too.
+        scene.solve.exact = exact.unwrap_or(scene.solve.exact && solver.is_none());
         if let Some(c) = contacts {
             scene.outputs.contacts = c;
         }
@@ -344,7 +380,7 @@ impl PyReport {
     /// ``optimal``, ``infeasible``, ``solver_failed`` or ``not_solved``.
     #[getter]
     fn status(&self) -> String {
-        self.inner.status.clone()
+        self.inner.status.word().to_string()
     }
 }
 
@@ -394,6 +430,7 @@ impl PyOutcome {
             "solver": r.solver,
             "theorem": r.theorem,
             "hypotheses": r.hypotheses,
+            "rigid_clusters": r.rigid_clusters,
             "warnings": r.warnings,
         })
         .to_string()
@@ -402,7 +439,7 @@ impl PyOutcome {
     /// ``optimal``, ``infeasible``, ``solver_failed`` or ``not_solved``.
     #[getter]
     fn status(&self) -> String {
-        self.inner.report.status.clone()
+        self.inner.report.status.word().to_string()
     }
 
     /// Centres ``x_i``, shape (N, 2).
@@ -495,7 +532,12 @@ impl PyOutcome {
     #[getter]
     fn states(&self) -> Option<Vec<String>> {
         let contacts = self.inner.report.contacts.as_ref()?;
-        Some(contacts.iter().map(|c| c.state.clone()).collect())
+        Some(
+            contacts
+                .iter()
+                .map(|c| c.state.word().to_string())
+                .collect(),
+        )
     }
 
     /// ``stuck`` or ``sheared`` per solid contact, None for the others; None without a
@@ -503,7 +545,12 @@ impl PyOutcome {
     #[getter]
     fn motions(&self) -> Option<Vec<Option<String>>> {
         let contacts = self.inner.report.contacts.as_ref()?;
-        Some(contacts.iter().map(|c| c.motion.clone()).collect())
+        Some(
+            contacts
+                .iter()
+                .map(|c| c.motion.map(|m| m.word().to_string()))
+                .collect(),
+        )
     }
 
     /// The order parameter ``ρ(i, k)`` of every particle, NaN where the ball holds no edge.
@@ -515,7 +562,7 @@ impl PyOutcome {
         let states = self.inner.states.as_ref().ok_or_else(|| {
             GranetError::new_err(format!(
                 "order_parameter: no contact states (the run ended {})",
-                self.inner.report.status
+                self.inner.report.status.word()
             ))
         })?;
         let graph = &self.inner.built.graph;

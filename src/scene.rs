@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{finite, Error, Result};
 
-/// A whole scene, as in the scene file (see `CONTRACT.md`).
+/// A whole scene, as in the scene file (see `docs/reference.md`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
@@ -319,6 +319,16 @@ pub enum QpForm {
     Lifted,
 }
 
+impl QpForm {
+    /// The scene file's word.
+    pub fn word(self) -> &'static str {
+        match self {
+            QpForm::Reduced => "reduced",
+            QpForm::Lifted => "lifted",
+        }
+    }
+}
+
 /// A parser's message on one line, each of its lines cut to 160 characters: the TOML parser
 /// quotes the offending source line, which for a scene with every particle inline is the
 /// whole packing.
@@ -349,40 +359,67 @@ pub enum Solver {
     /// clarabel-rs on the lifted or reduced form.
     Clarabel,
     /// granet's own primal-dual interior point on the normal equations `Rᵀ W R`
-    /// ([`crate::ipm`]): one `2n × 2n` Cholesky per iteration with the symbolic part done once.
+    /// ([`crate::solver::ipm`]): one `2n × 2n` Cholesky per iteration with the symbolic part
+    /// done once.
     Ipm,
 }
 
 /// `[solve]`: solver settings, with [`Default`] and [`SolveSettings::validate`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(from = "SolveSpec")]
 pub struct SolveSettings {
-    /// The gap and feasibility tolerances (absolute and relative) of a non-exact solve, granet's
-    /// interior point or clarabel, in `[1e-14, 1e-1]`; an exact solve that does not verify goes
-    /// on in clarabel at a hundredth of it.
-    #[serde(default = "default_tolerance")]
+    /// The gap and feasibility tolerances (relative) of the interior point alone, in
+    /// `[1e-14, 1e-1]`; the certified route runs its interior point at least this far.
     pub tolerance: f64,
-    /// Identify the active set from the interior-point solution and verify a KKT certificate
-    /// (see [`crate::exact`]).
-    #[serde(default)]
+    /// Certify the answer (the default): every contact solid or broken, with the backward
+    /// error `ε` of [`crate::solver::certify`]; `false` for the interior point alone. When the
+    /// file names a `solver` and not this, it is `false`.
     pub exact: bool,
     /// The form of the QP handed to clarabel.
-    #[serde(default)]
     pub form: QpForm,
-    /// The iteration cap of a non-exact solve's interior point (granet's, then clarabel's when
-    /// `auto` goes on there) and of clarabel after an exact solve that does not verify; the
-    /// exact mode's own interior point stops at 300 iterations a stage. Under `auto`, granet's
-    /// interior point that reaches the cap still making progress goes on for up to `max_iter`
-    /// more before clarabel is tried.
-    #[serde(default = "default_max_iter")]
+    /// The interior point's iteration cap (and clarabel's). With `solver = "auto"` an interior
+    /// point that reaches it still making progress goes on for up to as many more before
+    /// clarabel is tried.
     pub max_iter: u32,
-    /// The interior-point solver of a non-exact solve.
-    #[serde(default)]
+    /// The interior point of a solve with `exact = false`.
     pub solver: Solver,
+}
+
+/// `[solve]` as a scene file gives it: a `solver` named without `exact` asks for that interior
+/// point alone.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SolveSpec {
+    #[serde(default = "default_tolerance")]
+    tolerance: f64,
+    #[serde(default)]
+    exact: Option<bool>,
+    #[serde(default)]
+    form: QpForm,
+    #[serde(default = "default_max_iter")]
+    max_iter: u32,
+    #[serde(default)]
+    solver: Option<Solver>,
+}
+
+impl From<SolveSpec> for SolveSettings {
+    fn from(spec: SolveSpec) -> Self {
+        SolveSettings {
+            tolerance: spec.tolerance,
+            exact: spec.exact.unwrap_or(spec.solver.is_none()),
+            form: spec.form,
+            max_iter: spec.max_iter,
+            solver: spec.solver.unwrap_or_default(),
+        }
+    }
 }
 
 fn default_tolerance() -> f64 {
     1e-8
+}
+
+fn default_exact() -> bool {
+    true
 }
 
 fn default_max_iter() -> u32 {
@@ -393,7 +430,7 @@ impl Default for SolveSettings {
     fn default() -> Self {
         Self {
             tolerance: default_tolerance(),
-            exact: false,
+            exact: default_exact(),
             form: QpForm::default(),
             max_iter: default_max_iter(),
             solver: Solver::default(),
@@ -437,6 +474,12 @@ pub struct Outputs {
     /// An `.svg` path to draw the network into (empty: none).
     #[serde(default)]
     pub plot: String,
+    /// The rigid clusters of the solid network ([`crate::clusters`]).
+    #[serde(default)]
+    pub rigid_clusters: bool,
+    /// Two group names: whether one rigid cluster joins them (implies `rigid_clusters`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub percolates: Option<[String; 2]>,
 }
 
 impl Default for Outputs {
@@ -447,6 +490,8 @@ impl Default for Outputs {
             hypotheses: false,
             order_parameter: Vec::new(),
             plot: String::new(),
+            rigid_clusters: false,
+            percolates: None,
         }
     }
 }
@@ -506,7 +551,7 @@ impl Scene {
 
     /// The embedded default scene (a dilatant shear box) with a `side × side` hex packing of
     /// radius 0.5 and the given seed, jitter and polydispersity: the boxes of
-    /// `benches/exact_sweep.py` and `granet bench`.
+    /// `granet bench` and `granet stress`.
     ///
     /// # Examples
     /// ```
@@ -712,6 +757,28 @@ impl Scene {
                     self.outputs.plot
                 ),
             ));
+        }
+        if let Some(pair) = &self.outputs.percolates {
+            let names: Vec<String> = self
+                .groups
+                .iter()
+                .enumerate()
+                .map(|(k, g)| g.label(k))
+                .collect();
+            for (k, name) in pair.iter().enumerate() {
+                if !names.contains(name) {
+                    return Err(Error::field(
+                        format!("outputs.percolates[{k}]"),
+                        format!("{name:?} is not a group (the groups are {names:?})"),
+                    ));
+                }
+            }
+            if pair[0] == pair[1] {
+                return Err(Error::field(
+                    "outputs.percolates",
+                    format!("names the same group twice ({:?})", pair[0]),
+                ));
+            }
         }
         Ok(())
     }

@@ -301,7 +301,8 @@ pub fn prestress(d: RangeInclusive<f64>) -> impl Strategy<Value = (f64, Delta)> 
 /// use proptest::prelude::*;
 ///
 /// proptest!(ProptestConfig::with_cases(3), |(scene in granet::strategies::hex_scenes(3, 5, 0.1, 1e2..=1e8))| {
-///     prop_assert_eq!(granet::run(&scene).unwrap().status, "optimal");
+///     let report = granet::run(&scene).unwrap();
+///     prop_assert_eq!(report.status, granet::solver::Status::Optimal);
 /// });
 /// ```
 pub fn hex_scenes(

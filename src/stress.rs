@@ -9,7 +9,7 @@
 //! What is counted, per case: a *crash* is a panic (caught; always a bug); an *error* is an
 //! [`Error`] by kind (for example the walls of a strongly jittered box shortening a corner
 //! contact: the right answer for that scene); otherwise the status, whether granet's own KKT
-//! residuals exceed [`StressSettings::kkt_limit`], whether an exact-mode run failed to verify
+//! residuals exceed [`StressSettings::kkt_limit`], whether a certified run failed to verify
 //! its certificate, and the number of undecided contacts.
 
 use std::collections::BTreeMap;
@@ -40,7 +40,8 @@ pub struct StressSettings {
     pub threads: usize,
     /// The largest number of disks per row and of rows (`N <= max_side²`), at least 3.
     pub max_side: usize,
-    /// Fraction of the cases solved in exact mode, in `[0, 1]`.
+    /// Fraction of the cases certified (`[solve] exact = true`, the default), in `[0, 1]`; the
+    /// others are solved by the interior point alone.
     pub exact_fraction: f64,
     /// A solved case whose largest KKT residual (granet's own, relative) exceeds this counts as
     /// a KKT failure.
@@ -56,7 +57,7 @@ impl Default for StressSettings {
             seed: 0,
             threads: 2,
             max_side: 20,
-            exact_fraction: 0.25,
+            exact_fraction: 1.0,
             kkt_limit: 1e-6,
             list_limit: 50,
         }
@@ -115,7 +116,7 @@ pub struct CaseParameters {
     pub rotating: bool,
     /// Solver tolerance.
     pub tolerance: f64,
-    /// Exact mode.
+    /// Whether a certificate is asked for.
     pub exact: bool,
 }
 
@@ -134,7 +135,7 @@ pub struct CaseResult {
     /// The largest of granet's KKT residuals (solved cases).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kkt: Option<f64>,
-    /// Whether the exact mode verified its certificate (exact cases that were solved).
+    /// Whether the certificate verified (certified cases that were solved).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub verified: Option<bool>,
     /// For `infeasible` cases: whether the solver's Farkas certificate checks
@@ -150,7 +151,7 @@ pub struct CaseResult {
 }
 
 impl CaseResult {
-    /// Whether the case counts against granet: a crash, a KKT failure, an unverified exact
+    /// Whether the case counts against granet: a crash, a KKT failure, an unverified certified
     /// result or an infeasible verdict whose certificate does not check.
     fn failed(&self, limit: f64) -> bool {
         self.outcome == "crash"
@@ -179,7 +180,7 @@ pub struct StressReport {
     pub kkt_failures: usize,
     /// The largest KKT residual over the solved runs.
     pub worst_kkt: f64,
-    /// Exact-mode runs that were solved.
+    /// Certified runs that were solved.
     pub exact_runs: usize,
     /// Of them, runs whose certificate did not verify.
     pub uncertified: usize,
@@ -193,7 +194,7 @@ pub struct StressReport {
     pub contacts_total: usize,
     /// The slowest run: seconds and index.
     pub slowest: (f64, usize),
-    /// The failing cases (crashes, KKT failures, unverified exact runs), at most
+    /// The failing cases (crashes, KKT failures, unverified certified runs), at most
     /// `settings.list_limit`, crashes first.
     pub failures: Vec<CaseResult>,
     /// The cases that ended without a solution (errors, `infeasible`, `solver_failed`), at
@@ -244,7 +245,7 @@ impl StressReport {
             format!("{} (worst {:.1e})", self.kkt_failures, self.worst_kkt),
         );
         row(
-            "exact mode: solved / uncertified",
+            "certified: solved / not verified",
             format!("{} / {}", self.exact_runs, self.uncertified),
         );
         row(
@@ -301,7 +302,7 @@ fn effective_threads(threads: usize) -> usize {
 /// polydispersity `U(0, 0.5)` (none in a quarter of the cases), the bottom wall fixed, the top
 /// one moved by `(γ, lift)` with `lift >= |γ|` (as the default scene; in a tenth of the cases
 /// also rotated about its centroid) and the side walls by half of that, the wall motion
-/// `10^U(-10, -1)` spacings, tolerance 1e-8 or 1e-10, exact mode with probability
+/// `10^U(-10, -1)` spacings, tolerance 1e-8 or 1e-10, certified with probability
 /// `exact_fraction`.
 ///
 /// # Examples
@@ -342,7 +343,9 @@ pub fn random_scene(
         0.0
     };
     let tolerance = if rng.random_bool(0.5) { 1e-8 } else { 1e-10 };
-    let exact = rng.random_bool(exact_fraction.clamp(0.0, 1.0));
+    // One draw whatever the fraction, so that the scenes of a seed do not depend on it.
+    let draw: u64 = rng.random();
+    let exact = (draw as f64) < exact_fraction.clamp(0.0, 1.0) * 2f64.powi(64);
     let delta_seed = rng.random::<u64>();
     let packing_seed = rng.random::<u64>();
     let group = |name: &str, side: Side, translate: [f64; 2], rotate: f64| GroupSpec {
@@ -450,12 +453,13 @@ pub fn run_case(settings: &StressSettings, index: usize) -> CaseResult {
     let ran = catch_unwind(AssertUnwindSafe(|| {
         crate::pipeline::run_detailed(&scene).map(|outcome| {
             // An infeasible verdict is only as good as its certificate: check it here.
-            let certified = (outcome.report.status == "infeasible").then(|| {
-                match (&outcome.problem, &outcome.solution) {
-                    (Some(p), Some(s)) => crate::checks::a1::farkas_holds(p, &s.lambda),
-                    _ => false,
-                }
-            });
+            let certified =
+                (outcome.report.status == crate::solver::Status::Infeasible).then(|| {
+                    match (&outcome.problem, &outcome.solution) {
+                        (Some(p), Some(s)) => crate::checks::a1::farkas_holds(p, &s.lambda),
+                        _ => false,
+                    }
+                });
             (outcome.report, certified)
         })
     }));
@@ -482,20 +486,21 @@ pub fn run_case(settings: &StressSettings, index: usize) -> CaseResult {
             result.detail = Some(format!("{}: {e}", error_kind(&e)));
         }
         Ok(Ok((report, certified))) => {
-            result.outcome = report.status.clone();
+            result.outcome = report.status.word().to_string();
             result.certified_infeasible = certified;
             if let Some(states) = report.states {
                 result.undecided = states.undecided;
                 result.contacts = report.edges;
             }
-            if report.status == "optimal" {
+            if report.status == crate::solver::Status::Optimal {
                 if let Some(solver) = &report.solver {
                     let k = solver.kkt;
                     result.kkt = Some(k.primal.max(k.dual).max(k.complementarity));
                     if scene.solve.exact {
                         result.verified = Some(solver.certificate.verified);
                         if !solver.certificate.verified {
-                            result.detail = solver.certificate.detail.clone();
+                            let c = &solver.certificate;
+                            result.detail = Some(format!("{:?}: ε {:.1e}", c.reason, c.epsilon));
                         }
                     }
                 }

@@ -1,7 +1,8 @@
-//! Every bad input of CONTRACT.md ("Bad input gets exit status 2 and one clear message that
+//! Every bad input of docs/reference.md ("Bad input gets exit status 2 and one clear message that
 //! names the field, particle or edge"): an `Err` (never a panic) whose one-line message names
 //! what is wrong, and `is_bad_input()`.
 
+use granet::solver::Status;
 mod common;
 
 use granet::{Error, Scene};
@@ -104,7 +105,7 @@ fn the_base_scenes_are_valid() {
     for text in [BASE, GENERATED] {
         let scene = Scene::from_toml_str(text).expect("valid");
         let report = granet::run(&scene).expect("runs");
-        assert_eq!(report.status, "optimal");
+        assert_eq!(report.status, Status::Optimal);
     }
 }
 

@@ -11,6 +11,8 @@
 //! projection in that range, done by Gram-Schmidt on the active rows along a depth-first walk
 //! of the subsets (an inconsistent set prunes its whole subtree).
 
+use granet::analysis::State;
+use granet::solver::Status;
 mod common;
 
 use common::*;
@@ -372,7 +374,7 @@ struct Tally {
     broken: usize,
     undecided: usize,
     strict_active: usize,
-    /// Exact mode: answers verified, and not.
+    /// Certified route: answers verified, and not.
     verified: usize,
     unverified: usize,
     /// The largest length error relative to the comparison scale, and where.
@@ -402,7 +404,7 @@ fn compare(scene: &Scene, label: &str, tally: &mut Tally) -> Result<(), String> 
     let Some(bf) = brute_force(&dense, s0) else {
         tally.infeasible += 1;
         ensure!(
-            out.report.status == "infeasible",
+            out.report.status == Status::Infeasible,
             "{label}: no active set is feasible, granet says {:?}",
             out.report.status
         );
@@ -411,7 +413,7 @@ fn compare(scene: &Scene, label: &str, tally: &mut Tally) -> Result<(), String> 
     tally.leaves += bf.leaves;
     let report = &out.report;
     ensure!(
-        report.status == "optimal",
+        report.status == Status::Optimal,
         "{label}: {} ({:?})",
         report.status,
         report.message
@@ -457,27 +459,27 @@ fn compare(scene: &Scene, label: &str, tally: &mut Tally) -> Result<(), String> 
     let d = scene.model.d;
     for (row, &e) in dense.edge.iter().enumerate() {
         let t = bf.theta[row];
-        let state = contacts[e].state.as_str();
+        let state = contacts[e].state;
         match state {
-            "solid" => tally.solid += 1,
-            "broken" => tally.broken += 1,
+            State::Solid => tally.solid += 1,
+            State::Broken => tally.broken += 1,
             _ => tally.undecided += 1,
         }
         if t.abs() <= 1e-9 * scale {
             ensure!(
-                state != "broken",
+                state != State::Broken,
                 "{label}: contact {e} is broken but has θ = {t:e} in the brute force"
             );
         }
         if t > 1e-6 * scale {
             ensure!(
-                state != "solid",
+                state != State::Solid,
                 "{label}: contact {e} is solid but has θ = {t:e} in the brute force"
             );
         }
         if t > 1e-3 * s0 {
             ensure!(
-                state == "broken",
+                state == State::Broken,
                 "{label}: contact {e} is {state} but has θ = {t:e}, clearly open"
             );
         }
@@ -491,18 +493,18 @@ fn compare(scene: &Scene, label: &str, tally: &mut Tally) -> Result<(), String> 
             // A verified answer decides every contact, and exactly: the brute force's dense
             // solves are good to ~1e-12 of the scale.
             ensure!(
-                state == "solid" || state == "broken",
+                state == State::Solid || state == State::Broken,
                 "{label}: contact {e} is {state} in a verified answer"
             );
             if t > 1e-9 * scale {
                 ensure!(
-                    state == "broken",
+                    state == State::Broken,
                     "{label}: contact {e} is {state} in a verified answer, brute force θ = {t:e}"
                 );
             }
             if t.abs() <= 1e-13 * scale {
                 ensure!(
-                    state == "solid",
+                    state == State::Solid,
                     "{label}: contact {e} is {state} in a verified answer, brute force θ = {t:e}"
                 );
             }
@@ -513,7 +515,7 @@ fn compare(scene: &Scene, label: &str, tally: &mut Tally) -> Result<(), String> 
             if lt > 1e-3 {
                 tally.strict_active += 1;
                 ensure!(
-                    state == "solid",
+                    state == State::Solid,
                     "{label}: contact {e} is {state} but has a unique multiplier λ/d = {lt:e}"
                 );
                 let mu = lambda[row] / d.powi(3);
@@ -585,7 +587,7 @@ fn random_scenes_d_1000() {
     assert!(tally.strict_active > 0, "{tally:?}");
 }
 
-/// The exact mode against the brute force: every feasible case verified, every contact decided
+/// The certified route against the brute force: every feasible case verified, every contact decided
 /// and equal to the enumeration's (the same random scenes as the interior-point campaigns).
 #[test]
 fn exact_mode_matches_the_brute_force() {
@@ -796,6 +798,7 @@ fn tighter_tolerance_never_degrades_the_answer() {
         compare(&scene, &label, &mut Tally::default()).unwrap();
         let mut scene = scene.clone();
         scene.solve.solver = granet::scene::Solver::Clarabel;
+        scene.solve.exact = false;
         compare(&scene, &label, &mut Tally::default()).unwrap();
         let out = solve(&scene);
         let own = out.report.solver.as_ref().unwrap();
@@ -810,7 +813,7 @@ fn tighter_tolerance_never_degrades_the_answer() {
 /// At tolerance 1e-10 the interior-point output is off by 3.4e-5 of the wall scale on this
 /// scene (lifted form; 4.6e-6 reduced), shrinking only like √tolerance: one near-degenerate
 /// contact (θ = 1.3e-4 wall scales, λ = 0) slows the convergence of the whole solution. The
-/// exact mode identifies the active set and solves on it to rounding, so it must agree with
+/// certified route identifies the active set and solves on it to rounding, so it must agree with
 /// the brute force to the comparison's 1e-6, with a verified certificate.
 #[test]
 fn near_degenerate_scene_is_accurate_at_tolerance_1e_10() {

@@ -1031,13 +1031,13 @@ fn a1_cases() {
     assert_eq!(c.holds, Some(false), "{c:?}");
     // granet's interior point finds no point there, and says so within its iterations.
     let feasibility = built.assemble(&squeeze).without_objective();
-    let found = granet::ipm::feasible_point(
+    let found = granet::solver::ipm::feasible_point(
         &feasibility,
         1e-8,
         granet::checks::a1::FEASIBLE_ITERATIONS,
-        &mut granet::normal::Factorizer::new(&feasibility),
+        &mut granet::solver::normal::Factorizer::new(&feasibility),
     );
-    assert!(found.is_err(), "{found:?}");
+    assert!(found.is_none(), "{found:?}");
     let edges: Vec<u64> = c.witness["farkas_edges"]
         .as_array()
         .unwrap()
@@ -1063,7 +1063,7 @@ fn a1_cases() {
 #[cfg(feature = "proptest")]
 #[test]
 fn a1_feasible_agrees_with_clarabel() {
-    use granet::solve::Status;
+    use granet::solver::Status;
     use proptest::strategy::{Strategy, ValueTree};
     let (mut by_interior, mut feasible) = (0, 0);
     for name in granet::strategies::HYPOTHESES {
@@ -1075,7 +1075,7 @@ fn a1_feasible_agrees_with_clarabel() {
             let problem = built.assemble(&scene);
             let feasibility = problem.without_objective();
             let check = granet::checks::a1::a1_feasible(&problem, &scene);
-            let clarabel = granet::solve::solve_qp(&feasibility, &scene.solve);
+            let clarabel = granet::solver::clarabel::solve(&feasibility, &scene.solve);
             let expected = match clarabel.status {
                 Status::Optimal => Some(true),
                 Status::Infeasible => Some(false),
@@ -1089,8 +1089,8 @@ fn a1_feasible_agrees_with_clarabel() {
             feasible += usize::from(expected == Some(true));
             if check.detail.contains("granet's interior point,") {
                 by_interior += 1;
-                let mut factorizer = granet::normal::Factorizer::new(&feasibility);
-                let (z, _) = granet::ipm::feasible_point(
+                let mut factorizer = granet::solver::normal::Factorizer::new(&feasibility);
+                let (z, _) = granet::solver::ipm::feasible_point(
                     &feasibility,
                     scene.solve.tolerance,
                     granet::checks::a1::FEASIBLE_ITERATIONS,

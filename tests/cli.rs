@@ -1,4 +1,4 @@
-//! The command line (CONTRACT.md): exit status 0 done, 1 done but infeasible or failed, 2 bad
+//! The command line (docs/reference.md): exit status 0 done, 1 done but infeasible or failed, 2 bad
 //! input or usage with one clear line on stderr.
 #![cfg(feature = "cli")]
 
@@ -155,7 +155,7 @@ fn usage_errors_exit_2() {
 }
 
 /// A scene file that does not exist is bad input (status 2), not a failed run (status 1):
-/// CONTRACT.md reserves 1 for "done but the problem is infeasible or the solver failed".
+/// The command line reserves 1 for "done but the problem is infeasible or the solver failed".
 #[test]
 fn a_missing_scene_file_exits_2() {
     let out = granet(&["run", "/nonexistent/granet/missing.toml"]);
@@ -186,39 +186,38 @@ fn the_embedded_default_scene_is_printed_and_reads_back() {
     );
 }
 
-/// `granet bench warm`: for each scene a positive factor-and-solve time, a verified cold solve
-/// and K verified load steps, every ratio its seconds over that unit; bad sizes and step
-/// counts are bad input.
+/// `granet bench certify`: for each scene the interior point alone, the certified solve
+/// (verified, nothing undecided, its ratio its seconds over the former's) and K certified load
+/// steps; bad sizes and step counts are bad input.
 #[test]
-fn bench_warm_reports_ratios_to_one_factor_and_solve() {
-    let out = granet(&["bench", "warm", "--sizes", "64", "--steps", "3", "--json"]);
+fn bench_certify_reports_what_the_certificate_costs() {
+    let out = granet(&[
+        "bench", "certify", "--sizes", "64", "--steps", "3", "--json",
+    ]);
     assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
     let rows: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON rows");
     let rows = rows.as_array().expect("an array");
     let kinds: Vec<&str> = rows.iter().map(|r| r["scene"].as_str().unwrap()).collect();
     assert_eq!(kinds, ["hex", "disordered"]);
     for row in rows {
-        let unit = row["factor_solve_seconds"].as_f64().unwrap();
-        assert!(unit > 0.0, "{row}");
+        let alone = &row["interior_point"];
+        let certified = &row["certified"];
+        assert_eq!(alone["verified"], false, "{row}");
+        assert_eq!(certified["verified"], true, "{row}");
+        assert_eq!(certified["undecided"], 0, "{row}");
+        let ratio = row["ratio"].as_f64().unwrap();
+        let expected = certified["seconds"].as_f64().unwrap() / alone["seconds"].as_f64().unwrap();
+        assert!((ratio - expected).abs() <= 1e-9 * ratio.max(1.0), "{row}");
         let steps = row["steps"].as_array().unwrap();
         assert_eq!(steps.len(), 3, "{row}");
-        for solve in std::iter::once(&row["cold"]).chain(steps) {
-            assert_eq!(solve["verified"], true, "{row}");
-            assert!(solve["factorizations"].as_u64().unwrap() >= 1, "{row}");
-            let ratio = solve["ratio"].as_f64().unwrap();
-            let seconds = solve["seconds"].as_f64().unwrap();
-            assert!(
-                (ratio - seconds / unit).abs() <= 1e-9 * ratio.max(1.0),
-                "{row}"
-            );
-        }
+        assert!(steps.iter().all(|s| s["verified"] == true), "{row}");
     }
-    assert_bad_input(&granet(&["bench", "warm", "--steps", "1"]), &["--steps"]);
-    assert_bad_input(&granet(&["bench", "warm", "--sizes", "8"]), &["--sizes"]);
+    assert_bad_input(&granet(&["bench", "certify", "--steps", "0"]), &["--steps"]);
+    assert_bad_input(&granet(&["bench", "certify", "--sizes", "8"]), &["--sizes"]);
 }
 
 /// `granet bench accuracy --scenes`: only the scene kinds asked for, each with a row per
-/// tolerance of the methods asked for, compared with the scene's verified exact answer; an
+/// tolerance of the methods asked for, compared with the scene's certified answer; an
 /// unknown kind is bad input.
 #[test]
 fn bench_accuracy_runs_the_scenes_asked_for() {
@@ -228,7 +227,7 @@ fn bench_accuracy_runs_the_scenes_asked_for() {
         "--sizes",
         "64",
         "--methods",
-        "ipm,exact",
+        "ipm,certified",
         "--scenes",
         "disordered",
         "--json",
@@ -237,10 +236,13 @@ fn bench_accuracy_runs_the_scenes_asked_for() {
     let table: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON table");
     let rows = table["rows"].as_array().expect("rows");
     let methods: Vec<&str> = rows.iter().map(|r| r["method"].as_str().unwrap()).collect();
-    assert_eq!(methods, ["exact", "ipm", "ipm", "ipm", "ipm", "ipm", "ipm"]);
+    assert_eq!(
+        methods,
+        ["certified", "ipm", "ipm", "ipm", "ipm", "ipm", "ipm"]
+    );
     for row in rows {
         assert_eq!(row["scene"], "disordered", "{row}");
-        assert_eq!(row["reference"], "exact (verified)", "{row}");
+        assert_eq!(row["reference"], "certified", "{row}");
     }
     assert_eq!(rows[0]["verified"], true);
     assert_bad_input(
@@ -267,7 +269,11 @@ fn verbose_runs_tell_their_stages_on_stderr() {
             "{name}: {told}"
         );
     }
-    assert!(told.contains("] interior point: converged"), "{told}");
+    assert!(
+        told.contains("] interior point: converged after "),
+        "{told}"
+    );
+    assert!(told.contains("] projection: "), "{told}");
     assert!(
         !told.contains("interior point 1:"),
         "-v tells no iterations: {told}"
@@ -275,14 +281,20 @@ fn verbose_runs_tell_their_stages_on_stderr() {
     // stdout is the same JSON (but for the seconds).
     let again: serde_json::Value = serde_json::from_slice(&loud.stdout).unwrap();
     assert_eq!(again["contacts"], report["contacts"]);
+    // Every iteration of every interior-point run, each run counting from 0.
     let louder = stderr(&granet(&["run", "-vv"]));
-    let iterations = report["solver"]["iterations"].as_u64().unwrap();
-    for k in 0..=iterations {
-        assert!(
-            louder.contains(&format!("] interior point {k}: gap ")),
-            "{k}: {louder}"
-        );
-    }
+    let iterations = report["solver"]["iterations"].as_u64().unwrap() as usize;
+    let runs = report["solver"]["phases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| p["kind"] == "interior_point")
+        .count();
+    let lines = louder
+        .lines()
+        .filter(|l| l.contains("] interior point ") && l.contains(": gap "))
+        .count();
+    assert_eq!(lines, iterations + runs, "{louder}");
 }
 
 /// clarabel prints its iterations to stdout when verbose: with `-vv` they come on stderr, one
@@ -327,7 +339,7 @@ fn clarabel_iterations_go_to_stderr_with_vv() {
     assert!(!less.contains("] clarabel: "), "{less}");
 }
 
-/// `granet check -v` times every hypothesis; an exact run tells how its crossover ended.
+/// `granet check -v` times every hypothesis; a certified run tells how its projection ended.
 #[test]
 fn verbose_checks_and_exact_runs() {
     let dir = scratch("verbose_checks_and_exact_runs");
@@ -359,8 +371,11 @@ fn verbose_checks_and_exact_runs() {
     assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
     let told = stderr(&run);
     assert!(
-        told.contains("] exact mode: the interior point to a gap of"),
+        told.contains("] interior point: converged after "),
         "{told}"
     );
-    assert!(told.contains("] crossover: verified in "), "{told}");
+    assert!(
+        told.contains("] projection: ") && told.contains(" solid, ε "),
+        "{told}"
+    );
 }

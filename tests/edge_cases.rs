@@ -1,5 +1,6 @@
-//! Degenerate scenes found in review: each must give a clear answer, never a panic.
+//! Degenerate scenes: each must give a clear answer, never a panic.
 
+use granet::solver::Status;
 use granet::{Error, Scene};
 
 fn scene(text: &str) -> Scene {
@@ -19,7 +20,7 @@ fn every_particle_on_the_boundary() {
         "#,
     ))
     .unwrap();
-    assert_eq!(report.status, "optimal");
+    assert_eq!(report.status, Status::Optimal);
     assert_eq!(report.interior, 0);
     for u in report.displacements.unwrap() {
         assert_eq!(u, [0.1, 0.0]);
@@ -38,7 +39,7 @@ fn no_walls_is_not_unique() {
         "#,
     ))
     .unwrap();
-    assert_eq!(report.status, "optimal");
+    assert_eq!(report.status, Status::Optimal);
     assert_eq!(report.unique, Some(false));
     assert!(report.message.unwrap().contains("not unique"));
 }
@@ -110,7 +111,10 @@ fn no_theorem_without_impenetrability() {
     s.effects.impenetrability = false;
     let report = granet::run(&s).unwrap();
     assert!(report.theorem.is_none());
-    assert_eq!(report.solver.unwrap().name, "cholesky");
+    assert_eq!(
+        report.solver.unwrap().name,
+        granet::solver::Method::Cholesky
+    );
 }
 
 /// Every scene file committed under `examples/` parses, validates and builds (the benchmark

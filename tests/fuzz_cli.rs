@@ -1,4 +1,4 @@
-//! `granet fuzz` as CONTRACT.md gives it: the JSON shape, exit status 2 for unknown names, the
+//! `granet fuzz` as docs/reference.md gives it: the JSON shape, exit status 2 for unknown names, the
 //! same campaign for the same seed, counterexamples that `granet run` replays.
 #![cfg(feature = "cli")]
 

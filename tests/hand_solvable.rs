@@ -1,12 +1,14 @@
 //! Scenes whose minimizer is derived by hand (in each test's comment) and compared with
 //! granet's displacements, elongations, states, reactions and energy.
 //!
-//! Conventions (MODEL.md): `t_e = (u_j - u_i) · q_e`, `Q = 1/2 d⁻³ Σ_e (t_e - d δ_e)²` over
+//! Conventions (docs/model.md): `t_e = (u_j - u_i) · q_e`, `Q = 1/2 d⁻³ Σ_e (t_e - d δ_e)²` over
 //! every edge, KKT `Σ_{e ∋ i} (θ_e - d δ_e - λ_e) q_{i→j} = 0` at each interior vertex,
 //! reaction `μ = d⁻³ λ`. The directions of the six spokes of the hex ring are
 //! `q_k = (cos φ_k, sin φ_k)`, `φ_k = 60° (k - 1)`, so `Σ q_k = 0` and `Σ q_k q_kᵀ = 3 I`; the
 //! three spokes of the triangle (90°, 210°, 330°) have `Σ q_k = 0`, `Σ q_k q_kᵀ = 3/2 I`.
 
+use granet::analysis::State;
+use granet::solver::Status;
 mod common;
 
 use common::*;
@@ -40,7 +42,7 @@ fn energy(d: f64, theta: &[f64], delta: &[f64]) -> f64 {
 fn check(scene: &Scene, exp: &Expected, tol: f64) -> Outcome {
     let out = solve(scene);
     let report = &out.report;
-    assert_eq!(report.status, "optimal", "{:?}", report.message);
+    assert_eq!(report.status, Status::Optimal, "{:?}", report.message);
     let s = wall_scale(&out);
     let u = u_of(report);
     let du = max_diff2(&u, &exp.u);
@@ -54,8 +56,8 @@ fn check(scene: &Scene, exp: &Expected, tol: f64) -> Outcome {
     assert!(dt <= tol * s, "elongations off by {dt:e}: {theta:?}");
     for (e, (c, want)) in contacts.iter().zip(&exp.states).enumerate() {
         let ok = match *want {
-            "active" => c.state != "broken",
-            w => c.state == w,
+            "active" => c.state != State::Broken,
+            w => c.state == common::state(w),
         };
         assert!(
             ok,
@@ -132,8 +134,8 @@ fn ring_translated_as_one_group() {
     };
     let out = check(&scene, &exp, 1e-8);
     for c in out.report.contacts.unwrap().iter().take(6) {
-        if c.state == "solid" {
-            assert_eq!(c.motion.as_deref(), Some("stuck"), "{c:?}");
+        if c.state == State::Solid {
+            assert_eq!(c.motion, Some(granet::analysis::Motion::Stuck), "{c:?}");
         }
         assert!(c.tangential.abs() < 1e-8 * 0.03);
     }
@@ -175,8 +177,8 @@ fn ring_rotated_as_one_group() {
     let out = check(&scene, &exp, 1e-8);
     for c in out.report.contacts.unwrap().iter().take(6) {
         assert!((c.tangential + alpha).abs() < 1e-9, "{c:?}");
-        if c.state == "solid" {
-            assert_eq!(c.motion.as_deref(), Some("sheared"), "{c:?}");
+        if c.state == State::Solid {
+            assert_eq!(c.motion, Some(granet::analysis::Motion::Sheared), "{c:?}");
         }
     }
 }
@@ -248,8 +250,11 @@ fn ring_expanded_one_strong_spoke_unconstrained() {
     let mut scene = hex_ring_scene(d, Delta::List(delta.clone()), |x| [eps * x[0], eps * x[1]]);
     scene.effects.impenetrability = false;
     let out = solve(&scene);
-    assert_eq!(out.report.status, "optimal");
-    assert_eq!(out.report.solver.as_ref().unwrap().name, "cholesky");
+    assert_eq!(out.report.status, Status::Optimal);
+    assert_eq!(
+        out.report.solver.as_ref().unwrap().name,
+        granet::solver::Method::Cholesky
+    );
     let u = u_of(&out.report);
     assert!(max_diff2(&u[..1], &[[-d / 6.0, 0.0]]) < 1e-12);
     let mut theta: Vec<f64> = (0..6)
@@ -358,7 +363,7 @@ fn triangle_one_strong_spoke_unconstrained() {
     });
     scene.effects.impenetrability = false;
     let out = solve(&scene);
-    assert_eq!(out.report.status, "optimal");
+    assert_eq!(out.report.status, Status::Optimal);
     let u = u_of(&out.report);
     assert!(max_diff2(&u[..1], &[[0.0, -d / 3.0]]) < 1e-12, "{u:?}");
     let s3 = 3f64.sqrt();
@@ -508,7 +513,7 @@ fn pair_dilated_strong_middle_edge() {
     };
     let out = check(&scene, &exp, 1e-8);
     let contacts = out.report.contacts.as_ref().unwrap();
-    assert_eq!(contacts[1].motion.as_deref(), Some("stuck"));
+    assert_eq!(contacts[1].motion, Some(granet::analysis::Motion::Stuck));
     let theorem = out.report.theorem.as_ref().unwrap();
     assert_eq!(theorem.violations, vec![0, 1]);
 }
@@ -522,7 +527,7 @@ fn pair_dilated_strong_middle_edge_unconstrained() {
     let mut scene = pair_scene(d, Delta::List(delta), |x| [eps * x[0], eps * x[1]]);
     scene.effects.impenetrability = false;
     let out = solve(&scene);
-    assert_eq!(out.report.status, "optimal");
+    assert_eq!(out.report.status, Status::Optimal);
     let u = u_of(&out.report);
     let s = eps / 2.0 + d / 8.0;
     assert!(max_diff2(&u[..2], &[[-s, 0.0], [s, 0.0]]) < 1e-12, "{u:?}");
@@ -535,7 +540,7 @@ fn pair_dilated_strong_middle_edge_unconstrained() {
 #[test]
 fn squeezed_disk_is_infeasible() {
     let report = granet::run(&squeeze_scene(0.01)).expect("not bad input");
-    assert_eq!(report.status, "infeasible", "{report:?}");
+    assert_eq!(report.status, Status::Infeasible, "{report:?}");
     assert!(report.displacements.is_none());
     assert!(report.message.is_some());
 }

@@ -286,8 +286,8 @@ fn relabelling_particles_relabels_u_and_contacts() {
                     c.elongation,
                     o.elongation
                 );
-                states.0.push(c.state.clone());
-                states.1.push(o.state.clone());
+                states.0.push(c.state);
+                states.1.push(o.state);
             }
             assert_states_compatible(&states.0, &states.1, &what);
             assert!(contacts
@@ -345,6 +345,6 @@ fn hand_solved_triangle_under_all_transformations() {
             (1, 3) | (2, 3) => "solid",
             _ => "broken",
         };
-        assert_eq!(s, want, "contact ({}, {})", c.i, c.j);
+        assert_eq!(*s, common::state(want), "contact ({}, {})", c.i, c.j);
     }
 }

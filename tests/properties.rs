@@ -65,7 +65,7 @@ proptest! {
     }
 
     /// Prop. 4.4: the minimizer is unique. Independent routes — clarabel on the lifted
-    /// form, clarabel on the reduced form, and the exact mode's active-set solve — give the
+    /// form, clarabel on the reduced form, and the certified route's projection — give the
     /// same displacements and states. Clarabel is named (the default `auto` would answer both
     /// forms with granet's interior point) and runs at 1e-12: at 1e-10 granet's interior point
     /// missed the exact displacements by 4.7e-6 of the wall scale on a box with d = 3.7e5 (a
@@ -75,6 +75,7 @@ proptest! {
     fn prop_4_4_two_routes_agree(scene in regular()) {
         let mut base = with_contacts(&scene);
         base.solve.solver = Solver::Clarabel;
+        base.solve.exact = false;
         base.solve.tolerance = 1e-12;
         let mut reduced = base.clone();
         reduced.solve.form = QpForm::Reduced;
@@ -91,7 +92,7 @@ proptest! {
     }
 
     /// Theorem 5.1 and the corrected bound ρ(i, ∞) >= (N - N_b)/E under every hypothesis, and
-    /// a verified KKT certificate for every solve (exact mode).
+    /// a verified certificate for every solve (the certified route).
     #[test]
     fn theorem_5_1_rho_bound_and_certificate(scene in regular()) {
         let v = fuzz::evaluate(&scene);
@@ -128,7 +129,7 @@ proptest! {
         base.model.delta = Delta::List(built.delta.clone());
         let a = solve(&base);
         let certificate = &a.report.solver.as_ref().expect("solved").certificate;
-        prop_assert!(certificate.verified, "not verified: {:?}", certificate.detail);
+        prop_assert!(certificate.verified, "not verified: {certificate:?}");
         let s = wall_scale(&a);
         // Translation by a short dyadic vector (exact in floating point).
         let v = [f64::from(shift.0) / 8.0, f64::from(shift.1) / 8.0];
@@ -294,8 +295,10 @@ fn campaigns_are_reproducible() {
     assert!(a.hypotheses.values().all(|t| t.failed == 0));
 }
 
-/// Dropping the generic pre-stress breaks the theorem on the uniform-δ perfect lattice; the
-/// failures are shrunk, written, and `Scene::from_file` + `run` replays each one.
+/// Dropping the generic pre-stress breaks the theorem on the uniform-δ perfect lattice (and
+/// leaves some answers there uncertified: the lattice's collinear contacts carry multipliers
+/// without bound and others of 1e-10); the failures are shrunk, written, and
+/// `Scene::from_file` + `run` replays each one.
 #[test]
 fn counterexamples_are_shrunk_and_replay() {
     let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fuzz-replay");
@@ -320,12 +323,22 @@ fn counterexamples_are_shrunk_and_replay() {
         let scene = Scene::from_file(path).expect("the counterexample parses");
         let report = granet::run(&scene).expect("it runs");
         assert_eq!(report.particles, ce.particles);
-        assert_eq!(
-            report.theorem.as_ref().and_then(|t| t.holds),
-            Some(false),
-            "{path} does not replay the failure"
+        let certificate = &report.solver.as_ref().unwrap().certificate;
+        let theorem = report.theorem.as_ref().and_then(|t| t.holds);
+        for failure in &ce.failed {
+            match failure.as_str() {
+                "theorem_5_1" => assert_eq!(theorem, Some(false), "{path}: {failure}"),
+                "solver" => assert!(!certificate.verified, "{path}: {failure}"),
+                _ => {}
+            }
+        }
+        assert!(
+            ce.failed
+                .iter()
+                .any(|f| f == "theorem_5_1" || f == "solver"),
+            "{path}: {:?}",
+            ce.failed
         );
-        assert!(ce.failed.contains(&"theorem_5_1".to_string()));
     }
 }
 
@@ -382,5 +395,41 @@ proptest! {
     #[test]
     fn hex_shear_boxes_solve(scene in strategies::hex_scenes(3, 6, 0.1, 1e2..=1e8)) {
         assert_kkt(&solve(&with_contacts(&scene)), 1e-6);
+    }
+}
+
+/// The rigid clusters of a scene's solution: its Theorem 5.1 violations and its rattlers.
+fn violations_and_rattlers(scene: &Scene) -> Option<(Vec<usize>, Vec<usize>)> {
+    let mut s = scene.clone();
+    s.outputs.rigid_clusters = true;
+    s.outputs.theorem = true;
+    let report = granet::run(&s).ok()?;
+    let clusters = report.rigid_clusters?;
+    Some((report.theorem?.violations, clusters.rattlers))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// The clusters and Theorem 5.1: under every hypothesis no interior disk is a rattler.
+    #[test]
+    fn regular_scenes_have_no_rattlers(scene in regular()) {
+        let (violations, rattlers) = violations_and_rattlers(&scene).expect("solved");
+        prop_assert!(violations.is_empty());
+        prop_assert!(rattlers.is_empty(), "rattlers {:?}", rattlers);
+    }
+
+    /// Wherever Theorem 5.1 fails, the disks that break it are rattlers (the first ones the
+    /// peeling finds), whichever hypothesis was dropped.
+    #[test]
+    fn violations_are_rattlers(
+        scene in strategies::dropping("boundary_adjacency", 6, 1e4..=1e7).expect("known")
+            .prop_union(strategies::dropping("anchored", 6, 1e4..=1e7).expect("known"))
+            .or(strategies::dropping("full_rank", 6, 1e4..=1e7).expect("known")),
+    ) {
+        let (violations, rattlers) = violations_and_rattlers(&scene).expect("solved");
+        for v in &violations {
+            prop_assert!(rattlers.contains(v), "violation {} is not a rattler: {:?}", v, rattlers);
+        }
     }
 }

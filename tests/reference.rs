@@ -1,11 +1,11 @@
-//! The reference scenes of `../shared/reference` (three dilatant shear boxes, results from an
+//! The reference scenes of `tests/data/reference` (three dilatant shear boxes, results from an
 //! independent scipy + clarabel route at tolerance 1e-10; see its README): displacements and
 //! elongations within 1e-7 of the wall-motion scale, no contradicted decided state, and at
 //! least as many contacts decided as the reference.
-//!
-//! Skipped, with a note on stderr, when the directory is absent.
 
 mod common;
+
+use granet::analysis::State;
 
 use common::*;
 
@@ -20,10 +20,10 @@ fn translate_scale(scene: &granet::Scene) -> f64 {
 
 /// Runs one reference scene and compares it with its result file.
 fn check_reference(wanted: &str) {
-    let Some((name, mut scene, result)) = reference_scenes().into_iter().find(|s| s.0 == wanted)
-    else {
-        return;
-    };
+    let (name, mut scene, result) = reference_scenes()
+        .into_iter()
+        .find(|s| s.0 == wanted)
+        .expect("a reference scene of that name");
     {
         scene.solve.tolerance = 1e-10;
         let out = solve(&scene);
@@ -63,11 +63,11 @@ fn check_reference(wanted: &str) {
                 g.j,
                 g.elongation
             );
-            let state = w["state"].as_str().unwrap();
-            if state != "undecided" {
+            let state = common::state(w["state"].as_str().unwrap());
+            if state != State::Undecided {
                 theirs += 1;
                 assert!(
-                    g.state == state || g.state == "undecided",
+                    g.state == state || g.state == State::Undecided,
                     "{name}: contact {e} ({}, {}) is {} here, {state} in the reference \
                      (θ = {:e}, margin {})",
                     g.i,
@@ -77,7 +77,7 @@ fn check_reference(wanted: &str) {
                     g.margin
                 );
             }
-            if g.state != "undecided" {
+            if g.state != State::Undecided {
                 ours += 1;
             }
         }
@@ -109,13 +109,9 @@ fn ref_box_bigd() {
     check_reference("ref-box-bigd");
 }
 
-/// The reference files are read and cover every contact (guards the skip path: when the
-/// directory exists, all three scenes must load).
+/// The reference files are read and cover every contact.
 #[test]
 fn reference_files_load() {
-    if reference_dir().is_none() {
-        return;
-    }
     let scenes = reference_scenes();
     assert_eq!(scenes.len(), 3);
     for (name, scene, result) in &scenes {

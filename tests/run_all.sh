@@ -12,13 +12,12 @@ cargo test --all-features
 python3 -m venv .venv
 . .venv/bin/activate
 python -m pip install --quiet --upgrade pip
-python -m pip install --quiet pytest hypothesis matplotlib networkx mypy numpy
-python -m pip install --quiet .
+python -m pip install --quiet ".[test]"
 python -m pytest -q tests/python
 python -m mypy.stubtest granet._core
 
 # A fixed-seed property campaign (granet fuzz, docs/FINDINGS.md): 200 scenes that satisfy every
-# hypothesis by construction, each solved in exact mode. The campaign itself takes about a
+# hypothesis by construction, each solved by the certified route. The campaign itself takes about a
 # second on 2 cores (the release build before it, about a minute from a warm target/).
 # These 200 scenes are known to satisfy the conclusion, so any conclusion failure, solver/KKT
 # failure or scene that does not run is a regression of granet and fails CI; the shrunk

@@ -2,6 +2,8 @@
 //! shape: `check` is `build` + `checks`; without impenetrability one Cholesky solve that equals
 //! a dense least-squares solve; without pre-stress `d_e = 0`; outputs switch stages off.
 
+use granet::analysis::State;
+use granet::solver::Status;
 mod common;
 
 use common::*;
@@ -37,7 +39,7 @@ fn small() -> Scene {
 fn check_runs_build_and_checks_only() {
     let report = granet::check(&small()).expect("check");
     assert_eq!(names(&report), ["build", "checks"]);
-    assert_eq!(report.status, "not_solved");
+    assert_eq!(report.status, Status::NotSolved);
     assert!(report.displacements.is_none());
     assert!(report.contacts.is_none());
     assert!(report.energy.is_none());
@@ -55,25 +57,53 @@ fn check_runs_build_and_checks_only() {
     assert_eq!(stages, ["build", "checks"]);
 }
 
+/// The default run: no checks stage, the certified route (granet's interior point, then a
+/// projection that verifies), every contact decided.
 #[test]
-fn a_default_run_has_no_checks_stage_and_solves_with_the_interior_point() {
+fn a_default_run_has_no_checks_stage_and_is_certified() {
     let report = granet::run(&small()).expect("run");
-    assert_eq!(report.status, "optimal");
+    assert_eq!(report.status, Status::Optimal);
     assert_in_order(
         &report,
         &["build", "assemble", "solve", "analysis", "output"],
     );
     let n = names(&report);
     assert!(!n.contains(&"checks"), "{n:?}");
-    // `solver = "auto"`: granet's interior point converges here, so clarabel never runs.
     assert!(
-        n.contains(&"solve.ipm")
+        n.contains(&"solve.exact")
             && !n.contains(&"solve.clarabel")
             && !n.contains(&"solve.cholesky"),
         "{n:?}"
     );
-    assert_eq!(report.solver.as_ref().unwrap().name, "ipm");
+    let solver = report.solver.as_ref().unwrap();
+    assert_eq!(solver.name, granet::solver::Method::Exact);
+    assert!(solver.certificate.verified, "{solver:?}");
+    let kinds: Vec<_> = solver.phases.iter().map(|p| p.kind).collect();
+    assert_eq!(
+        kinds.first(),
+        Some(&granet::solver::PhaseKind::InteriorPoint)
+    );
+    assert_eq!(kinds.last(), Some(&granet::solver::PhaseKind::Projection));
+    assert_eq!(report.states.unwrap().undecided, 0);
     assert!(report.hypotheses.is_none());
+}
+
+/// `exact = false`: granet's interior point alone (`solver = "auto"`); it converges here, so
+/// clarabel never runs.
+#[test]
+fn the_interior_point_alone_runs_without_clarabel_when_it_converges() {
+    let mut scene = small();
+    scene.solve.exact = false;
+    let report = granet::run(&scene).expect("run");
+    let n = names(&report);
+    assert!(
+        n.contains(&"solve.ipm") && !n.contains(&"solve.clarabel"),
+        "{n:?}"
+    );
+    assert_eq!(
+        report.solver.as_ref().unwrap().name,
+        granet::solver::Method::Ipm
+    );
 }
 
 /// `solver = "auto"` resumes its interior point when the cap stops it still progressing,
@@ -83,11 +113,12 @@ fn a_default_run_has_no_checks_stage_and_solves_with_the_interior_point() {
 #[test]
 fn auto_resumes_its_interior_point_past_the_cap() {
     let mut scene = Scene::default_scene();
+    scene.solve.exact = false;
     scene.solve.max_iter = 10;
     let report = granet::run(&scene).expect("run");
-    assert_eq!(report.status, "optimal");
+    assert_eq!(report.status, Status::Optimal);
     let solver = report.solver.as_ref().unwrap();
-    assert_eq!(solver.name, "ipm", "{solver:?}");
+    assert_eq!(solver.name, granet::solver::Method::Ipm, "{solver:?}");
     assert!(
         (11..=20).contains(&solver.iterations),
         "{} iterations",
@@ -95,25 +126,32 @@ fn auto_resumes_its_interior_point_past_the_cap() {
     );
     assert!(!names(&report).contains(&"solve.clarabel"));
     scene.solve.solver = granet::scene::Solver::Ipm;
+    scene.solve.exact = false;
     let capped = granet::run(&scene).expect("run");
-    assert_eq!(capped.status, "solver_failed");
+    assert_eq!(capped.status, Status::SolverFailed);
     assert_eq!(capped.solver.as_ref().unwrap().iterations, 10);
 }
 
 /// `solver = "auto"` on an empty constraint set: granet's interior point does not converge
-/// (it certifies nothing), clarabel runs after it and its Farkas certificate says `infeasible`.
+/// (it certifies nothing), clarabel runs after it and its Farkas certificate says `infeasible`;
+/// the phases record both, in that order.
 #[test]
 fn auto_falls_back_to_clarabel_when_the_interior_point_does_not_converge() {
-    let report = granet::run(&squeeze_scene(0.02)).expect("not bad input");
-    assert_eq!(report.status, "infeasible");
-    let n = names(&report);
-    let ipm = n.iter().position(|s| *s == "solve.ipm");
-    let clarabel = n.iter().position(|s| *s == "solve.clarabel");
-    assert!(
-        matches!((ipm, clarabel), (Some(a), Some(b)) if a < b),
-        "{n:?}"
+    use granet::solver::{PhaseEnd, PhaseKind};
+    let mut scene = squeeze_scene(0.02);
+    scene.solve.exact = false;
+    let report = granet::run(&scene).expect("not bad input");
+    assert_eq!(report.status, Status::Infeasible);
+    let solver = report.solver.as_ref().unwrap();
+    assert_eq!(solver.name, granet::solver::Method::Clarabel);
+    let kinds: Vec<_> = solver.phases.iter().map(|p| p.kind).collect();
+    assert_eq!(kinds.first(), Some(&PhaseKind::InteriorPoint), "{kinds:?}");
+    assert_ne!(solver.phases[0].end, PhaseEnd::Done);
+    let last = solver.phases.last().unwrap();
+    assert_eq!(
+        (last.kind, last.end),
+        (PhaseKind::Clarabel, PhaseEnd::Infeasible)
     );
-    assert_eq!(report.solver.as_ref().unwrap().name, "clarabel");
 }
 
 #[test]
@@ -140,7 +178,7 @@ fn outputs_switch_the_analysis_stage() {
     scene.outputs.order_parameter = vec![];
     scene.outputs.plot = String::new();
     let report = granet::run(&scene).expect("run");
-    assert_eq!(report.status, "optimal");
+    assert_eq!(report.status, Status::Optimal);
     let n = names(&report);
     assert!(!n.contains(&"analysis") && !n.contains(&"checks"), "{n:?}");
     assert!(report.contacts.is_none() && report.theorem.is_none());
@@ -176,8 +214,11 @@ fn unconstrained_run_is_one_least_squares_solve() {
         scene.effects.impenetrability = false;
         let out = solve(&scene);
         let report = &out.report;
-        assert_eq!(report.status, "optimal");
-        assert_eq!(report.solver.as_ref().unwrap().name, "cholesky");
+        assert_eq!(report.status, Status::Optimal);
+        assert_eq!(
+            report.solver.as_ref().unwrap().name,
+            granet::solver::Method::Cholesky
+        );
         let n = names(report);
         assert!(
             n.contains(&"solve.cholesky") && !n.contains(&"solve.clarabel"),
@@ -217,7 +258,7 @@ fn no_prestress_and_walls_at_rest_give_zero() {
     for impenetrability in [true, false] {
         scene.effects.impenetrability = impenetrability;
         let out = solve(&scene);
-        assert_eq!(out.report.status, "optimal");
+        assert_eq!(out.report.status, Status::Optimal);
         let u = u_of(&out.report);
         let biggest = u
             .iter()
@@ -249,12 +290,12 @@ fn no_prestress_means_zero_targets() {
         scene.effects.prestress = false;
         let out = solve(&scene);
         let report = &out.report;
-        assert_eq!(report.status, "optimal");
+        assert_eq!(report.status, Status::Optimal);
         let u = u_of(report);
         assert!(u[0][0].abs().max(u[0][1].abs()) <= 1e-9 * eps, "{:?}", u[0]);
         for c in report.contacts.as_ref().unwrap() {
             assert!((c.elongation - eps).abs() <= 1e-9 * eps, "{c:?}");
-            assert_eq!(c.state, "broken");
+            assert_eq!(c.state, State::Broken);
         }
         let q = 0.5 * 12.0 * eps * eps / d.powi(3);
         let got = report.energy.unwrap();
@@ -308,7 +349,7 @@ fn no_prestress_answer_is_independent_of_d() {
 #[test]
 fn infeasible_run_reports_why_and_solves_nothing_more() {
     let report = granet::run(&squeeze_scene(0.02)).expect("not bad input");
-    assert_eq!(report.status, "infeasible");
+    assert_eq!(report.status, Status::Infeasible);
     assert!(report.displacements.is_none() && report.contacts.is_none());
     assert!(report.energy.is_none());
     assert_in_order(&report, &["build", "assemble", "solve"]);
@@ -320,7 +361,7 @@ fn infeasible_run_reports_why_and_solves_nothing_more() {
         .contains("constraint"));
 }
 
-/// The result JSON carries every required field of CONTRACT.md.
+/// The result JSON carries every required field of docs/reference.md.
 #[test]
 fn result_json_has_the_contract_fields() {
     let mut scene = small();
@@ -348,8 +389,11 @@ fn result_json_has_the_contract_fields() {
     }
     assert!(json["energy"].is_f64());
     let solver = &json["solver"];
-    assert_eq!(solver["name"], "ipm");
+    assert_eq!(solver["name"], "exact");
     assert!(solver["iterations"].is_u64());
+    assert_eq!(solver["certificate"]["verified"], true);
+    assert!(solver["certificate"]["epsilon"].as_f64().unwrap() <= 1e-10);
+    assert!(solver["phases"].is_array());
     assert_eq!(solver["tolerance"], 1e-10);
     for key in ["primal", "dual", "complementarity"] {
         assert!(solver["kkt"][key].is_f64(), "kkt.{key}");

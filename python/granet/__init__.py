@@ -26,8 +26,10 @@ True
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
+import warnings
 from typing import TYPE_CHECKING, Any, Mapping, Optional, Sequence, Union
 
 import numpy as np
@@ -50,21 +52,30 @@ if TYPE_CHECKING:  # pragma: no cover
     from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "Cluster",
     "DEFAULT_SCENE",
     "GeometryError",
     "GranetError",
     "InterpenetrationError",
     "NumericalError",
     "ParseError",
+    "Problem",
     "Result",
+    "RigidClusters",
     "Scene",
     "SceneError",
+    "UncertifiedWarning",
     "UnsupportedError",
     "__version__",
     "plot",
 ]
 
 Delta = Union[float, "ArrayLike", Mapping[str, Any], None]
+
+
+class UncertifiedWarning(UserWarning):
+    """A solve that asked for a certificate returned an answer without one: the contacts the
+    interior point cannot decide are ``"undecided"`` (the message says why)."""
 
 
 def _group_data(group: Mapping[str, Any], count: Optional[int]) -> dict[str, Any]:
@@ -103,7 +114,7 @@ class Scene:
     """A validated scene: particles, contact rule, boundary groups and their rigid motions,
     the model, the physics, solver settings and the outputs to compute.
 
-    The scene has the schema of the scene file (TOML or JSON, see the project's CONTRACT.md);
+    The scene has the schema of the scene file (TOML or JSON, see docs/reference.md);
     every constructor validates it in Rust and raises a :class:`GranetError` (a ``ValueError``)
     whose message names the field, particle or edge at fault. What needs the geometry
     (duplicate centres, ids out of range, crossing explicit edges, wall motions that make
@@ -511,6 +522,40 @@ class Scene:
         hypotheses: dict[str, Any] = report.get("hypotheses") or {}
         return hypotheses
 
+    def problem(self) -> "Problem":
+        """The assembled, nondimensionalized QP, for other solvers.
+
+        ``min 1/2 kappa |theta|^2 - delta . theta`` subject to ``theta = R z + a >= 0``, lengths
+        in units of ``length_scale`` (the largest wall displacement): the problem granet solves,
+        one row per contact with an interior end.
+
+        Returns
+        -------
+        Problem
+            ``R`` (a ``scipy.sparse.csr_matrix`` of shape (rows, 2 n)), ``a``, ``delta`` (per
+            row), ``kappa``, ``length_scale``, ``d``, ``edges`` (the contact ``(i, j)`` of each
+            row) and ``interior`` (the particle of each pair of columns). Needs scipy.
+
+        Examples
+        --------
+        >>> p = Scene.default().problem()
+        >>> p.R.shape[0] == len(p.a) == len(p.delta), p.R.shape[1] == 2 * len(p.interior)
+        (True, True)
+        """
+        from scipy import sparse
+
+        raw = self._core.problem()
+        return Problem(
+            R=sparse.csr_matrix((raw["values"], (raw["rows"], raw["cols"])), shape=raw["shape"]),
+            a=raw["a"],
+            delta=raw["delta"],
+            kappa=float(raw["kappa"]),
+            length_scale=float(raw["length_scale"]),
+            d=float(raw["d"]),
+            edges=raw["edges"],
+            interior=raw["interior"],
+        )
+
     def solve(
         self,
         tolerance: Optional[float] = None,
@@ -525,13 +570,15 @@ class Scene:
             The solver's gap and feasibility tolerance, in ``[1e-14, 0.1]``; default: the
             scene's ``[solve] tolerance``.
         exact : bool, optional
-            Identify the active set and verify a KKT certificate (reported in
-            ``result.solver["certificate"]``); default: the scene's ``[solve] exact``. A build
-            without the exact mode raises :class:`UnsupportedError` for ``True``.
+            Certify the answer: every contact solid or broken, the answer the exact KKT point
+            of the scene with its data moved by at most ``result.solver["certificate"]
+            ["epsilon"]`` (relative); default: the scene's ``[solve] exact`` (``True``).
+            ``False`` runs the interior point alone, for the accuracy-versus-time study.
         solver : {"auto", "clarabel", "ipm"}, optional
-            The interior point of a non-exact solve: granet's own on the normal equations
-            (``"ipm"``, faster), clarabel, or ``"auto"`` (granet's, then clarabel when it does
-            not converge); default: the scene's ``[solve] solver`` (``"auto"``).
+            The interior point of a solve with ``exact=False``: granet's own on the normal
+            equations (``"ipm"``, faster), clarabel, or ``"auto"`` (granet's, then clarabel when
+            it does not converge); default: the scene's ``[solve] solver`` (``"auto"``). Given
+            without ``exact``, it means ``exact=False``.
 
         Returns
         -------
@@ -548,10 +595,20 @@ class Scene:
         Traceback (most recent call last):
         ...
         granet.SceneError: solve.tolerance: 1 is outside [1e-14, 0.1]
+        >>> Scene.default().solve().solver["certificate"]["verified"]
+        True
         >>> Scene.default().solve(solver="ipm").solver["name"]
         'ipm'
         """
-        return Result(self._core.solve(tolerance, exact, True, solver), self)
+        result = Result(self._core.solve(tolerance, exact, True, solver), self)
+        certificate = result._meta.get("solver", {}).get("certificate", {})
+        if result.solved and not certificate.get("verified") and certificate.get(
+            "reason"
+        ) not in (None, "not_asked"):
+            for line in result._meta.get("warnings", []):
+                if "not certified" in line:
+                    warnings.warn(line, UncertifiedWarning, stacklevel=2)
+        return result
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Scene):
@@ -646,6 +703,15 @@ class Result:
         """The hypotheses report when the scene asked for it (``outputs.hypotheses``)."""
         hypotheses: Optional[dict[str, Any]] = self._meta["hypotheses"]
         return hypotheses
+
+    @property
+    def rigid_clusters(self) -> Optional[RigidClusters]:
+        """The rigid clusters of the solid network when the scene asked for them
+        (``outputs.rigid_clusters`` or ``outputs.percolates``), else None."""
+        raw: Optional[dict[str, Any]] = self._meta.get("rigid_clusters")
+        if raw is None:
+            return None
+        return self._get("rigid_clusters", lambda: RigidClusters._from(raw))  # type: ignore[no-any-return]
 
     @property
     def solver(self) -> dict[str, Any]:
@@ -811,7 +877,8 @@ class Result:
 
         Nodes carry ``pos``, ``radius``, ``group`` (name or None) and ``displacement``; edges
         carry ``delta`` and, with a solution, ``elongation``, ``reaction``, ``state`` and
-        ``margin``.
+        ``margin``. With rigid clusters, edges also carry ``cluster`` (None where none) and
+        nodes ``clusters`` (a list) and ``rattler``.
 
         Examples
         --------
@@ -845,12 +912,108 @@ class Result:
                     margin=float(margin[e]),
                 )
             graph.add_edge(i, j, **attributes)
+        rc = self.rigid_clusters
+        if rc is not None:
+            rattlers = set(rc.rattlers.tolist())
+            for i in graph.nodes:
+                graph.nodes[i]["clusters"] = rc.particle_clusters[i]
+                graph.nodes[i]["rattler"] = i in rattlers
+            for e, (i, j) in enumerate(self.edges.tolist()):
+                c = int(rc.contact_cluster[e])
+                graph.edges[i, j]["cluster"] = None if c < 0 else c
         return graph
 
     def __repr__(self) -> str:
         return (
             f"Result(status={self.status!r}, particles={len(self.radii)}, "
             f"edges={len(self.edges)})"
+        )
+
+
+@dataclasses.dataclass(frozen=True)
+class Problem:
+    """The assembled, nondimensionalized QP of a scene (:meth:`Scene.problem`)."""
+
+    R: Any
+    """The interior columns of the rigidity matrix, ``scipy.sparse.csr_matrix`` (rows, 2 n)."""
+    a: NDArray[np.float64]
+    """The elongations the walls impose, per row, in units of ``length_scale``."""
+    delta: NDArray[np.float64]
+    """The scaled pre-stress per row."""
+    kappa: float
+    """The curvature ``min(s/d, 1)`` of the scaled objective."""
+    length_scale: float
+    """``s``, the largest wall displacement: the unit of ``a``, ``theta`` and ``z``."""
+    d: float
+    """The pre-stress scale."""
+    edges: NDArray[np.int64]
+    """The contact ``(i, j)`` of each row, shape (rows, 2)."""
+    interior: NDArray[np.int64]
+    """The particle of each pair of columns ``(2k, 2k + 1)``, shape (n,)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Cluster:
+    """One rigid cluster of the solid network."""
+
+    particles: NDArray[np.int64]
+    """Its particles, ascending."""
+    contacts: int
+    """The solid contacts it holds."""
+    groups: list[str]
+    """The boundary groups it touches, in scene order."""
+
+
+@dataclasses.dataclass(frozen=True)
+class RigidClusters:
+    """The rigid clusters of a solution's solid network (``[outputs] rigid_clusters``): each
+    boundary group one rigid body, the clusters by the (2,3) pebble game, largest first.
+
+    Examples
+    --------
+    >>> scene = Scene.hex(8, 8, lift=0.02, outputs={"rigid_clusters": True})
+    >>> rc = scene.solve().rigid_clusters
+    >>> len(rc.rattlers), rc.floppy_modes["generic"] == rc.floppy_modes["numerical"]
+    (0, True)
+    >>> int((rc.contact_cluster >= 0).sum()) == sum(c.contacts for c in rc.clusters)
+    True
+    """
+
+    clusters: list[Cluster]
+    """The clusters; a cluster's id is its index here."""
+    contact_cluster: NDArray[np.int64]
+    """The cluster of each contact, shape (E,); -1 where none (not solid, or a rattler's)."""
+    particle_clusters: list[list[int]]
+    """The clusters of each particle (several at a hinge, none for a rattler)."""
+    rattlers: NDArray[np.int64]
+    """Interior disks without two non-collinear solid contacts to disks that are not rattlers."""
+    floppy_modes: dict[str, Any]
+    """``2n - rank`` of the solid rows: ``generic`` (pebble game), ``numerical`` (dense SVD,
+    None on large scenes), ``unknowns`` and ``detail``."""
+    percolates: Optional[dict[str, Any]]
+    """For ``[outputs] percolates = [a, b]``: ``{"groups", "holds", "clusters"}``."""
+    undecided_contacts: int
+    """Undecided contacts (an uncertified answer), counted as not solid."""
+
+    @classmethod
+    def _from(cls, raw: Mapping[str, Any]) -> RigidClusters:
+        return cls(
+            clusters=[
+                Cluster(
+                    particles=_frozen(np.array(c["particles"], dtype=np.int64)),
+                    contacts=int(c["contacts"]),
+                    groups=list(c["groups"]),
+                )
+                for c in raw["clusters"]
+            ],
+            contact_cluster=_frozen(
+                np.array([-1 if c is None else c for c in raw["contact_cluster"]], dtype=np.int64)
+            ),
+            particle_clusters=[list(p) for p in raw["particle_clusters"]],
+            rattlers=_frozen(np.array(raw["rattlers"], dtype=np.int64)),
+            floppy_modes=dict(raw["floppy_modes"]),
+            percolates=raw.get("percolates"),
+            undecided_contacts=int(raw["undecided_contacts"]),
         )
 
 

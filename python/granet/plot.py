@@ -31,6 +31,7 @@ def plot(
     group_colors: Optional[Sequence[Any]] = None,
     legend: bool = True,
     title: Optional[str] = None,
+    clusters: bool = False,
 ) -> Axes:
     """Draw the contact network of a result: the force chains.
 
@@ -64,6 +65,9 @@ def plot(
         Add a legend of the groups and the line styles.
     title : str, optional
         The axes' title; default: the scene's name and status.
+    clusters : bool
+        Colour each solid contact by its rigid cluster (``tab20``, cycled) instead of its
+        reaction, and ring the rattlers in red; needs ``outputs={"rigid_clusters": True}``.
 
     Returns
     -------
@@ -144,13 +148,32 @@ def plot(
         norm = Normalize(vmin=0.0, vmax=top if top > 0 else 1.0)
         lo, hi = linewidths
         widths = lo + (hi - lo) * (strength / top if top > 0 else np.zeros_like(strength))
-        chains = LineCollection(
-            list(segments[solid]), array=strength, cmap=cmap, norm=norm, linewidths=widths,
-            capstyle="round", zorder=4,
-        )
-        ax.add_collection(chains)
-        handles.append(Line2D([], [], color=plt.get_cmap(cmap)(0.8), lw=2.5, label="solid"))
-        if colorbar:
+        rc = result.rigid_clusters if clusters else None
+        if clusters and rc is None:
+            raise ValueError("clusters: the result has no rigid clusters "
+                             "(solve with outputs={'rigid_clusters': True})")
+        if rc is not None:
+            palette = plt.get_cmap("tab20")
+            ids = rc.contact_cluster[solid]
+            colours_of = [palette(int(c) % 20) if c >= 0 else (0.0, 0.0, 0.0, 1.0) for c in ids]
+            chains = LineCollection(list(segments[solid]), colors=colours_of, linewidths=widths,
+                                    capstyle="round", zorder=4)
+            ax.add_collection(chains)
+            handles.append(Line2D([], [], color=palette(0), lw=2.5,
+                                  label=f"solid, {len(rc.clusters)} rigid clusters"))
+            if len(rc.rattlers):
+                ax.scatter(centres[rc.rattlers, 0], centres[rc.rattlers, 1],
+                           s=60, facecolors="none", edgecolors="tab:red", zorder=6)
+                handles.append(Line2D([], [], marker="o", ls="", mfc="none", color="tab:red",
+                                      label="rattler"))
+        else:
+            chains = LineCollection(
+                list(segments[solid]), array=strength, cmap=cmap, norm=norm, linewidths=widths,
+                capstyle="round", zorder=4,
+            )
+            ax.add_collection(chains)
+            handles.append(Line2D([], [], color=plt.get_cmap(cmap)(0.8), lw=2.5, label="solid"))
+        if colorbar and rc is None:
             ax.figure.colorbar(chains, ax=ax, shrink=0.75, label=r"reaction $\mu_e$ (energy units)")
 
     if arrows and result.solved:

@@ -9,10 +9,12 @@ use granet::{Error, Scene};
 
 #[path = "granet/bench.rs"]
 mod bench;
+#[path = "granet/certify_bench.rs"]
+mod certify_bench;
+#[path = "granet/clusters_bench.rs"]
+mod clusters_bench;
 #[path = "granet/ordering_bench.rs"]
 mod ordering_bench;
-#[path = "granet/warm_bench.rs"]
-mod warm_bench;
 
 #[derive(Parser)]
 #[command(
@@ -167,7 +169,7 @@ enum Command {
 }
 
 /// `granet stress`: succeeds (exit 0) when no case crashed, failed the KKT check or stayed
-/// uncertified in exact mode.
+/// uncertified.
 fn stress_command(
     cases: usize,
     seed: u64,
@@ -198,7 +200,7 @@ fn stress_command(
 #[derive(Subcommand)]
 enum BenchCommand {
     /// What accuracy costs in time: clarabel and granet's interior point at tolerances 1e-2 to
-    /// 1e-12 and the exact mode, on hex and disordered shear boxes, each run in its own process.
+    /// 1e-12 and the certified solve, on hex and disordered shear boxes, each run in its own process.
     Accuracy {
         /// Print the table as JSON (`{"rows": [...]}`).
         #[arg(long)]
@@ -206,8 +208,8 @@ enum BenchCommand {
         /// Particle counts (comma-separated).
         #[arg(long, value_delimiter = ',', default_value = "1000,10000")]
         sizes: Vec<usize>,
-        /// Methods (comma-separated): clarabel, ipm, exact.
-        #[arg(long, value_delimiter = ',', default_value = "clarabel,ipm,exact")]
+        /// Methods (comma-separated): clarabel, ipm, certified.
+        #[arg(long, value_delimiter = ',', default_value = "clarabel,ipm,certified")]
         methods: Vec<String>,
         /// Scenes (comma-separated): hex, disordered.
         #[arg(long, value_delimiter = ',', default_value = "hex,disordered")]
@@ -226,18 +228,33 @@ enum BenchCommand {
         #[arg(long, value_delimiter = ',', default_value = "10000,100000")]
         sizes: Vec<usize>,
     },
-    /// The exact mode against one Cholesky factor-and-solve of RᵀR, measured in the same run:
-    /// a cold solve, and load steps whose later steps start from the previous answer.
-    Warm {
+    /// What the certificate costs: each shear box solved by the interior point alone, then
+    /// certified, then certified in load steps whose later steps start warm, in one run.
+    Certify {
         /// Print the rows as JSON.
         #[arg(long)]
         json: bool,
         /// Particle counts (comma-separated).
         #[arg(long, value_delimiter = ',', default_value = "1000,10000")]
         sizes: Vec<usize>,
-        /// Load steps (`[effects] steps`).
+        /// Packing seeds (comma-separated).
+        #[arg(long, value_delimiter = ',', default_value = "7")]
+        seeds: Vec<u64>,
+        /// Load steps of the stepped solve (1: none).
         #[arg(long, default_value_t = 4)]
         steps: usize,
+    },
+    /// The rigid-cluster decomposition of the solid network against the solve it follows.
+    Clusters {
+        /// Print the rows as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Particle counts (comma-separated).
+        #[arg(long, value_delimiter = ',', default_value = "10000,100000")]
+        sizes: Vec<usize>,
+        /// Solve with the interior point alone (`exact = false`) instead of certified.
+        #[arg(long)]
+        uncertified: bool,
     },
 }
 
@@ -249,10 +266,10 @@ fn bench_accuracy(
     plot: Option<&PathBuf>,
 ) -> Result<bool, Error> {
     for m in methods {
-        if !["clarabel", "ipm", "exact"].contains(&m.as_str()) {
+        if !["clarabel", "ipm", "certified"].contains(&m.as_str()) {
             return Err(Error::Field {
                 field: "--methods".into(),
-                message: format!("unknown method {m:?}: use clarabel, ipm or exact"),
+                message: format!("unknown method {m:?}: use clarabel, ipm or certified"),
             });
         }
     }
@@ -418,7 +435,20 @@ fn main() -> ExitCode {
             }
             let report = granet::run(&scene)?;
             emit(&report, *json, out.as_ref())?;
-            Ok(report.status == "optimal")
+            // An answer left uncertified says so on stderr too, whatever the output.
+            let certificate = report.solver.as_ref().map(|s| &s.certificate);
+            if certificate.is_some_and(|c| {
+                !c.verified && c.reason != Some(granet::solver::types::Unverified::NotAsked)
+            }) {
+                for w in report
+                    .warnings
+                    .iter()
+                    .filter(|w| w.contains("not certified"))
+                {
+                    eprintln!("granet: warning: {w}");
+                }
+            }
+            Ok(report.status == granet::solver::Status::Optimal)
         }),
         Command::Check { scene, json } => load(Some(scene)).and_then(|scene| {
             let report = granet::check(&scene)?;
@@ -441,18 +471,34 @@ fn main() -> ExitCode {
             .and_then(|()| ordering_bench::ordering(sizes))
             .map(|rows| print_rows(&rows, *json, ordering_bench::format_rows)),
         Command::Bench {
-            which: BenchCommand::Warm { json, sizes, steps },
+            which:
+                BenchCommand::Certify {
+                    json,
+                    sizes,
+                    seeds,
+                    steps,
+                },
         } => check_sizes(sizes)
             .and_then(|()| {
-                if *steps < 2 {
+                if !(1..=10_000).contains(steps) {
                     return Err(Error::Field {
                         field: "--steps".into(),
-                        message: "at least 2 load steps (the first is cold)".into(),
+                        message: format!("{steps} is outside [1, 10000]"),
                     });
                 }
-                warm_bench::warm(sizes, *steps)
+                certify_bench::certify(sizes, seeds, *steps)
             })
-            .map(|rows| print_rows(&rows, *json, warm_bench::format_rows)),
+            .map(|rows| print_rows(&rows, *json, certify_bench::format_rows)),
+        Command::Bench {
+            which:
+                BenchCommand::Clusters {
+                    json,
+                    sizes,
+                    uncertified,
+                },
+        } => check_sizes(sizes)
+            .and_then(|()| clusters_bench::clusters(sizes, !*uncertified))
+            .map(|rows| print_rows(&rows, *json, clusters_bench::format_rows)),
         Command::Stress {
             cases,
             seed,

@@ -2,11 +2,12 @@
 
 use serde_json::json;
 
-use crate::normal::Factorizer;
 use crate::output::Check;
 use crate::problem::Problem;
 use crate::scene::Scene;
-use crate::solve::{self, Status};
+use crate::solver::normal::Factorizer;
+use crate::solver::types::{kkt_residuals, Status};
+use crate::solver::{clarabel, direct, ipm};
 
 /// `a1_unconstrained_infeasible`, the first half of A1: the minimizer without the constraints
 /// shortens some edge. Witness (either way): the most shortened edge and its elongation.
@@ -20,7 +21,7 @@ pub fn a1_unconstrained(problem: &Problem) -> Check {
 /// [`a1_unconstrained`] with a factorizer of `problem`'s pattern (its symbolic analysis shared
 /// with the other checks that factor `RᵀR`, [`crate::checks::hypotheses`]).
 pub(crate) fn a1_unconstrained_with(problem: &Problem, factorizer: &mut Factorizer) -> Check {
-    let solution = solve::solve_unconstrained_with(problem, factorizer);
+    let solution = direct::solve_with(problem, factorizer);
     if solution.status != Status::Optimal {
         return Check {
             holds: None,
@@ -68,7 +69,7 @@ pub const FEASIBLE_ITERATIONS: u32 = 30;
 
 /// `a1_feasible`, the second half of A1: the constraint set `R z + a >= 0` is not empty.
 /// Witnessed by a point `z` of the set to the scene's tolerance, which granet's interior point
-/// on the zero-objective problem finds in its first iterations ([`crate::ipm::feasible_point`]);
+/// on the zero-objective problem finds in its first iterations ([`crate::solver::ipm::feasible_point`]);
 /// when it does not within [`FEASIBLE_ITERATIONS`], clarabel decides on the same problem, and a
 /// `false` carries the edges of clarabel's certificate of infeasibility.
 ///
@@ -89,16 +90,16 @@ pub(crate) fn a1_feasible_with(
     let mut settings = scene.solve.clone();
     settings.exact = false;
     let feasibility = problem.without_objective();
-    let found = crate::ipm::feasible_point(
+    let found = ipm::feasible_point(
         &feasibility,
         settings.tolerance,
         FEASIBLE_ITERATIONS.min(settings.max_iter),
         factorizer,
     );
     let interior = match found {
-        Ok((z, iterations)) => {
+        Some((z, iterations)) => {
             let theta = feasibility.theta(&z);
-            let violation = solve::kkt_residuals(&feasibility, &theta, &vec![0.0; theta.len()]);
+            let violation = kkt_residuals(&feasibility, &theta, &vec![0.0; theta.len()]);
             return Check {
                 holds: Some(true),
                 witness: serde_json::Value::Null,
@@ -108,11 +109,14 @@ pub(crate) fn a1_feasible_with(
                 ),
             };
         }
-        Err(why) => why,
+        None => format!(
+            "no point of the constraint set in {} iterations",
+            FEASIBLE_ITERATIONS.min(settings.max_iter)
+        ),
     };
     // Clarabel's factorization needs the memory.
     factorizer.release_numeric();
-    let solution = solve::solve_qp(&feasibility, &settings);
+    let solution = clarabel::solve(&feasibility, &settings);
     match solution.status {
         Status::Optimal => Check {
             holds: Some(true),

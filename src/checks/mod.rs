@@ -1,7 +1,7 @@
 //! The hypotheses of the paper, each decided with evidence (stage `checks`).
 //!
 //! Every entry is a [`Check`]: `holds` true with a certificate where one exists, false with a
-//! witness naming vertices or edges, or null with the reason it is undecided. MODEL.md says
+//! witness naming vertices or edges, or null with the reason it is undecided. docs/model.md says
 //! what each hypothesis means and which reading of the paper is used.
 //!
 //! | name | module | decides | cost |
@@ -32,8 +32,8 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 use serde_json::Value;
 
+use crate::build::Built;
 use crate::output::Check;
-use crate::pipeline::Built;
 use crate::problem::Problem;
 use crate::scene::{Effects, Scene};
 
@@ -113,7 +113,7 @@ pub fn hypotheses(built: &Built, scene: &Scene) -> BTreeMap<String, Check> {
     );
     // One ordering and symbolic analysis for the three checks that factor matrices with the
     // pattern of `RᵀR` (at N = 10⁶ each costs about 10 s, `granet bench ordering`).
-    let mut factorizer = crate::normal::Factorizer::new(&problem);
+    let mut factorizer = crate::solver::normal::Factorizer::new(&problem);
     insert("full_rank", &mut || {
         rigidity::full_rank_with(built, &problem, &mut factorizer)
     });

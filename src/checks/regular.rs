@@ -8,9 +8,9 @@ use serde_json::json;
 use super::planar::Embedding;
 use super::predicates::orient2d;
 use super::{fails, holds, list, undecided, CERTIFICATE_LIMIT, LIST_LIMIT};
+use crate::build::Built;
 use crate::graph::ContactGraph;
 use crate::output::Check;
-use crate::pipeline::Built;
 
 /// The largest number of interior vertices for which [`cell_connected`] runs its exact search.
 pub const CELL_EXACT_LIMIT: usize = 1_000_000;
@@ -454,7 +454,7 @@ pub fn anchored(built: &Built) -> Check {
     )
 }
 
-/// `cell_connected` (Def. 4.1, read as the proof of Prop. 4.3 uses it; MODEL.md): for every set
+/// `cell_connected` (Def. 4.1, read as the proof of Prop. 4.3 uses it; docs/model.md): for every set
 /// `X` of at least two interior vertices inducing a connected subgraph, two adjacent triangles
 /// of Γ have exactly two of their four vertices in `X` (the other two may be boundary vertices).
 ///

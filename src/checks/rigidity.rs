@@ -2,18 +2,17 @@
 //! positions (a sparse Cholesky factorization and inverse iteration) and generically by the
 //! (2,3) pebble game of Jacobs and Hendrickson, with its rigid components.
 
-use std::collections::VecDeque;
-
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::{json, Value};
 
 use super::{fails, holds, list, LIST_LIMIT};
+use crate::build::Built;
 use crate::graph::ContactGraph;
-use crate::normal::Factorizer;
 use crate::output::Check;
-use crate::pipeline::Built;
+use crate::pebble::{play, Played};
 use crate::problem::Problem;
+use crate::solver::normal::Factorizer;
 
 /// `R` counts as rank deficient when its smallest singular value is at most
 /// `RANK_TOLERANCE · σ_max`.
@@ -27,9 +26,7 @@ const RANK_SHIFT: f64 = 1e-10;
 /// Iterations of inverse iteration at most.
 const MAX_INVERSE_ITERATIONS: usize = 60;
 
-/// The most search steps the rigid-component decomposition spends before it reports only the
-/// component of the walls.
-pub const COMPONENT_BUDGET: u64 = 100_000_000;
+pub use crate::pebble::COMPONENT_BUDGET;
 
 /// The numerical rank decision for `R` at the actual positions.
 #[derive(Debug, Clone, PartialEq)]
@@ -237,36 +234,17 @@ pub fn pebble_game(built: &Built) -> PebbleReport {
     let graph = &built.graph;
     let b = &built.boundary;
     let n = graph.vertex_count();
-    let mut game = Pebbles::new(n);
     let ground: Vec<usize> = (0..n).filter(|&i| b.is_boundary(i)).collect();
-    // The scaffold in its final pebble state: b_k (k >= 2) covers b_k b_0 and b_k b_1.
-    if ground.len() >= 2 {
-        let (b0, b1) = (ground[0] as u32, ground[1] as u32);
-        game.cover(b0, b1);
-        game.link(b0, b1);
-        for &bk in &ground[2..] {
-            let bk = bk as u32;
-            game.cover(bk, b0);
-            game.cover(bk, b1);
-            game.link(bk, b0);
-            game.link(bk, b1);
-        }
-        let id = game.new_region();
-        for &g in &ground {
-            game.region[g] = id;
-        }
-    }
-    let (mut accepted, mut redundant) = (0usize, 0usize);
-    for [u, v] in bfs_edges(graph, &ground) {
-        if b.is_boundary(u) && b.is_boundary(v) {
-            continue;
-        }
-        if game.try_add(u as u32, v as u32) {
-            accepted += 1;
-        } else {
-            redundant += 1;
-        }
-    }
+    let bodies = if ground.len() >= 2 {
+        vec![ground.clone()]
+    } else {
+        Vec::new()
+    };
+    let Played {
+        mut game,
+        accepted,
+        redundant,
+    } = play(graph, &bodies, |u, v| b.is_boundary(u) && b.is_boundary(v));
     let unknowns = 2 * b.interior.len();
     let (floppy, components) = if ground.len() >= 2 {
         let c = game.component(ground[0] as u32, ground[1] as u32);
@@ -294,304 +272,6 @@ fn isolated(graph: &ContactGraph) -> usize {
     (0..graph.vertex_count())
         .filter(|&v| graph.incident(v).is_empty())
         .count()
-}
-
-/// Γ's edges in breadth-first order from the walls (then from every unreached vertex): each
-/// vertex's edges to vertices reached before it, in the order vertices are reached.
-fn bfs_edges(graph: &ContactGraph, ground: &[usize]) -> Vec<[usize; 2]> {
-    let n = graph.vertex_count();
-    let mut rank = vec![usize::MAX; n];
-    let mut order = Vec::with_capacity(n);
-    let mut queue: VecDeque<usize> = VecDeque::new();
-    let mut visit = |v: usize, order: &mut Vec<usize>, queue: &mut VecDeque<usize>| {
-        if rank[v] == usize::MAX {
-            rank[v] = order.len();
-            order.push(v);
-            queue.push_back(v);
-        }
-    };
-    for &g in ground {
-        visit(g, &mut order, &mut queue);
-    }
-    for start in 0..n {
-        visit(start, &mut order, &mut queue);
-        while let Some(v) = queue.pop_front() {
-            for &(w, _) in graph.incident(v) {
-                visit(w, &mut order, &mut queue);
-            }
-        }
-    }
-    let mut pos = vec![0usize; n];
-    for (k, &v) in order.iter().enumerate() {
-        pos[v] = k;
-    }
-    let mut edges = Vec::with_capacity(graph.edge_count());
-    for &v in &order {
-        for &(w, _) in graph.incident(v) {
-            if pos[w] < pos[v] {
-                edges.push([w, v]);
-            }
-        }
-    }
-    edges
-}
-
-const NONE: u32 = u32::MAX;
-
-struct Pebbles {
-    free: Vec<u8>,
-    out: Vec<[u32; 2]>,
-    /// Undirected adjacency of accepted (and scaffold) edges.
-    adj: Vec<Vec<u32>>,
-    region: Vec<u32>,
-    regions: u32,
-    stamp: Vec<u32>,
-    generation: u32,
-    parent: Vec<u32>,
-    stack: Vec<u32>,
-    visited: Vec<u32>,
-    work: u64,
-}
-
-impl Pebbles {
-    fn new(n: usize) -> Self {
-        Pebbles {
-            free: vec![2; n],
-            out: vec![[NONE; 2]; n],
-            adj: vec![Vec::new(); n],
-            region: vec![NONE; n],
-            regions: 0,
-            stamp: vec![0; n],
-            generation: 0,
-            parent: vec![NONE; n],
-            stack: Vec::new(),
-            visited: Vec::new(),
-            work: 0,
-        }
-    }
-
-    fn new_region(&mut self) -> u32 {
-        self.regions += 1;
-        self.regions - 1
-    }
-
-    /// `v` covers the edge to `w` with one of its pebbles.
-    fn cover(&mut self, v: u32, w: u32) {
-        self.free[v as usize] -= 1;
-        self.add_out(v, w);
-    }
-
-    fn link(&mut self, v: u32, w: u32) {
-        self.adj[v as usize].push(w);
-        self.adj[w as usize].push(v);
-    }
-
-    fn add_out(&mut self, v: u32, w: u32) {
-        let o = &mut self.out[v as usize];
-        if o[0] == NONE {
-            o[0] = w;
-        } else {
-            debug_assert_eq!(o[1], NONE, "a vertex covers at most two edges");
-            o[1] = w;
-        }
-    }
-
-    fn remove_out(&mut self, v: u32, w: u32) {
-        let o = &mut self.out[v as usize];
-        if o[0] == w {
-            o[0] = o[1];
-        }
-        o[1] = NONE;
-    }
-
-    fn next_generation(&mut self) -> u32 {
-        self.generation = self.generation.wrapping_add(1);
-        if self.generation == 0 {
-            self.stamp.iter_mut().for_each(|s| *s = 0);
-            self.generation = 1;
-        }
-        self.generation
-    }
-
-    /// Brings one more free pebble to `start` along a reversed path, never taking the pebbles
-    /// of `lock` (which it may pass through). Leaves the explored set in `visited`.
-    fn find_pebble(&mut self, start: u32, lock: u32) -> bool {
-        let g = self.next_generation();
-        self.visited.clear();
-        self.stack.clear();
-        self.stamp[start as usize] = g;
-        self.visited.push(start);
-        self.stack.push(start);
-        while let Some(v) = self.stack.pop() {
-            for w in self.out[v as usize] {
-                if w == NONE || self.stamp[w as usize] == g {
-                    continue;
-                }
-                self.work += 1;
-                self.stamp[w as usize] = g;
-                self.parent[w as usize] = v;
-                self.visited.push(w);
-                if w != lock && self.free[w as usize] > 0 {
-                    self.free[w as usize] -= 1;
-                    let mut c = w;
-                    while c != start {
-                        let p = self.parent[c as usize];
-                        self.remove_out(p, c);
-                        self.add_out(c, p);
-                        c = p;
-                    }
-                    self.free[start as usize] += 1;
-                    return true;
-                }
-                self.stack.push(w);
-            }
-        }
-        false
-    }
-
-    fn gather(&mut self, v: u32, want: u8, lock: u32) -> bool {
-        while self.free[v as usize] < want {
-            if !self.find_pebble(v, lock) {
-                return false;
-            }
-        }
-        true
-    }
-
-    fn try_add(&mut self, u: u32, v: u32) -> bool {
-        let (ru, rv) = (self.region[u as usize], self.region[v as usize]);
-        if ru != NONE && ru == rv {
-            return false;
-        }
-        // An end with at most one edge so far lies in no rigid set with the other end: the edge
-        // is independent (Henneberg), and that end covers it with its own pebble, no search.
-        let fresh = |x: u32| self.adj[x as usize].len() <= 1 && self.free[x as usize] >= 1;
-        let cover = if fresh(v) {
-            Some((v, u))
-        } else if fresh(u) {
-            Some((u, v))
-        } else if self.gather(u, 2, v) && self.gather(v, 2, u) {
-            Some((v, u))
-        } else {
-            None
-        };
-        if let Some((x, y)) = cover {
-            self.cover(x, y);
-            self.link(u, v);
-            for (x, y) in [(u, v), (v, u)] {
-                let r = self.region[y as usize];
-                if r == NONE || self.region[x as usize] == r {
-                    continue;
-                }
-                let twice = self.adj[x as usize]
-                    .iter()
-                    .any(|&z| z != y && self.region[z as usize] == r);
-                if twice {
-                    self.region[x as usize] = r;
-                }
-            }
-            return true;
-        }
-        // The last failed search explored a rigid region holding u and v.
-        let id = self.new_region();
-        for k in 0..self.visited.len() {
-            let x = self.visited[k];
-            self.region[x as usize] = id;
-        }
-        self.region[u as usize] = id;
-        self.region[v as usize] = id;
-        false
-    }
-
-    /// The rigid component of the (independent) edge `u v`: with three pebbles held on `u, v`,
-    /// the vertices from which no free pebble is reachable.
-    fn component(&mut self, u: u32, v: u32) -> Vec<bool> {
-        let n = self.free.len();
-        self.gather(u, 2, v);
-        self.gather(v, 1, u);
-        let mut inside = vec![false; n];
-        let mut floppy = vec![false; n];
-        inside[u as usize] = true;
-        inside[v as usize] = true;
-        let mut members = vec![u, v];
-        let mut k = 0;
-        while k < members.len() {
-            let x = members[k];
-            k += 1;
-            for idx in 0..self.adj[x as usize].len() {
-                let w = self.adj[x as usize][idx];
-                if inside[w as usize] || floppy[w as usize] {
-                    continue;
-                }
-                // Search from w for a free pebble, not entering the component.
-                let g = self.next_generation();
-                self.stack.clear();
-                self.visited.clear();
-                self.stack.push(w);
-                self.visited.push(w);
-                self.stamp[w as usize] = g;
-                let mut reaches = self.free[w as usize] > 0;
-                while !reaches {
-                    let Some(y) = self.stack.pop() else { break };
-                    for z in self.out[y as usize] {
-                        if z == NONE || inside[z as usize] || self.stamp[z as usize] == g {
-                            continue;
-                        }
-                        self.work += 1;
-                        if floppy[z as usize] || self.free[z as usize] > 0 {
-                            reaches = true;
-                            break;
-                        }
-                        self.stamp[z as usize] = g;
-                        self.visited.push(z);
-                        self.stack.push(z);
-                    }
-                }
-                for idx2 in 0..self.visited.len() {
-                    let y = self.visited[idx2] as usize;
-                    if reaches {
-                        floppy[y] = true;
-                    } else {
-                        inside[y] = true;
-                        members.push(y as u32);
-                    }
-                }
-            }
-        }
-        inside
-    }
-
-    /// Every rigid component, as vertex counts, largest first (`None` beyond the budget).
-    fn all_components(&mut self) -> Option<Vec<usize>> {
-        let n = self.free.len();
-        let mut covered: Vec<Vec<u32>> = vec![Vec::new(); n];
-        let mut sizes = Vec::new();
-        for u in 0..n as u32 {
-            for idx in 0..self.adj[u as usize].len() {
-                let v = self.adj[u as usize][idx];
-                if v < u || covered[u as usize].contains(&v) {
-                    continue;
-                }
-                let c = self.component(u, v);
-                let members: Vec<u32> = (0..n as u32).filter(|&x| c[x as usize]).collect();
-                self.work += n as u64;
-                if self.work > COMPONENT_BUDGET {
-                    return None;
-                }
-                for &x in &members {
-                    for &y in &self.adj[x as usize] {
-                        if c[y as usize] && !covered[x as usize].contains(&y) {
-                            covered[x as usize].push(y);
-                            covered[y as usize].push(x);
-                        }
-                    }
-                }
-                sizes.push(members.len());
-            }
-        }
-        sizes.sort_unstable_by(|a, b| b.cmp(a));
-        Some(sizes)
-    }
 }
 
 /// `full_rank`: `rank R = 2n`, so that `z` is unique (Prop. 4.4).

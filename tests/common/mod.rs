@@ -8,7 +8,9 @@
 
 use std::path::PathBuf;
 
+use granet::analysis::State;
 use granet::scene::{ContactRule, ContactsSpec, Delta, Generator, GroupSpec, PackingSpec};
+use granet::solver::{Method, Status};
 use granet::{Outcome, Report, Scene};
 use nalgebra::{DMatrix, DVector};
 
@@ -244,13 +246,15 @@ pub fn small_box_variant(
 
 /// Asserts that an exact-mode outcome is verified, has KKT residuals <= 1e-9 and decides every
 /// contact; returns the states.
-pub fn assert_verified_and_decided(outcome: &Outcome, label: &str) -> Vec<String> {
+pub fn assert_verified_and_decided(outcome: &Outcome, label: &str) -> Vec<State> {
     let certificate = &outcome.report.solver.as_ref().unwrap().certificate;
     assert!(certificate.verified, "{label}: {certificate:?}");
     assert_kkt(outcome, 1e-9);
     let states = states_of(&outcome.report);
     assert!(
-        states.iter().all(|s| s == "solid" || s == "broken"),
+        states
+            .iter()
+            .all(|&s| s == State::Solid || s == State::Broken),
         "{label}: undecided contacts left"
     );
     states
@@ -296,25 +300,15 @@ pub fn to_explicit(scene: &Scene) -> Scene {
     out
 }
 
-/// `../shared/reference` beside the repository, when it exists.
-pub fn reference_dir() -> Option<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "note: {} is absent; the reference-scene checks are skipped",
-            dir.display()
-        );
-        None
-    }
+/// The reference scenes' directory, `tests/data/reference` (its README says where the answers
+/// come from).
+pub fn reference_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/reference")
 }
 
 /// The reference scenes with their results, by name.
 pub fn reference_scenes() -> Vec<(String, Scene, serde_json::Value)> {
-    let Some(dir) = reference_dir() else {
-        return Vec::new();
-    };
+    let dir = reference_dir();
     let mut out = Vec::new();
     for name in ["ref-box-small", "ref-box-rotated", "ref-box-bigd"] {
         let scene = Scene::from_file(dir.join(format!("{name}.json")))
@@ -395,7 +389,7 @@ pub struct Kkt {
 }
 
 /// Recomputes the KKT residuals of a solved run from the reported displacements and reactions
-/// (MODEL.md: `Σ_{e ∋ i} (θ_e - d δ_e - λ_e) q_{i→j} = 0` with `μ = d⁻³ λ`).
+/// (docs/model.md: `Σ_{e ∋ i} (θ_e - d δ_e - λ_e) q_{i→j} = 0` with `μ = d⁻³ λ`).
 pub fn kkt(outcome: &Outcome) -> Kkt {
     let report = &outcome.report;
     let built = &outcome.built;
@@ -462,7 +456,8 @@ fn report_d(outcome: &Outcome) -> f64 {
 /// `tol` (and the report's own residuals below `tol` as well).
 pub fn assert_kkt(outcome: &Outcome, tol: f64) {
     assert_eq!(
-        outcome.report.status, "optimal",
+        outcome.report.status,
+        Status::Optimal,
         "{:?}",
         outcome.report.message
     );
@@ -480,8 +475,8 @@ pub fn assert_kkt(outcome: &Outcome, tol: f64) {
     }
     let k = kkt(outcome);
     assert!(k.consistency <= 1e-9, "elongations do not match u: {k:?}");
-    let constrained =
-        outcome.problem.is_some() && outcome.report.solver.as_ref().unwrap().name != "cholesky";
+    let constrained = outcome.problem.is_some()
+        && outcome.report.solver.as_ref().unwrap().name != Method::Cholesky;
     // Without impenetrability there is no sign constraint: only stationarity is a residual.
     assert!(!constrained || k.primal <= tol, "primal residual: {k:?}");
     assert!(k.dual <= tol, "stationarity residual: {k:?}");
@@ -500,14 +495,20 @@ pub fn u_of(report: &Report) -> Vec<[f64; 2]> {
     report.displacements.clone().expect("displacements")
 }
 
+/// The state a word of the result JSON names.
+pub fn state(word: &str) -> State {
+    serde_json::from_value(serde_json::Value::String(word.into()))
+        .unwrap_or_else(|_| panic!("{word:?} is not a contact state"))
+}
+
 /// The reported states in canonical order.
-pub fn states_of(report: &Report) -> Vec<String> {
+pub fn states_of(report: &Report) -> Vec<State> {
     report
         .contacts
         .as_ref()
         .expect("contacts")
         .iter()
-        .map(|c| c.state.clone())
+        .map(|c| c.state)
         .collect()
 }
 
@@ -531,14 +532,41 @@ pub fn max_diff(a: &[f64], b: &[f64]) -> f64 {
 
 /// Asserts that two state lists never disagree on a decided pair: `solid` vs `broken` is a
 /// contradiction, `undecided` against anything is allowed.
-pub fn assert_states_compatible(a: &[String], b: &[String], what: &str) {
+pub fn assert_states_compatible(a: &[State], b: &[State], what: &str) {
     assert_eq!(a.len(), b.len(), "{what}: contact counts differ");
-    for (e, (x, y)) in a.iter().zip(b).enumerate() {
-        let clash = (x == "solid" && y == "broken") || (x == "broken" && y == "solid");
+    for (e, (&x, &y)) in a.iter().zip(b).enumerate() {
+        let clash = matches!(
+            (x, y),
+            (State::Solid, State::Broken) | (State::Broken, State::Solid)
+        );
         assert!(
             !clash,
             "{what}: contact {e} is {x} in one run and {y} in the other"
         );
+    }
+}
+
+/// Asserts that two certified outcomes of the same scene decide every contact alike, except
+/// those whose elongation in the outcome that calls it broken is at most `tol` of the wall
+/// scale: within the certificate's backward error such a contact may be either.
+pub fn assert_states_agree_beyond(a: &Outcome, b: &Outcome, tol: f64, what: &str) {
+    let (ca, cb) = (
+        a.report.contacts.as_ref().expect("contacts"),
+        b.report.contacts.as_ref().expect("contacts"),
+    );
+    assert_eq!(ca.len(), cb.len(), "{what}: contact counts differ");
+    let w = wall_scale(a);
+    for (e, (x, y)) in ca.iter().zip(cb).enumerate() {
+        if x.state != y.state {
+            let open = if x.state == State::Broken { x } else { y };
+            assert!(
+                open.elongation <= tol * w,
+                "{what}: contact {e} is {} in one and {} in the other (elongation {:e})",
+                x.state,
+                y.state,
+                open.elongation
+            );
+        }
     }
 }
 
@@ -663,7 +691,7 @@ pub fn solid_rows_rank(outcome: &Outcome) -> (usize, usize) {
     let dense = dense(outcome);
     let states = states_of(&outcome.report);
     let rows: Vec<usize> = (0..dense.edge.len())
-        .filter(|&row| states[dense.edge[row]] == "solid")
+        .filter(|&row| states[dense.edge[row]] == State::Solid)
         .collect();
     if rows.is_empty() {
         return (0, 0);

@@ -1,6 +1,6 @@
 """Fixtures that return whole scenes, and an independent KKT check from the result's arrays.
 
-Conventions (MODEL.md): ``t_e = (u_j - u_i) . q_e``, ``Q = 1/2 d^-3 sum_e (t_e - d delta_e)^2``,
+Conventions (docs/model.md): ``t_e = (u_j - u_i) . q_e``, ``Q = 1/2 d^-3 sum_e (t_e - d delta_e)^2``,
 reaction ``mu = d^-3 lambda``; at each interior vertex
 ``sum_{e at i} (d^-3 (t_e - d delta_e) - mu_e) dt_e/du_i = 0``.
 """

@@ -89,7 +89,7 @@ def test_the_core_logs_through_python_logging(caplog: pytest.LogCaptureFixture) 
     with caplog.at_level("INFO", logger="granet"):
         granet.Scene.default().solve()
     names = {r.name for r in caplog.records}
-    assert "granet.pipeline" in names and "granet.ipm" in names, names
+    assert {"granet.pipeline", "granet.solver.ipm", "granet.solver.driver"} <= names, names
     assert any("interior point: converged" in r.getMessage() for r in caplog.records)
     assert not any(r.levelname == "DEBUG" for r in caplog.records)
     # clarabel's iteration table, which it would print to stdout, comes as DEBUG records.

@@ -253,12 +253,17 @@ def test_coordinates_outside_the_delaunay_range(x: float) -> None:
         granet.Scene.from_arrays([[0, 0, 0.5], [1, 0, 0.5], [x, 1, 0.5]]).solve()
 
 
-def test_exact_mode_carries_a_certificate() -> None:
+def test_the_default_solve_is_certified() -> None:
     scene = granet.Scene.hex(5, 5, jitter=0.05, lift=0.01)
-    result = scene.solve(exact=True)
+    result = scene.solve()
     assert result.status == "optimal"
-    assert "verified" in result.solver["certificate"]
+    certificate = result.solver["certificate"]
+    assert certificate["verified"] is True
+    assert certificate["epsilon"] <= certificate["tolerance"] == 1e-10
     assert "solve.exact" in result.stages
+    assert result.counts is not None and result.counts["undecided"] == 0
+    alone = scene.solve(exact=False).solver["certificate"]
+    assert alone["verified"] is False and alone["reason"] == "not_asked"
 
 
 def test_solver_choice_and_agreement() -> None:
@@ -268,8 +273,10 @@ def test_solver_choice_and_agreement() -> None:
     a = scene.solve(tolerance=1e-10, solver="clarabel")
     b = scene.solve(tolerance=1e-10, solver="ipm")
     assert a.solver["name"] == "clarabel" and b.solver["name"] == "ipm"
-    # The default ("auto") is granet's interior point when it converges, as here.
-    assert scene.solve(tolerance=1e-10).solver["name"] == "ipm"
+    # The default is certified; with exact=False, "auto" is granet's interior point when it
+    # converges, as here.
+    assert scene.solve(tolerance=1e-10).solver["name"] == "exact"
+    assert scene.solve(tolerance=1e-10, exact=False).solver["name"] == "ipm"
     assert "solve.ipm" in b.stages
     scale = float(np.abs(a.displacements).max())
     assert float(np.abs(a.displacements - b.displacements).max()) <= 1e-5 * scale

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import threading
 import time
 
@@ -170,3 +171,57 @@ def test_warnings_name_the_edge_the_feasibility_tolerance_accepted() -> None:
     assert "(1, 2)" in shortened.warnings[0]
     assert shortened.warnings == json.loads(shortened.to_json())["warnings"]
     assert ring(0.0).solve().warnings == []
+
+
+def test_the_exported_problem_is_the_one_granet_solves() -> None:
+    """The QP of ``Scene.problem()`` solved by clarabel from Python (where installed) gives
+    granet's certified elongations to clarabel's tolerance; without clarabel, granet's own answer
+    satisfies the exported problem's KKT conditions."""
+    scipy = pytest.importorskip("scipy")
+    scene = granet.Scene.hex(8, 8, jitter=0.05, lift=0.02)
+    p = scene.problem()
+    result = scene.solve()
+    assert result.solver["certificate"]["verified"]
+    m, n2 = p.R.shape
+    assert m == len(p.a) == len(p.delta) == len(p.edges) and n2 == 2 * len(p.interior)
+    # granet's displacements of the interior particles, in the problem's units.
+    z = (result.displacements[p.interior] / p.length_scale).reshape(-1)
+    theta = p.R @ z + p.a
+    assert theta.min() >= -1e-9
+    try:
+        import clarabel
+    except ImportError:
+        return
+    # The lifted form: variables (z, theta), theta - R z = a, theta >= 0.
+    sparse = scipy.sparse
+    P = sparse.block_diag([sparse.csc_matrix((n2, n2)), p.kappa * sparse.eye(m)]).tocsc()
+    q = np.concatenate([np.zeros(n2), -p.delta])
+    A = sparse.vstack(
+        [
+            sparse.hstack([-p.R, sparse.eye(m)]),
+            sparse.hstack([sparse.csc_matrix((m, n2)), -sparse.eye(m)]),
+        ]
+    ).tocsc()
+    b = np.concatenate([p.a, np.zeros(m)])
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = 1e-10
+    cones = [clarabel.ZeroConeT(m), clarabel.NonnegativeConeT(m)]
+    solution = clarabel.DefaultSolver(P, q, A, b, cones, settings).solve()
+    assert str(solution.status) == "Solved"
+    theirs = np.asarray(solution.x)[n2:]
+    assert np.abs(theirs - theta).max() <= 1e-6
+
+
+def test_an_uncertified_answer_warns_and_says_why() -> None:
+    """A scene no projection certifies: the solve returns the interior point's answer, warns
+    with ``UncertifiedWarning``, and the certificate says why and by how much it missed."""
+    path = os.path.join(os.path.dirname(__file__), "data", "uncertified.toml")
+    scene = granet.Scene.from_file(path)
+    with pytest.warns(granet.UncertifiedWarning, match="not certified"):
+        result = scene.solve()
+    certificate = result.solver["certificate"]
+    assert result.status == "optimal" and not certificate["verified"]
+    assert certificate["reason"] == "tolerance_not_reached"
+    assert certificate["epsilon"] > certificate["tolerance"]
+    assert any("not certified" in w for w in result.warnings)

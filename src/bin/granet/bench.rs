@@ -2,13 +2,14 @@
 //!
 //! For hex and disordered shear boxes of the requested sizes, every solver at every tolerance
 //! runs in a child process (`granet run SCENE --out RESULT`), so that each row's peak memory is
-//! its own; the rows are compared with the reference answer of the scene: the verified exact
-//! answer when exact mode verifies, else clarabel at tolerance 1e-12 (the row says which).
+//! its own; the rows are compared with the reference answer of the scene: the certified answer
+//! when it verifies, else clarabel at tolerance 1e-12 (the row says which).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
+use granet::analysis::State;
 use granet::scene::Solver;
 use granet::{Error, Report, Scene};
 use serde::Serialize;
@@ -22,18 +23,17 @@ pub struct Row {
     pub particles: usize,
     /// Contacts.
     pub contacts: usize,
-    /// `clarabel`, `ipm` or `exact`.
+    /// `clarabel`, `ipm` or `certified`.
     pub method: String,
-    /// The tolerance asked for (`null` for exact mode).
+    /// The tolerance asked for (`null` for the certified solve).
     pub tolerance: Option<f64>,
     /// Seconds of the `solve` stage.
     pub seconds: f64,
     /// Seconds of the whole child process (build, assembly, output, JSON).
     pub process_seconds: f64,
-    /// Solver iterations (interior point; exact mode: interior point plus crossover rounds or
-    /// Newton steps).
+    /// Interior-point iterations (clarabel's for clarabel).
     pub iterations: u32,
-    /// Numeric factorizations (exact mode).
+    /// Numeric factorizations of the certification (the certified solve).
     pub factorizations: Option<usize>,
     /// The largest KKT residual granet computes from the returned point (relative).
     pub kkt: f64,
@@ -45,7 +45,7 @@ pub struct Row {
     pub undecided: usize,
     /// Whether the row carries a verified certificate.
     pub verified: bool,
-    /// What the row is compared with: `exact (verified)` or `clarabel 1e-12`.
+    /// What the row is compared with: `certified` or `clarabel 1e-12`.
     pub reference: String,
     /// Peak resident memory of the child process, bytes.
     pub peak_memory_bytes: Option<u64>,
@@ -125,7 +125,7 @@ fn run_child(exe: &Path, scene: &Scene, dir: &Path, tag: &str) -> Result<Child, 
 
 fn variant(base: &Scene, method: &str, tolerance: Option<f64>) -> Scene {
     let mut scene = base.clone();
-    scene.solve.exact = method == "exact";
+    scene.solve.exact = method == "certified";
     // The rows name the solver that answers; `auto` is not a row of its own.
     scene.solve.solver = if method == "ipm" {
         Solver::Ipm
@@ -146,11 +146,11 @@ fn elongations(report: &Report) -> Vec<f64> {
         .unwrap_or_default()
 }
 
-fn states(report: &Report) -> Vec<String> {
+fn states(report: &Report) -> Vec<State> {
     report
         .contacts
         .as_ref()
-        .map(|c| c.iter().map(|c| c.state.clone()).collect())
+        .map(|c| c.iter().map(|c| c.state).collect())
         .unwrap_or_default()
 }
 
@@ -179,8 +179,10 @@ fn row(
         .iter()
         .zip(&b)
         .filter(|(x, y)| {
-            (x.as_str() == "solid" && y.as_str() == "broken")
-                || (x.as_str() == "broken" && y.as_str() == "solid")
+            matches!(
+                (x, y),
+                (State::Solid, State::Broken) | (State::Broken, State::Solid)
+            )
         })
         .count();
     let certificate = solver.map(|s| &s.certificate);
@@ -193,7 +195,7 @@ fn row(
         seconds: report.stage_seconds("solve").unwrap_or(f64::NAN),
         process_seconds: child.process_seconds,
         iterations: solver.map_or(0, |s| s.iterations),
-        factorizations: certificate.and_then(|c| c.factorizations),
+        factorizations: certificate.map(|c| c.factorizations),
         kkt: solver.map_or(f64::NAN, |s| {
             s.kkt.primal.max(s.kkt.dual).max(s.kkt.complementarity)
         }),
@@ -203,7 +205,7 @@ fn row(
         verified: certificate.is_some_and(|c| c.verified),
         reference: reference_name.to_string(),
         peak_memory_bytes: report.peak_memory_bytes,
-        status: report.status.clone(),
+        status: report.status.word().to_string(),
     }
 }
 
@@ -231,28 +233,35 @@ pub fn accuracy(sizes: &[usize], methods: &[String], scenes: &[String]) -> Resul
                 )
             };
             eprintln!("granet bench: {kind} N = {n}: reference");
-            let exact = run_child(
+            let certified = run_child(
                 &exe,
-                &variant(&base, "exact", None),
+                &variant(&base, "certified", None),
                 &dir,
-                &tag("exact", None),
+                &tag("certified", None),
             )?;
-            let verified = exact
+            let verified = certified
                 .report
                 .solver
                 .as_ref()
                 .is_some_and(|s| s.certificate.verified);
             let (reference, reference_name) = if verified {
-                (exact.report.clone(), "exact (verified)")
+                (certified.report.clone(), "certified")
             } else {
                 let tight = variant(&base, "clarabel", Some(1e-12));
                 let child = run_child(&exe, &tight, &dir, &tag("reference", Some(1e-12)))?;
-                (child.report, "clarabel 1e-12 (exact unverified)")
+                (child.report, "clarabel 1e-12 (not certified)")
             };
-            if methods.iter().any(|m| m == "exact") {
-                rows.push(row(kind, "exact", None, &exact, &reference, reference_name));
+            if methods.iter().any(|m| m == "certified") {
+                rows.push(row(
+                    kind,
+                    "certified",
+                    None,
+                    &certified,
+                    &reference,
+                    reference_name,
+                ));
             }
-            for method in methods.iter().filter(|m| *m != "exact") {
+            for method in methods.iter().filter(|m| *m != "certified") {
                 for t in TOLERANCES {
                     eprintln!("granet bench: {kind} N = {n}: {method} at {t:e}");
                     let child = run_child(
@@ -384,7 +393,7 @@ pub fn plot_svg(table: &Table) -> String {
         y += 3.0;
     }
     svg.push_str(&format!(
-        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">solve seconds</text>\n<text x=\"16\" y=\"{}\" transform=\"rotate(-90 16 {})\" text-anchor=\"middle\">max elongation error / wall scale (1e-17: exact)</text>\n",
+        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">solve seconds</text>\n<text x=\"16\" y=\"{}\" transform=\"rotate(-90 16 {})\" text-anchor=\"middle\">max elongation error / wall scale (1e-17: equal to the reference)</text>\n",
         w / 2.0,
         h - 16.0,
         h / 2.0,
@@ -418,7 +427,7 @@ pub fn plot_svg(table: &Table) -> String {
     for (k, (name, c)) in [
         ("clarabel", "#1f77b4"),
         ("ipm", "#ff7f0e"),
-        ("exact", "#2ca02c"),
+        ("certified", "#2ca02c"),
     ]
     .iter()
     .enumerate()

@@ -7,8 +7,8 @@
 
 use std::time::Instant;
 
-use granet::normal::Factorizer;
-use granet::ordering::Ordering;
+use granet::solver::normal::Factorizer;
+use granet::solver::ordering::Ordering;
 use granet::{Built, Error};
 use serde::Serialize;
 

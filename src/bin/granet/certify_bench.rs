@@ -1,0 +1,166 @@
+//! `granet bench certify`: what the certificate costs against the interior point alone, in one
+//! process and one run, on hex and disordered shear boxes: each scene solved by the interior
+//! point at the default tolerance (`exact = false`, 1e-8), then certified (`exact = true`),
+//! then certified in `K` load steps whose later steps start from the previous answer. Seeds
+//! vary the packing.
+
+use granet::solver::{Method, Status};
+use granet::{Error, Report};
+use serde::Serialize;
+
+/// One solve.
+#[derive(Debug, Clone, Serialize)]
+pub struct Solve {
+    /// Seconds of the stage `solve`.
+    pub seconds: f64,
+    /// Interior-point iterations.
+    pub iterations: u32,
+    /// Factorizations of the certification (certified solves).
+    pub factorizations: usize,
+    /// The certificate's `ε` (certified solves).
+    pub epsilon: Option<f64>,
+    /// Whether the answer is verified.
+    pub verified: bool,
+    /// Contacts left undecided.
+    pub undecided: usize,
+    /// How the solve ended (`infeasible` rows have no certificate to measure).
+    pub status: Status,
+}
+
+/// One scene.
+#[derive(Debug, Clone, Serialize)]
+pub struct CertifyRow {
+    /// `hex` or `disordered`.
+    pub scene: String,
+    /// The packing's seed.
+    pub seed: u64,
+    /// Particles.
+    pub particles: usize,
+    /// The interior point alone.
+    pub interior_point: Solve,
+    /// Certified, cold.
+    pub certified: Solve,
+    /// `certified.seconds / interior_point.seconds`.
+    pub ratio: f64,
+    /// The load steps, certified: the first cold, the others warm.
+    pub steps: Vec<Solve>,
+}
+
+fn solve_of(report: &Report) -> Solve {
+    let solver = report.solver.as_ref();
+    let certificate = solver
+        .map(|s| &s.certificate)
+        .filter(|_| solver.is_some_and(|s| s.name == Method::Exact));
+    Solve {
+        seconds: report.stage_seconds("solve").unwrap_or(f64::NAN),
+        iterations: solver.map_or(0, |s| s.iterations),
+        factorizations: certificate.map_or(0, |c| c.factorizations),
+        epsilon: certificate.map(|c| c.epsilon),
+        verified: certificate.is_some_and(|c| c.verified),
+        undecided: report.states.map_or(0, |s| s.undecided),
+        status: report.status,
+    }
+}
+
+/// Runs the bench.
+pub fn certify(sizes: &[usize], seeds: &[u64], steps: usize) -> Result<Vec<CertifyRow>, Error> {
+    let mut rows = Vec::new();
+    for &n in sizes {
+        for kind in super::bench::KINDS {
+            for &seed in seeds {
+                let mut scene = super::bench::shear_box(kind, n);
+                // The default tolerance: the interior point alone stops there.
+                scene.solve.tolerance = granet::scene::SolveSettings::default().tolerance;
+                if let Some(granet::scene::Generator::Hex { seed: s, .. }) =
+                    scene.packing.generator.as_mut()
+                {
+                    *s = seed;
+                }
+                scene.solve.exact = false;
+                // A seed whose walls make boundary disks interpenetrate is no scene: skipped.
+                let first = match granet::run(&scene) {
+                    Ok(report) => report,
+                    Err(e) => {
+                        eprintln!("{kind} N = {n} seed {seed}: skipped ({e})");
+                        continue;
+                    }
+                };
+                let particles = first.particles;
+                let alone = solve_of(&first);
+                scene.solve.exact = true;
+                let certified = solve_of(&granet::run(&scene)?);
+                let stepped = if steps > 1 {
+                    scene.effects.steps = steps;
+                    let report = granet::run(&scene)?;
+                    report
+                        .steps
+                        .unwrap_or_default()
+                        .iter()
+                        .map(|s| Solve {
+                            seconds: s.seconds,
+                            iterations: s.iterations,
+                            factorizations: s.factorizations.unwrap_or(0),
+                            epsilon: s.epsilon,
+                            verified: s.verified.unwrap_or(false),
+                            undecided: 0,
+                            status: s.status,
+                        })
+                        .collect()
+                } else {
+                    Vec::new()
+                };
+                eprintln!(
+                    "{kind} N = {particles} seed {seed}: {:.2} s alone, {:.2} s certified",
+                    alone.seconds, certified.seconds
+                );
+                rows.push(CertifyRow {
+                    scene: kind.into(),
+                    seed,
+                    particles,
+                    ratio: certified.seconds / alone.seconds,
+                    interior_point: alone,
+                    certified,
+                    steps: stepped,
+                });
+            }
+        }
+    }
+    Ok(rows)
+}
+
+/// The rows as text.
+pub fn format_rows(rows: &[CertifyRow]) -> String {
+    let mut out = String::from(
+        "scene       N        seed  solve        status      seconds  IPM it  factorizations  ε        verified  undecided  × alone\n",
+    );
+    for r in rows {
+        let line = |out: &mut String, what: &str, s: &Solve, ratio: Option<f64>| {
+            out.push_str(&format!(
+                "{:<10}  {:<7}  {:>4}  {:<11}  {:<10}  {:>7.3}  {:>6}  {:>14}  {:<7}  {:>8}  {:>9}  {}\n",
+                r.scene,
+                r.particles,
+                r.seed,
+                what,
+                s.status,
+                s.seconds,
+                s.iterations,
+                s.factorizations,
+                s.epsilon.map_or("-".to_string(), |e| format!("{e:.1e}")),
+                s.verified,
+                s.undecided,
+                ratio.map_or(String::new(), |x| format!("{x:.2}")),
+            ));
+        };
+        line(&mut out, "alone", &r.interior_point, None);
+        line(&mut out, "certified", &r.certified, Some(r.ratio));
+        for (k, s) in r.steps.iter().enumerate() {
+            let what = if k == 0 {
+                "step 1".to_string()
+            } else {
+                format!("step {} warm", k + 1)
+            };
+            line(&mut out, &what, s, None);
+        }
+    }
+    out
+}

@@ -1,0 +1,320 @@
+//! What the solid network holds together: its rigid clusters, its rattlers, its floppy modes and
+//! whether a rigid cluster joins two walls.
+//!
+//! The network is the solid contacts of a solution, with each boundary group one rigid body.
+//! *Rattlers* are the interior disks left with fewer than two non-collinear solid contacts once
+//! the rattlers next to them are taken out (Theorem 5.1 says there are none under its
+//! hypotheses); their contacts belong to no cluster. The rest is decomposed by the (2,3) pebble
+//! game into rigid clusters, which partition the solid contacts: generic rigidity of the graph,
+//! as in rigidity percolation (Jacobs and Thorpe). Floppy modes count the motions of the
+//! interior disks that the solid contacts leave free with the boundary prescribed,
+//! `2n − rank R_S`: generically by the game, and numerically at the actual positions by a dense
+//! SVD on small scenes.
+
+use nalgebra::{DMatrix, Vector2};
+use serde::{Deserialize, Serialize};
+
+use crate::analysis::{spans_plane, ContactState, State, COLLINEARITY_TOLERANCE};
+use crate::boundary::Boundary;
+use crate::checks::rigidity::RANK_TOLERANCE;
+use crate::graph::ContactGraph;
+use crate::pebble::play;
+use crate::problem::Problem;
+
+/// Unknowns `2n` up to which the floppy modes are also counted numerically (a dense SVD).
+pub const DENSE_UNKNOWNS: usize = 800;
+
+/// One rigid cluster.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Cluster {
+    /// Its particles, ascending.
+    pub particles: Vec<usize>,
+    /// The solid contacts it holds.
+    pub contacts: usize,
+    /// The boundary groups it touches, in scene order.
+    pub groups: Vec<String>,
+}
+
+/// `2n − rank` of the solid rows of `R`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FloppyModes {
+    /// `2n`.
+    pub unknowns: usize,
+    /// For generic positions of the same graph (the pebble game).
+    pub generic: usize,
+    /// At the actual positions (dense SVD, rank at `1e-9 σ_max`); `None` above
+    /// [`DENSE_UNKNOWNS`].
+    pub numerical: Option<usize>,
+    /// What was computed, and whether the two differ.
+    pub detail: String,
+}
+
+/// Whether one rigid cluster joins two named groups.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Percolation {
+    /// The two groups.
+    pub groups: [String; 2],
+    /// Whether a cluster touches both.
+    pub holds: bool,
+    /// The clusters that do.
+    pub clusters: Vec<usize>,
+}
+
+/// The decomposition of a solution's solid network.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RigidClusters {
+    /// The clusters, largest (in particles) first; a cluster's id is its index here.
+    pub clusters: Vec<Cluster>,
+    /// The cluster of each contact, canonical edge order (`None`: not solid, or a rattler's).
+    pub contact_cluster: Vec<Option<usize>>,
+    /// The clusters of each particle (several at a hinge, none for a rattler).
+    pub particle_clusters: Vec<Vec<usize>>,
+    /// The rattlers, ascending.
+    pub rattlers: Vec<usize>,
+    /// The floppy modes.
+    pub floppy_modes: FloppyModes,
+    /// The answer for `[outputs] percolates`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub percolates: Option<Percolation>,
+    /// Undecided contacts (an uncertified answer), counted as not solid.
+    pub undecided_contacts: usize,
+}
+
+/// The rattlers: interior disks without two non-collinear solid contacts to disks that are not
+/// rattlers themselves, found by peeling until none is left.
+fn rattlers(
+    graph: &ContactGraph,
+    boundary: &Boundary,
+    directions: &[Vector2<f64>],
+    solid: &[bool],
+) -> Vec<bool> {
+    let n = graph.vertex_count();
+    let mut out = vec![false; n];
+    let mut queue: Vec<usize> = boundary.interior.clone();
+    let mut queued = vec![false; n];
+    for &i in &queue {
+        queued[i] = true;
+    }
+    while let Some(i) = queue.pop() {
+        queued[i] = false;
+        if out[i] {
+            continue;
+        }
+        let dirs: Vec<Vector2<f64>> = graph
+            .incident(i)
+            .iter()
+            .filter(|&&(j, e)| solid[e] && !out[j])
+            .map(|&(_, e)| directions[e])
+            .collect();
+        if spans_plane(&dirs, COLLINEARITY_TOLERANCE) {
+            continue;
+        }
+        out[i] = true;
+        for &(j, e) in graph.incident(i) {
+            if solid[e] && !out[j] && !queued[j] && !boundary.is_boundary(j) {
+                queued[j] = true;
+                queue.push(j);
+            }
+        }
+    }
+    out
+}
+
+/// `2n − rank` of the rows of `problem` on `solid` contacts, by a dense SVD.
+fn numerical_floppy(problem: &Problem, solid: &[bool]) -> usize {
+    let unknowns = problem.unknowns();
+    let rows: Vec<_> = problem.rows.iter().filter(|r| solid[r.edge]).collect();
+    if unknowns == 0 {
+        return 0;
+    }
+    let mut m = DMatrix::<f64>::zeros(rows.len().max(1), unknowns);
+    for (k, row) in rows.iter().enumerate() {
+        for (end, sign) in [(row.to, 1.0), (row.from, -1.0)] {
+            if let Some(c) = end {
+                m[(k, 2 * c)] += sign * row.q.x;
+                m[(k, 2 * c + 1)] += sign * row.q.y;
+            }
+        }
+    }
+    let sigma = m.singular_values();
+    let largest = sigma.iter().copied().fold(0.0, f64::max);
+    let rank = sigma
+        .iter()
+        .filter(|&&s| largest > 0.0 && s > RANK_TOLERANCE * largest)
+        .count();
+    unknowns - rank
+}
+
+/// Decomposes the solid network of `states` (module doc); `percolates` names two groups to be
+/// joined by one cluster.
+///
+/// # Examples
+/// ```
+/// let mut scene = granet::Scene::default_scene();
+/// scene.outputs.rigid_clusters = true;
+/// let report = granet::run(&scene)?;
+/// let clusters = report.rigid_clusters.expect("asked for");
+/// assert!(clusters.rattlers.is_empty());
+/// assert_eq!(clusters.contact_cluster.len(), report.edges);
+/// # Ok::<(), granet::Error>(())
+/// ```
+///
+/// # Runtime
+/// The pebble game twice, linear in practice for packings; a dense SVD of the solid rows when
+/// `2n <=` [`DENSE_UNKNOWNS`].
+pub fn rigid_clusters(
+    problem: &Problem,
+    graph: &ContactGraph,
+    boundary: &Boundary,
+    states: &[ContactState],
+    percolates: Option<&[String; 2]>,
+) -> RigidClusters {
+    let n = graph.vertex_count();
+    let solid: Vec<bool> = states.iter().map(|s| s.state == State::Solid).collect();
+    let undecided_contacts = states
+        .iter()
+        .filter(|s| s.state == State::Undecided)
+        .count();
+    let rattler = rattlers(graph, boundary, &problem.directions, &solid);
+    let kept: Vec<bool> = graph
+        .edges()
+        .iter()
+        .enumerate()
+        .map(|(e, &[i, j])| solid[e] && !rattler[i] && !rattler[j])
+        .collect();
+    // The games run on the subgraphs themselves, so that their breadth-first order follows
+    // the contacts they play (most disks then arrive by two contacts into a rigid region,
+    // and no search is needed for them).
+    let subgraph = |keep: &dyn Fn(usize) -> bool| {
+        ContactGraph::from_edges(
+            n,
+            graph
+                .edges()
+                .iter()
+                .enumerate()
+                .filter(|&(e, _)| keep(e))
+                .map(|(_, &pair)| pair),
+        )
+    };
+    let network = subgraph(&|e| kept[e]);
+    let bodies: Vec<Vec<usize>> = boundary.groups.iter().map(|g| g.members.clone()).collect();
+    let started = std::time::Instant::now();
+    let mut played = play(&network, &bodies, |_, _| false);
+    let game = started.elapsed().as_secs_f64();
+    let (of_network_edge, found) = played.game.clusters(&network, |_| true);
+    log::info!(
+        "clusters: {} found, pebble game {game:.2} s, cluster search {:.2} s ({} search steps)",
+        found.len(),
+        started.elapsed().as_secs_f64() - game,
+        played.game.work
+    );
+    let mut of_edge: Vec<Option<usize>> = vec![None; graph.edge_count()];
+    for (f, &[i, j]) in network.edges().iter().enumerate() {
+        let e = graph.edge_id(i, j).expect("an edge of the graph");
+        of_edge[e] = of_network_edge[f];
+    }
+    // Largest first, ties by the first particle.
+    let mut order: Vec<usize> = (0..found.len()).collect();
+    order.sort_by(|&a, &b| {
+        found[b]
+            .len()
+            .cmp(&found[a].len())
+            .then(found[a].cmp(&found[b]))
+    });
+    let mut renumber = vec![0; found.len()];
+    for (new, &old) in order.iter().enumerate() {
+        renumber[old] = new;
+    }
+    let contact_cluster: Vec<Option<usize>> =
+        of_edge.iter().map(|c| c.map(|c| renumber[c])).collect();
+    let mut contacts = vec![0usize; found.len()];
+    for c in contact_cluster.iter().flatten() {
+        contacts[*c] += 1;
+    }
+    let mut particle_clusters = vec![Vec::new(); n];
+    let clusters: Vec<Cluster> = order
+        .iter()
+        .enumerate()
+        .map(|(id, &old)| {
+            let particles = found[old].clone();
+            let mut touched: Vec<usize> = particles
+                .iter()
+                .filter_map(|&i| boundary.group_of[i])
+                .collect();
+            touched.sort_unstable();
+            touched.dedup();
+            for &i in &particles {
+                particle_clusters[i].push(id);
+            }
+            Cluster {
+                particles,
+                contacts: contacts[id],
+                groups: touched
+                    .into_iter()
+                    .map(|g| boundary.groups[g].name.clone())
+                    .collect(),
+            }
+        })
+        .collect();
+    // Floppy modes: every solid row, with the boundary pinned as in the reduced problem.
+    let ground: Vec<usize> = (0..n).filter(|&i| boundary.is_boundary(i)).collect();
+    let pinned = if ground.len() >= 2 {
+        vec![ground]
+    } else {
+        Vec::new()
+    };
+    let started = std::time::Instant::now();
+    let rows = subgraph(&|e| {
+        let [i, j] = graph.edges()[e];
+        solid[e] && !(boundary.is_boundary(i) && boundary.is_boundary(j))
+    });
+    let pinned_game = play(&rows, &pinned, |_, _| false);
+    let generic_rank = pinned_game.accepted;
+    log::info!(
+        "clusters: floppy modes by the pebble game with the boundary pinned, {:.2} s ({} search steps)",
+        started.elapsed().as_secs_f64(),
+        pinned_game.game.work
+    );
+    let unknowns = problem.unknowns();
+    let generic = unknowns - generic_rank.min(unknowns);
+    let numerical = (unknowns <= DENSE_UNKNOWNS).then(|| numerical_floppy(problem, &solid));
+    let detail = match numerical {
+        None => format!(
+            "generic (pebble game) only: 2n = {unknowns} is above the dense SVD's {DENSE_UNKNOWNS}"
+        ),
+        Some(k) if k == generic => {
+            "the pebble game and the dense SVD of the solid rows agree".to_string()
+        }
+        Some(k) => format!(
+            "they differ: {k} at the actual positions against {generic} for generic ones (special \
+             positions, such as collinear contacts, add motions)"
+        ),
+    };
+    let percolates = percolates.map(|[a, b]| {
+        let joined: Vec<usize> = clusters
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.groups.contains(a) && c.groups.contains(b))
+            .map(|(id, _)| id)
+            .collect();
+        Percolation {
+            groups: [a.clone(), b.clone()],
+            holds: !joined.is_empty(),
+            clusters: joined,
+        }
+    });
+    RigidClusters {
+        clusters,
+        contact_cluster,
+        particle_clusters,
+        rattlers: (0..n).filter(|&i| rattler[i]).collect(),
+        floppy_modes: FloppyModes {
+            unknowns,
+            generic,
+            numerical,
+            detail,
+        },
+        percolates,
+        undecided_contacts,
+    }
+}

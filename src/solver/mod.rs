@@ -1,0 +1,22 @@
+//! Solving the assembled problem and certifying the answer: one subsystem, one driver.
+//!
+//! The modules, from the leaves up: [`types`] (status, residuals, solution, certificate, the
+//! record of phases) and [`settings`] import nothing of the solver; [`ordering`] and [`normal`]
+//! factor the normal matrix `Rᵀ W R` with one symbolic analysis per contact network; [`ipm`] is
+//! granet's interior point, [`certify`] the projection onto the optimal face and the
+//! backward-error certificate, [`clarabel`] the adapter to clarabel, [`direct`] the one solve
+//! of the unconstrained network; [`driver`] runs them.
+
+pub mod certify;
+pub mod clarabel;
+pub mod direct;
+pub mod driver;
+pub mod ipm;
+pub mod normal;
+pub mod ordering;
+pub mod settings;
+pub mod types;
+
+pub use driver::{solve, Warm};
+pub use settings::Settings;
+pub use types::{Certificate, Kkt, Method, Phase, PhaseEnd, PhaseKind, Solution, Status};
