@@ -8,8 +8,8 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, SamplingMode};
-use granet::checks::planar::{self, Embedding};
-use granet::checks::{geometry, no_new_contacts, regular, rigidity};
+use granet::unstable::checks::planar::{self, Embedding};
+use granet::unstable::checks::{geometry, no_new_contacts, regular, rigidity};
 use granet::{Built, Scene};
 use nalgebra::Vector2;
 

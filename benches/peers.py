@@ -247,8 +247,8 @@ def main() -> None:
         certified = scene.solve()
         seconds = time.perf_counter() - started
         reference = (certified.displacements[p.interior] / p.length_scale).reshape(-1)
-        eps = certified.solver["certificate"]["epsilon"]
-        print(f"{name:<16} {'granet':<16} {seconds:9.3f} {certified.solver['iterations']:>10}  "
+        eps = certified.solver.certificate.epsilon
+        print(f"{name:<16} {'granet':<16} {seconds:9.3f} {certified.solver.iterations:>10}  "
               f"{'certified, ε ' + format(eps, '.0e'):<24} {0.0:13.1e} "
               f"{measure(p, reference, reference)[1]:10.1e}")
         started = time.perf_counter()
@@ -256,8 +256,8 @@ def main() -> None:
         seconds = time.perf_counter() - started
         z = (alone.displacements[p.interior] / p.length_scale).reshape(-1)
         gap, violation = measure(p, reference, z)
-        print(f"{name:<16} {'granet ipm':<16} {seconds:9.3f} {alone.solver['iterations']:>10}  "
-              f"{alone.solver['status']:<24} {gap:13.1e} {violation:10.1e}")
+        print(f"{name:<16} {'granet ipm':<16} {seconds:9.3f} {alone.solver.iterations:>10}  "
+              f"{alone.solver.status:<24} {gap:13.1e} {violation:10.1e}")
         for solver in args.solvers.split(","):
             outcome, out, seconds = run_in_process(solver, p, args.tolerance, args.time_limit)
             if outcome != "ok":

@@ -46,7 +46,8 @@ fn stages(c: &mut Criterion) {
             settings.solve.exact = exact;
             group.bench_with_input(BenchmarkId::new(name, n), &settings, |b, s| {
                 b.iter(|| {
-                    let mut factorizer = granet::solver::normal::Factorizer::new(&problem);
+                    let mut factorizer =
+                        granet::unstable::solver::normal::Factorizer::new(&problem);
                     granet::solver::solve(&problem, s, None, &mut factorizer)
                 })
             });
@@ -70,7 +71,7 @@ fn forms(c: &mut Criterion) {
             let mut settings = scene.solve.clone();
             settings.form = form;
             group.bench_with_input(BenchmarkId::new(name, n), &settings, |b, s| {
-                b.iter(|| granet::solver::clarabel::solve(&problem, s))
+                b.iter(|| granet::unstable::solver::clarabel::solve(&problem, s))
             });
         }
     }

@@ -31,7 +31,7 @@ def measure(scene: granet.Scene) -> tuple[float, float]:
         getattr(result, name)
     python = time.perf_counter() - start
     assert result.status == "optimal", result.message
-    rust = sum(seconds for name, seconds in result.stages.items() if name in TOP_LEVEL)
+    rust = sum(stage.seconds for stage in result.stages if stage.name in TOP_LEVEL)
     return python, rust
 
 

@@ -39,7 +39,7 @@ def stationarity(result: granet.Result, d: float) -> float:
 def test_every_shear_box_solves_to_a_kkt_point(scene: granet.Scene) -> None:
     result = scene.solve()
     assert result.status == "optimal", result.message
-    assert max(result.kkt.values()) < 1e-6
+    assert max(result.kkt.primal, result.kkt.dual, result.kkt.complementarity) < 1e-6
     assert stationarity(result, scene.to_dict()["model"]["d"]) < 1e-5
     assert (result.reaction >= 0).all()
     # solid contacts keep their length, broken ones open

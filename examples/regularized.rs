@@ -4,7 +4,8 @@
 //!
 //! `cargo run --release --example regularized -- 100`
 
-use granet::solver::{self, normal::Factorizer, Settings};
+use granet::solver::{self, Settings};
+use granet::unstable::solver::normal::Factorizer;
 use granet::{Built, Scene};
 
 fn main() -> Result<(), granet::Error> {

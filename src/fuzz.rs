@@ -50,7 +50,8 @@ active constraints; the campaign measures, by bisection on passing cases, the sm
 the conclusion holds and reports how many decades the d used lies above it";
 
 /// Settings of a campaign, with [`Default`] and [`FuzzSettings::validate`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct FuzzSettings {
     /// Number of scenes.
     pub cases: usize,
@@ -190,7 +191,7 @@ pub fn prepared(scene: &Scene) -> Scene {
 ///
 /// # Examples
 /// ```
-/// let scene = granet::checks::construct::regular_scene(5, 5, 0.5, 0.05, 1, 1e6)?;
+/// let scene = granet::unstable::checks::construct::regular_scene(5, 5, 0.5, 0.05, 1, 1e6)?;
 /// let v = granet::fuzz::evaluate(&scene);
 /// assert!(v.failed.is_empty(), "{v:?}");
 /// assert_eq!(v.theorem, Some(true));
@@ -315,7 +316,7 @@ fn conclusion_holds(scene: &Scene, d: f64) -> bool {
 ///
 /// # Examples
 /// ```
-/// let scene = granet::checks::construct::regular_scene(5, 5, 0.5, 0.05, 1, 1e6)?;
+/// let scene = granet::unstable::checks::construct::regular_scene(5, 5, 0.5, 0.05, 1, 1e6)?;
 /// let d = granet::fuzz::critical_d(&scene, 1e-3, 1e6).expect("holds at 1e6");
 /// assert!(d > 1e-3 && d < 1e6);
 /// # Ok::<(), granet::Error>(())
@@ -563,44 +564,153 @@ fn parallel_map<T: Send>(
 /// One exact solve and the hypothesis checks per case, plus the shrinks and the `d` probes.
 pub fn campaign(settings: &FuzzSettings, progress: Option<Progress>) -> Result<Campaign> {
     settings.validate()?;
-    let started = Instant::now();
     let threads = if settings.threads == 0 {
         std::thread::available_parallelism().map_or(1, |n| n.get())
     } else {
         settings.threads
     }
     .clamp(1, settings.cases.max(1));
-    let report = |phase: &str, done: &AtomicUsize, total: usize| {
-        let k = done.fetch_add(1, Ordering::Relaxed) + 1;
-        if let Some(p) = progress {
-            p(phase, k, total);
-        }
+    let on_threads = |phase: &str, tasks: &[Task]| -> Result<Vec<TaskOutput>> {
+        let done = AtomicUsize::new(0);
+        Ok(parallel_map(
+            tasks.len(),
+            threads,
+            |k| run_task(settings, &tasks[k]),
+            || {
+                let k = done.fetch_add(1, Ordering::Relaxed) + 1;
+                if let Some(p) = progress {
+                    p(phase, k, tasks.len());
+                }
+            },
+        ))
     };
-    // Phase 1: every case.
-    let done = AtomicUsize::new(0);
-    let verdicts: Vec<Verdict> = parallel_map(
-        settings.cases,
-        threads,
-        |i| match case_scene(settings, i) {
-            Ok(scene) => evaluate(&scene),
-            Err(e) => Verdict {
-                particles: 0,
-                interior: 0,
-                edges: 0,
-                hypotheses: BTreeMap::new(),
-                status: "error".into(),
-                certificate: false,
-                theorem: None,
-                rho: None,
-                rho_bound: 0.0,
-                printed_bound: 0.0,
-                literal_cell_connected: None,
-                failed: vec!["error".into()],
-                error: Some(format!("the strategy gave no scene: {e}")),
+    campaign_with(settings, threads, &on_threads)
+}
+
+/// One independent piece of a campaign: what a worker runs, on this machine's threads or
+/// anywhere else (`granet.campaigns` in Python runs them on Dask).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "task", rename_all = "snake_case")]
+pub enum Task {
+    /// Generate and evaluate case `case`.
+    Case {
+        /// The case.
+        case: usize,
+    },
+    /// Shrink failing case `case`, keeping its failure `category`.
+    Shrink {
+        /// The case.
+        case: usize,
+        /// The failure kept while shrinking.
+        category: String,
+    },
+    /// Find the threshold in `d` of passing case `case`.
+    Probe {
+        /// The case.
+        case: usize,
+    },
+}
+
+/// What a [`Task`] gave.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "task", rename_all = "snake_case")]
+pub enum TaskOutput {
+    /// The case's verdict.
+    Case {
+        /// The verdict.
+        verdict: Verdict,
+    },
+    /// The smallest failing scene, its verdict and the accepted steps (`None`: the case no
+    /// longer fails that way).
+    Shrink {
+        /// The shrunk case.
+        shrunk: Option<(Scene, Verdict, usize)>,
+    },
+    /// The threshold in `d` (`None`: none in the range).
+    Probe {
+        /// The threshold.
+        d: Option<f64>,
+    },
+}
+
+/// Runs one task of the campaign `settings`.
+pub fn run_task(settings: &FuzzSettings, task: &Task) -> TaskOutput {
+    match task {
+        Task::Case { case } => TaskOutput::Case {
+            verdict: match case_scene(settings, *case) {
+                Ok(scene) => evaluate(&scene),
+                Err(e) => Verdict {
+                    particles: 0,
+                    interior: 0,
+                    edges: 0,
+                    hypotheses: BTreeMap::new(),
+                    status: "error".into(),
+                    certificate: false,
+                    theorem: None,
+                    rho: None,
+                    rho_bound: 0.0,
+                    printed_bound: 0.0,
+                    literal_cell_connected: None,
+                    failed: vec!["error".into()],
+                    error: Some(format!("the strategy gave no scene: {e}")),
+                },
             },
         },
-        || report("cases", &done, settings.cases),
-    );
+        Task::Shrink { case, category } => TaskOutput::Shrink {
+            shrunk: shrink(settings, *case, category),
+        },
+        Task::Probe { case } => TaskOutput::Probe {
+            d: case_scene(settings, *case)
+                .ok()
+                .and_then(|scene| critical_d(&scene, 1e-3, settings.d)),
+        },
+    }
+}
+
+/// Runs the tasks of one phase (`"cases"`, `"shrink"`, `"d"`) and returns their outputs in
+/// task order.
+pub type Map<'a> = &'a dyn Fn(&str, &[Task]) -> Result<Vec<TaskOutput>>;
+
+/// The outputs of one phase, checked against its tasks.
+fn phase<T>(
+    map: Map<'_>,
+    name: &str,
+    tasks: &[Task],
+    take: impl Fn(TaskOutput) -> Option<T>,
+) -> Result<Vec<T>> {
+    let outputs = map(name, tasks)?;
+    if outputs.len() != tasks.len() {
+        return Err(Error::field(
+            "fuzz",
+            format!(
+                "{} outputs for the {} tasks of phase {name}",
+                outputs.len(),
+                tasks.len()
+            ),
+        ));
+    }
+    outputs
+        .into_iter()
+        .map(|o| {
+            take(o).ok_or_else(|| Error::field("fuzz", format!("a wrong output in phase {name}")))
+        })
+        .collect()
+}
+
+/// Runs a campaign whose tasks `map` runs (on `workers` workers, as the summary reports):
+/// the same cases, shrinks, probes and summary as [`campaign`] for the same settings.
+pub fn campaign_with(settings: &FuzzSettings, workers: usize, map: Map<'_>) -> Result<Campaign> {
+    settings.validate()?;
+    let started = Instant::now();
+    let threads = workers;
+    // Phase 1: every case.
+    let tasks: Vec<Task> = (0..settings.cases)
+        .map(|case| Task::Case { case })
+        .collect();
+    let verdicts: Vec<Verdict> = phase(map, "cases", &tasks, |o| match o {
+        TaskOutput::Case { verdict } => Some(verdict),
+        _ => None,
+    })?;
     let mut hypotheses: BTreeMap<String, Tally> = strategies::HYPOTHESES
         .iter()
         .map(|h| (h.to_string(), Tally::default()))
@@ -626,16 +736,17 @@ pub fn campaign(settings: &FuzzSettings, progress: Option<Progress>) -> Result<C
         .copied()
         .take(settings.max_counterexamples)
         .collect();
-    let done = AtomicUsize::new(0);
-    let shrunk = parallel_map(
-        chosen.len(),
-        threads,
-        |k| {
-            let i = chosen[k];
-            shrink(settings, i, &verdicts[i].failed[0])
-        },
-        || report("shrink", &done, chosen.len()),
-    );
+    let tasks: Vec<Task> = chosen
+        .iter()
+        .map(|&case| Task::Shrink {
+            case,
+            category: verdicts[case].failed[0].clone(),
+        })
+        .collect();
+    let shrunk = phase(map, "shrink", &tasks, |o| match o {
+        TaskOutput::Shrink { shrunk } => Some(shrunk),
+        _ => None,
+    })?;
     if let Some(dir) = &settings.out {
         std::fs::create_dir_all(dir).map_err(|e| Error::Io {
             path: dir.display().to_string(),
@@ -695,16 +806,11 @@ pub fn campaign(settings: &FuzzSettings, progress: Option<Progress>) -> Result<C
         .filter(|&i| verdicts[i].failed.is_empty() && verdicts[i].theorem == Some(true))
         .take(settings.d_probes)
         .collect();
-    let done = AtomicUsize::new(0);
-    let probes = parallel_map(
-        passing.len(),
-        threads,
-        |k| {
-            let scene = case_scene(settings, passing[k]).ok()?;
-            critical_d(&scene, 1e-3, settings.d)
-        },
-        || report("d", &done, passing.len()),
-    );
+    let tasks: Vec<Task> = passing.iter().map(|&case| Task::Probe { case }).collect();
+    let probes = phase(map, "d", &tasks, |o| match o {
+        TaskOutput::Probe { d } => Some(d),
+        _ => None,
+    })?;
     let mut found: Vec<f64> = probes.iter().flatten().copied().collect();
     found.sort_by(f64::total_cmp);
     let max = found.last().copied();

@@ -45,15 +45,19 @@
 //! # Ok::<(), granet::Error>(())
 //! ```
 //!
-//! The stages are also public, one module each, in the order data flows:
-//! [`scene`] → [`packing`], [`graph`], [`boundary`] → [`checks`] → [`problem`] → [`solve`] →
-//! [`analysis`] → [`output`]; [`pipeline`] runs them. [`stress`] runs random scenes through
-//! the pipeline and counts what went wrong.
+//! The public surface is what a user of the results needs: [`run`], [`check`] and
+//! [`run_detailed`] on a [`Scene`] (its schema in [`scene`], the [`ShearBox`] builder), the
+//! [`Report`] they return (its types in [`output`], [`solver`] for the status, settings and
+//! certificate, [`clusters`] for rigid clusters), [`plot`] for pictures, [`stress`] for
+//! campaigns over random scenes, and with the `proptest` feature [`strategies`] and [`fuzz`].
+//! The pipeline's stages, in the order data flows (scene → packing, graph, boundary → checks →
+//! problem → solver → analysis → output), are under [`unstable`] for benchmarks, tests and
+//! experiments, without a promise of stability between versions.
 //!
 //! Progress goes to the [`log`](https://docs.rs/log) facade, which writes nothing until the
 //! application installs a logger: `info` for each stage, each hypothesis check, each
 //! interior-point run's end and each projection, `debug` for every interior-point iteration and
-//! projection round (targets `granet::pipeline`, `granet::solver::ipm`, ...). `granet -v`
+//! projection round (targets `granet::unstable::pipeline`, `granet::unstable::solver::ipm`, ...). `granet -v`
 //! and `-vv` print them on stderr; the Python module forwards them to `logging`.
 //!
 //! ## Cargo features
@@ -66,22 +70,23 @@
 #![deny(rustdoc::broken_intra_doc_links)]
 #![forbid(unsafe_code)]
 
-pub mod analysis;
-pub mod boundary;
-pub mod build;
-pub mod checks;
+mod analysis;
+mod boundary;
+mod build;
+mod checks;
+#[cfg(feature = "cli")]
+pub mod cli;
 pub mod clusters;
 pub mod error;
 #[cfg(feature = "proptest")]
 pub mod fuzz;
-pub mod graph;
-
+mod graph;
 pub mod output;
-pub mod packing;
+mod packing;
 mod pebble;
-pub mod pipeline;
+mod pipeline;
 pub mod plot;
-pub mod problem;
+mod problem;
 #[cfg(feature = "python")]
 mod python;
 pub mod scene;
@@ -90,8 +95,80 @@ pub mod solver;
 pub mod strategies;
 pub mod stress;
 
+pub use analysis::{Motion, State};
 pub use build::Built;
 pub use error::{Error, Result};
 pub use output::Report;
 pub use pipeline::{check, run, run_detailed, Outcome};
-pub use scene::Scene;
+pub use scene::{Scene, ShearBox};
+pub use solver::{Certificate, Settings, Status};
+
+/// The pipeline's stages and the solver's internals, one module each, public for benchmarks,
+/// tests and experiments. Nothing here is promised to stay between versions.
+pub mod unstable {
+    /// Contact states, the order parameter and the theorem's check.
+    pub mod analysis {
+        pub use crate::analysis::*;
+    }
+    /// Boundary groups and their prescribed motions.
+    pub mod boundary {
+        pub use crate::boundary::*;
+    }
+    /// A scene's packing, contact graph and boundary, built once.
+    pub mod build {
+        pub use crate::build::*;
+    }
+    /// The paper's hypotheses, each with a certificate or a witness.
+    pub mod checks {
+        pub use crate::checks::*;
+    }
+    /// Contact graphs: Delaunay, touching pairs, given edges.
+    pub mod graph {
+        pub use crate::graph::*;
+    }
+    /// Disk packings and their generators.
+    pub mod packing {
+        pub use crate::packing::*;
+    }
+    /// The stages run in order.
+    pub mod pipeline {
+        pub use crate::pipeline::*;
+    }
+    /// The nondimensionalized QP.
+    pub mod problem {
+        pub use crate::problem::*;
+    }
+    /// The solver's internals: normal equations and their ordering, the interior point, the
+    /// certification, the clarabel adapter and the dense direct route.
+    pub mod solver {
+        pub use crate::solver::*;
+        /// The certification step.
+        pub mod certify {
+            pub use crate::solver::certify::*;
+        }
+        /// The clarabel adapter.
+        pub mod clarabel {
+            pub use crate::solver::clarabel::*;
+        }
+        /// The dense direct route.
+        pub mod direct {
+            pub use crate::solver::direct::*;
+        }
+        /// The driver that runs the typed stages.
+        pub mod driver {
+            pub use crate::solver::driver::*;
+        }
+        /// The interior point.
+        pub mod ipm {
+            pub use crate::solver::ipm::*;
+        }
+        /// The normal-equations factorization.
+        pub mod normal {
+            pub use crate::solver::normal::*;
+        }
+        /// Fill-reducing orderings.
+        pub mod ordering {
+            pub use crate::solver::ordering::*;
+        }
+    }
+}

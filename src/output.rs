@@ -215,6 +215,14 @@ impl Report {
         self.stages.iter().map(|s| s.name.as_str()).collect()
     }
 
+    /// The scene's name and the status, as plots title them.
+    pub fn title(&self) -> String {
+        match &self.name {
+            Some(name) => format!("{name}: {}", self.status.word()),
+            None => self.status.word().to_string(),
+        }
+    }
+
     /// A short human summary.
     pub fn summary(&self) -> String {
         let mut out = String::new();

@@ -321,10 +321,21 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
         }),
         phases: solution.phases.clone(),
     });
+    let factor = problem.reaction_factor();
+    // A zero multiplier is a zero reaction even where the factor overflows (d near the smallest
+    // double).
+    let reactions: Vec<f64> = problem
+        .row_of_edge
+        .iter()
+        .map(|row| {
+            row.map(|r| solution.lambda[r])
+                .filter(|&l| l > 0.0)
+                .map_or(0.0, |l| l * factor)
+        })
+        .collect();
     if let Some(states) = &states {
         report.states = Some(count_states(states));
         if outputs.contacts {
-            let factor = problem.reaction_factor();
             report.contacts = Some(
                 built
                     .graph
@@ -335,12 +346,7 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
                         i,
                         j,
                         elongation: elongations[e],
-                        // A zero multiplier is a zero reaction even where the factor
-                        // overflows (d near the smallest double).
-                        reaction: problem.row_of_edge[e]
-                            .map(|r| solution.lambda[r])
-                            .filter(|&l| l > 0.0)
-                            .map_or(0.0, |l| l * factor),
+                        reaction: reactions[e],
                         state: states[e].state,
                         motion: states[e].motion,
                         tangential: states[e].tangential,
@@ -354,16 +360,25 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     report.order_parameter = order;
     report.rigid_clusters = clusters;
     if !outputs.plot.is_empty() {
-        crate::plot::write_svg(
-            &outputs.plot,
+        let kinds: Option<Vec<State>> = states
+            .as_ref()
+            .map(|states| states.iter().map(|s| s.state).collect());
+        let answer = match (&report.displacements, &kinds) {
+            (Some(u), Some(kinds)) => Some(crate::plot::Answer {
+                displacements: u,
+                states: kinds,
+                reaction: &reactions,
+                clusters: report.rigid_clusters.as_ref(),
+            }),
+            _ => None,
+        };
+        let drawing = crate::plot::drawing(
             &built,
-            report
-                .displacements
-                .is_some()
-                .then_some(displacements.as_slice()),
-            states.as_deref(),
-            report.rigid_clusters.as_ref(),
-        )?;
+            answer.as_ref(),
+            &report.title(),
+            &crate::plot::PlotOptions::default(),
+        );
+        crate::plot::write_svg(&outputs.plot, &drawing)?;
     }
     timer.lap("output");
     report.stages = timer.stages;

@@ -123,6 +123,33 @@ impl Row {
     }
 }
 
+/// The nondimensionalized QP `min 1/2 κ|θ|² - δ·θ`, `θ = R z + a >= 0`, as plain arrays.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Export {
+    /// Row of each entry of `R`.
+    pub rows: Vec<i64>,
+    /// Column of each entry of `R`.
+    pub cols: Vec<i64>,
+    /// Value of each entry of `R`.
+    pub values: Vec<f64>,
+    /// `(rows, 2 n)`.
+    pub shape: [i64; 2],
+    /// The elongations the walls impose, per row, in units of `length_scale`.
+    pub a: Vec<f64>,
+    /// The scaled pre-stress per row.
+    pub delta: Vec<f64>,
+    /// The objective's curvature.
+    pub kappa: f64,
+    /// The unit of `a`, `θ` and `z`: the largest wall displacement.
+    pub length_scale: f64,
+    /// The pre-stress scale.
+    pub d: f64,
+    /// The contact `(i, j)` of each row.
+    pub edges: Vec<[i64; 2]>,
+    /// The particle of each pair of columns `(2k, 2k + 1)`.
+    pub interior: Vec<i64>,
+}
+
 /// The assembled, nondimensionalized problem.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Problem {
@@ -293,6 +320,29 @@ impl Problem {
             .map(|(a, w)| a * w)
             .collect();
         self.rt_mul(&wrx)
+    }
+
+    /// The problem as plain arrays, for other solvers: what `granet export` writes and
+    /// Python's `Scene.problem()` returns.
+    pub fn export(&self, graph: &ContactGraph, boundary: &Boundary) -> Export {
+        let triplets = self.r_triplets();
+        Export {
+            rows: triplets.iter().map(|t| t.0 as i64).collect(),
+            cols: triplets.iter().map(|t| t.1 as i64).collect(),
+            values: triplets.iter().map(|t| t.2).collect(),
+            shape: [self.rows.len() as i64, self.unknowns() as i64],
+            a: self.a_scaled.clone(),
+            delta: self.delta_scaled.clone(),
+            kappa: self.kappa,
+            length_scale: self.scale,
+            d: self.d,
+            edges: self
+                .rows
+                .iter()
+                .map(|r| graph.edges()[r.edge].map(|i| i as i64))
+                .collect(),
+            interior: boundary.interior.iter().map(|&i| i as i64).collect(),
+        }
     }
 
     /// The entries `(row, column, value)` of `R`.

@@ -274,32 +274,19 @@ impl PyScene {
     fn problem<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let built = crate::Built::new(&self.inner).map_err(to_py_err)?;
         let problem = built.assemble(&self.inner);
-        let triplets = problem.r_triplets();
+        let export = problem.export(&built.graph, &built.boundary);
         let out = PyDict::new(py);
-        let column =
-            |f: fn(&(usize, usize, f64)) -> f64| -> Vec<f64> { triplets.iter().map(f).collect() };
-        let rows: Vec<i64> = triplets.iter().map(|t| t.0 as i64).collect();
-        let cols: Vec<i64> = triplets.iter().map(|t| t.1 as i64).collect();
-        out.set_item("rows", rows.into_pyarray(py))?;
-        out.set_item("cols", cols.into_pyarray(py))?;
-        out.set_item("values", column(|t| t.2).into_pyarray(py))?;
-        out.set_item("shape", (problem.rows.len(), problem.unknowns()))?;
-        out.set_item("a", PyArray1::from_slice(py, &problem.a_scaled))?;
-        out.set_item("delta", PyArray1::from_slice(py, &problem.delta_scaled))?;
-        out.set_item("kappa", problem.kappa)?;
-        out.set_item("length_scale", problem.scale)?;
-        out.set_item("d", problem.d)?;
-        let edges: Vec<[i64; 2]> = problem
-            .rows
-            .iter()
-            .map(|r| {
-                let [i, j] = built.graph.edges()[r.edge];
-                [i as i64, j as i64]
-            })
-            .collect();
-        out.set_item("edges", pairs(py, &edges))?;
-        let interior: Vec<i64> = built.boundary.interior.iter().map(|&i| i as i64).collect();
-        out.set_item("interior", interior.into_pyarray(py))?;
+        out.set_item("rows", export.rows.into_pyarray(py))?;
+        out.set_item("cols", export.cols.into_pyarray(py))?;
+        out.set_item("values", export.values.into_pyarray(py))?;
+        out.set_item("shape", (export.shape[0], export.shape[1]))?;
+        out.set_item("a", export.a.into_pyarray(py))?;
+        out.set_item("delta", export.delta.into_pyarray(py))?;
+        out.set_item("kappa", export.kappa)?;
+        out.set_item("length_scale", export.length_scale)?;
+        out.set_item("d", export.d)?;
+        out.set_item("edges", pairs(py, &export.edges))?;
+        out.set_item("interior", export.interior.into_pyarray(py))?;
         Ok(out)
     }
 
@@ -553,6 +540,146 @@ impl PyOutcome {
         )
     }
 
+    /// The picture of the result (see `granet::plot`): a dict of its primitives, which
+    /// `granet.plot` renders with matplotlib.
+    #[pyo3(signature = (clusters, arrows, arrow_scale, linewidths))]
+    fn drawing<'py>(
+        &self,
+        py: Python<'py>,
+        clusters: bool,
+        arrows: bool,
+        arrow_scale: Option<f64>,
+        linewidths: (f64, f64),
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let report = &self.inner.report;
+        let (states, reaction): (Vec<analysis::State>, Vec<f64>) = report
+            .contacts
+            .iter()
+            .flatten()
+            .map(|c| (c.state, c.reaction))
+            .unzip();
+        let answer = report
+            .displacements
+            .as_ref()
+            .filter(|_| report.contacts.is_some())
+            .map(|u| crate::plot::Answer {
+                displacements: u,
+                states: &states,
+                reaction: &reaction,
+                clusters: report.rigid_clusters.as_ref(),
+            });
+        let options = crate::plot::PlotOptions {
+            clusters,
+            arrows,
+            arrow_scale,
+            linewidths,
+        };
+        let d = crate::plot::drawing(
+            &self.inner.built,
+            answer.as_ref(),
+            &report.title(),
+            &options,
+        );
+        let out = PyDict::new(py);
+        out.set_item("bounds", d.bounds.to_vec())?;
+        let centres: Vec<[f64; 2]> = d.disks.iter().map(|(c, _, _)| *c).collect();
+        out.set_item("centres", pairs(py, &centres))?;
+        out.set_item(
+            "radii",
+            d.disks
+                .iter()
+                .map(|(_, r, _)| *r)
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+        )?;
+        out.set_item(
+            "fills",
+            d.disks
+                .iter()
+                .map(|(_, _, f)| f.clone())
+                .collect::<Vec<_>>(),
+        )?;
+        let flat: Vec<f64> = d
+            .segments
+            .iter()
+            .flat_map(|g| g.ends.iter().flatten().copied())
+            .collect();
+        let segments = numpy::ndarray::Array3::from_shape_vec((d.segments.len(), 2, 2), flat)
+            .expect("two ends of two coordinates per segment");
+        out.set_item("segments", segments.into_pyarray(py))?;
+        out.set_item(
+            "colours",
+            d.segments
+                .iter()
+                .map(|g| g.colour.clone())
+                .collect::<Vec<_>>(),
+        )?;
+        out.set_item(
+            "widths",
+            d.segments
+                .iter()
+                .map(|g| g.width)
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+        )?;
+        let dash = |g: &crate::plot::Segment| match g.dash {
+            crate::plot::Dash::Solid => "solid",
+            crate::plot::Dash::Dashed => "dashed",
+            crate::plot::Dash::Dotted => "dotted",
+        };
+        out.set_item("dashes", d.segments.iter().map(dash).collect::<Vec<_>>())?;
+        out.set_item(
+            "shades",
+            d.segments
+                .iter()
+                .map(|g| g.shade.unwrap_or(f64::NAN))
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+        )?;
+        out.set_item(
+            "clusters",
+            d.segments
+                .iter()
+                .map(|g| g.cluster.map_or(-1, |k| k as i64))
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+        )?;
+        out.set_item(
+            "rattlers",
+            d.rattlers
+                .iter()
+                .map(|&i| i as i64)
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+        )?;
+        match &d.arrows {
+            Some((a, scale)) => {
+                out.set_item("arrows", pairs(py, a))?;
+                out.set_item("arrow_scale", *scale)?;
+            }
+            None => {
+                out.set_item("arrows", py.None())?;
+                out.set_item("arrow_scale", py.None())?;
+            }
+        }
+        out.set_item("reaction_max", d.reaction_max)?;
+        let legend = PyList::empty(py);
+        for entry in &d.legend {
+            let mark = match entry.mark {
+                crate::plot::Mark::Disk => "disk",
+                crate::plot::Mark::Line(crate::plot::Dash::Solid) => "line",
+                crate::plot::Mark::Line(crate::plot::Dash::Dashed) => "dashed",
+                crate::plot::Mark::Line(crate::plot::Dash::Dotted) => "dotted",
+                crate::plot::Mark::Ring => "ring",
+                crate::plot::Mark::Arrow => "arrow",
+            };
+            legend.append((entry.label.clone(), entry.colour.clone(), mark))?;
+        }
+        out.set_item("legend", legend)?;
+        out.set_item("title", d.title)?;
+        Ok(out)
+    }
+
     /// The order parameter ``ρ(i, k)`` of every particle, NaN where the ball holds no edge.
     fn order_parameter<'py>(
         &self,
@@ -585,6 +712,167 @@ fn refresh_log_levels() {
     }
 }
 
+/// Runs the `granet` command line on `argv` (the program name first) and returns its exit
+/// status; `program` is the command that runs it again, `logging(verbose)` sets Python's
+/// `granet` logger to the level `-v` asked for.
+#[pyfunction]
+fn cli_main(py: Python<'_>, argv: Vec<String>, program: Vec<String>, logging: Py<PyAny>) -> u8 {
+    let set_level = |verbose: u8, _progress: bool| {
+        Python::attach(|py| {
+            if let Err(e) = logging.call1(py, (verbose,)) {
+                e.print(py);
+            }
+            refresh_log_levels();
+        });
+    };
+    let host = crate::cli::Host {
+        program: program.into_iter().map(Into::into).collect(),
+        logging: &set_level,
+    };
+    py.detach(|| crate::cli::main(argv, &host))
+}
+
+/// The `[packing]` and `[[groups]]` of a hex packing in a dilatant shear box, as JSON text: the
+/// builder behind `Scene.hex` (see `granet::scene::ShearBox`).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn shear_box(
+    nx: usize,
+    ny: usize,
+    radius: f64,
+    jitter: f64,
+    seed: u64,
+    polydispersity: f64,
+    shear: f64,
+    lift: f64,
+) -> String {
+    let shear_box = crate::scene::ShearBox {
+        nx,
+        ny,
+        radius,
+        jitter,
+        seed,
+        polydispersity,
+        shear,
+        lift,
+    };
+    serde_json::json!({"packing": shear_box.packing(), "groups": shear_box.groups()}).to_string()
+}
+
+/// Parses campaign settings given as JSON (missing keys take their defaults).
+fn settings_of<T: serde::de::DeserializeOwned>(what: &str, json: &str) -> PyResult<T> {
+    serde_json::from_str(json).map_err(|e| {
+        let message = format!("{what}: {e}");
+        to_py_err(Error::Field {
+            field: what.into(),
+            message,
+        })
+    })
+}
+
+/// Calls a Python `map` from a campaign's orchestration (with the GIL); a Python error is kept
+/// in `failure` and raised when the campaign returns.
+fn call_map(
+    map: &Py<PyAny>,
+    args: impl for<'py> pyo3::call::PyCallArgs<'py>,
+    failure: &std::sync::Mutex<Option<PyErr>>,
+) -> crate::Result<Vec<String>> {
+    Python::attach(|py| {
+        map.call1(py, args)
+            .and_then(|out| out.extract::<Vec<String>>(py))
+    })
+    .map_err(|e| {
+        *failure.lock().unwrap_or_else(|p| p.into_inner()) = Some(e);
+        Error::Field {
+            field: "map".into(),
+            message: "the campaign's map failed".into(),
+        }
+    })
+}
+
+/// Runs case `index` of the stress campaign `settings` (JSON of `StressSettings`); returns the
+/// case's result as JSON. The GIL is released.
+#[pyfunction]
+fn stress_case(py: Python<'_>, settings: &str, index: usize) -> PyResult<String> {
+    let settings: crate::stress::StressSettings = settings_of("stress", settings)?;
+    let result = py.detach(|| crate::stress::run_case(&settings, index));
+    Ok(serde_json::to_string(&result).expect("case results serialize"))
+}
+
+/// Runs the stress campaign `settings` with `map(indices) -> [case JSON]` running its cases;
+/// returns the report as JSON and as the table `granet stress` prints.
+#[pyfunction]
+fn stress_campaign(py: Python<'_>, settings: &str, map: Py<PyAny>) -> PyResult<(String, String)> {
+    let settings: crate::stress::StressSettings = settings_of("stress", settings)?;
+    let failure = std::sync::Mutex::new(None);
+    let run = |cases: &[usize]| -> crate::Result<Vec<crate::stress::CaseResult>> {
+        let texts = call_map(&map, (cases.to_vec(),), &failure)?;
+        texts
+            .iter()
+            .map(|t| {
+                serde_json::from_str(t).map_err(|e| Error::Field {
+                    field: "map".into(),
+                    message: format!("a case result that does not parse: {e}"),
+                })
+            })
+            .collect()
+    };
+    let report = py.detach(|| crate::stress::stress_with(&settings, &run));
+    if let Some(e) = failure.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        return Err(e);
+    }
+    let report = report.map_err(to_py_err)?;
+    let json = serde_json::to_string_pretty(&report).expect("stress reports serialize");
+    Ok((json, report.table()))
+}
+
+/// Runs one task (JSON of `granet::fuzz::Task`) of the fuzz campaign `settings` (JSON of
+/// `FuzzSettings`); returns its output as JSON. The GIL is released.
+#[pyfunction]
+fn fuzz_task(py: Python<'_>, settings: &str, task: &str) -> PyResult<String> {
+    let settings: crate::fuzz::FuzzSettings = settings_of("fuzz", settings)?;
+    let task: crate::fuzz::Task = settings_of("task", task)?;
+    let output = py.detach(|| crate::fuzz::run_task(&settings, &task));
+    Ok(serde_json::to_string(&output).expect("task outputs serialize"))
+}
+
+/// Runs the fuzz campaign `settings` with `map(phase, [task JSON]) -> [output JSON]` running
+/// its tasks on `workers` workers; returns the campaign as JSON and the summary `granet fuzz`
+/// prints.
+#[pyfunction]
+fn fuzz_campaign(
+    py: Python<'_>,
+    settings: &str,
+    workers: usize,
+    map: Py<PyAny>,
+) -> PyResult<(String, String)> {
+    let settings: crate::fuzz::FuzzSettings = settings_of("fuzz", settings)?;
+    let failure = std::sync::Mutex::new(None);
+    let run =
+        |phase: &str, tasks: &[crate::fuzz::Task]| -> crate::Result<Vec<crate::fuzz::TaskOutput>> {
+            let tasks: Vec<String> = tasks
+                .iter()
+                .map(|t| serde_json::to_string(t).expect("tasks serialize"))
+                .collect();
+            let texts = call_map(&map, (phase.to_string(), tasks), &failure)?;
+            texts
+                .iter()
+                .map(|t| {
+                    serde_json::from_str(t).map_err(|e| Error::Field {
+                        field: "map".into(),
+                        message: format!("a task output that does not parse: {e}"),
+                    })
+                })
+                .collect()
+        };
+    let campaign = py.detach(|| crate::fuzz::campaign_with(&settings, workers.max(1), &run));
+    if let Some(e) = failure.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        return Err(e);
+    }
+    let campaign = campaign.map_err(to_py_err)?;
+    Ok((campaign.to_json(false), campaign.summary()))
+}
+
 /// The compiled core of the `granet` Python package.
 #[pymodule]
 #[pyo3(name = "_core")]
@@ -598,6 +886,12 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     }
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("DEFAULT_SCENE", DEFAULT_SCENE)?;
+    m.add_function(wrap_pyfunction!(cli_main, m)?)?;
+    m.add_function(wrap_pyfunction!(shear_box, m)?)?;
+    m.add_function(wrap_pyfunction!(stress_case, m)?)?;
+    m.add_function(wrap_pyfunction!(stress_campaign, m)?)?;
+    m.add_function(wrap_pyfunction!(fuzz_task, m)?)?;
+    m.add_function(wrap_pyfunction!(fuzz_campaign, m)?)?;
     m.add_class::<PyScene>()?;
     m.add_class::<PyReport>()?;
     m.add_class::<PyOutcome>()?;

@@ -499,6 +499,85 @@ impl Default for Outputs {
 /// The embedded default scene: a dilatant shear box.
 pub const DEFAULT_SCENE: &str = include_str!("default_scene.toml");
 
+/// A hex packing in a dilatant shear box: the one builder behind the default scene,
+/// [`Scene::shear_box`], Python's `Scene.hex` and the hex strategies.
+///
+/// Rows of `nx` disks (odd rows shifted by half a spacing `2 radius`), centres jittered by
+/// `jitter` spacings and radii spread by `polydispersity`, both from `seed`. The first row is the
+/// fixed group `bottom`, the last row the group `top` translated by `(shear, lift)`, and the end
+/// disks of the other rows the groups `left` and `right`, translated by half of that.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShearBox {
+    /// Disks per row.
+    pub nx: usize,
+    /// Rows.
+    pub ny: usize,
+    /// Mean radius.
+    pub radius: f64,
+    /// Centre jitter as a fraction of the spacing.
+    pub jitter: f64,
+    /// Seed of the jitter and the radii.
+    pub seed: u64,
+    /// Relative spread of the radii.
+    pub polydispersity: f64,
+    /// The top wall's horizontal translation.
+    pub shear: f64,
+    /// The top wall's vertical translation.
+    pub lift: f64,
+}
+
+impl Default for ShearBox {
+    /// The default scene's box: 16 × 16 disks of radius 0.5, jitter 0.05, shear = lift = 0.05.
+    fn default() -> Self {
+        ShearBox {
+            nx: 16,
+            ny: 16,
+            radius: 0.5,
+            jitter: 0.05,
+            seed: 0,
+            polydispersity: 0.0,
+            shear: 0.05,
+            lift: 0.05,
+        }
+    }
+}
+
+impl ShearBox {
+    /// The `[packing]` section: the hex generator.
+    pub fn packing(&self) -> PackingSpec {
+        PackingSpec {
+            particles: None,
+            generator: Some(Generator::Hex {
+                nx: self.nx,
+                ny: self.ny,
+                radius: self.radius,
+                jitter: self.jitter,
+                seed: self.seed,
+                polydispersity: self.polydispersity,
+            }),
+        }
+    }
+
+    /// The four walls `bottom`, `top`, `left` and `right`.
+    pub fn groups(&self) -> Vec<GroupSpec> {
+        let half = [0.5 * self.shear, 0.5 * self.lift];
+        [
+            ("bottom", Side::Bottom, [0.0, 0.0]),
+            ("top", Side::Top, [self.shear, self.lift]),
+            ("left", Side::Left, half),
+            ("right", Side::Right, half),
+        ]
+        .into_iter()
+        .map(|(name, side, translate)| GroupSpec {
+            name: Some(name.to_string()),
+            side: Some(side),
+            translate,
+            ..GroupSpec::default()
+        })
+        .collect()
+    }
+}
+
 impl Scene {
     /// Parses TOML text and validates it.
     ///
@@ -560,16 +639,19 @@ impl Scene {
     /// # Ok::<(), granet::Error>(())
     /// ```
     pub fn shear_box(side: usize, seed: u64, jitter: f64, polydispersity: f64) -> Self {
-        let mut scene = Self::default_scene();
-        scene.packing.generator = Some(Generator::Hex {
+        let shear_box = ShearBox {
             nx: side,
             ny: side,
-            radius: 0.5,
-            jitter,
             seed,
+            jitter,
             polydispersity,
-        });
-        scene
+            ..ShearBox::default()
+        };
+        Scene {
+            packing: shear_box.packing(),
+            groups: shear_box.groups(),
+            ..Self::default_scene()
+        }
     }
 
     /// Serializes the scene as TOML (the file format `from_toml_str` reads).

@@ -54,8 +54,7 @@ use proptest::prelude::*;
 
 use crate::checks::construct::{regular_scene, MAX_JITTER, WALL_MOTION};
 use crate::scene::{
-    ContactsSpec, Delta, Effects, GroupSpec, ModelSpec, Outputs, PackingSpec, Scene, Side,
-    SolveSettings,
+    ContactsSpec, Delta, Effects, GroupSpec, ModelSpec, Outputs, Scene, ShearBox, SolveSettings,
 };
 
 /// The names of the hypotheses, as in the `hypotheses` report and `granet fuzz --drop`.
@@ -331,35 +330,21 @@ pub fn hex_scenes(
         .prop_map(
             |(nx, ny, radius, jitter, seed, (shear, lift), (d, delta))| {
                 let spacing = 2.0 * radius;
-                let side = |side, t: [f64; 2]| GroupSpec {
-                    name: None,
-                    particles: None,
-                    side: Some(side),
-                    translate: t,
-                    rotate: 0.0,
-                    about: None,
+                let shear_box = ShearBox {
+                    nx,
+                    ny,
+                    radius,
+                    jitter,
+                    seed: u64::from(seed),
+                    polydispersity: 0.0,
+                    shear: shear * spacing,
+                    lift: lift * spacing,
                 };
-                let (sx, ly) = (shear * spacing, lift * spacing);
                 Scene {
                     name: Some(format!("hex {nx}x{ny} seed {seed}")),
-                    packing: PackingSpec {
-                        particles: None,
-                        generator: Some(crate::scene::Generator::Hex {
-                            nx,
-                            ny,
-                            radius,
-                            jitter,
-                            seed: u64::from(seed),
-                            polydispersity: 0.0,
-                        }),
-                    },
+                    packing: shear_box.packing(),
                     contacts: ContactsSpec::default(),
-                    groups: vec![
-                        side(Side::Bottom, [0.0, 0.0]),
-                        side(Side::Top, [sx, ly]),
-                        side(Side::Left, [0.5 * sx, 0.5 * ly]),
-                        side(Side::Right, [0.5 * sx, 0.5 * ly]),
-                    ],
+                    groups: shear_box.groups(),
                     model: ModelSpec {
                         d: d * spacing,
                         delta,

@@ -20,7 +20,7 @@ use std::time::Instant;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::scene::{
@@ -30,7 +30,8 @@ use crate::scene::{
 use crate::Scene;
 
 /// Settings of a stress campaign, with [`Default`] and [`StressSettings::validate`].
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct StressSettings {
     /// Number of random scenes.
     pub cases: usize,
@@ -96,7 +97,7 @@ impl StressSettings {
 }
 
 /// The random parameters of one case (enough to regenerate and to read the scene at a glance).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CaseParameters {
     /// Disks per row.
     pub nx: usize,
@@ -121,7 +122,7 @@ pub struct CaseParameters {
 }
 
 /// What one case gave.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CaseResult {
     /// The case's index (with the campaign's seed it regenerates the scene).
     pub index: usize,
@@ -518,24 +519,50 @@ pub fn run_case(settings: &StressSettings, index: usize) -> CaseResult {
 /// `settings.cases` pipeline runs of up to `max_side²` disks; about 0.1 s each on average in
 /// release at the defaults.
 pub fn stress(settings: &StressSettings) -> Result<StressReport> {
+    let threads = effective_threads(settings.threads);
+    let on_threads = |cases: &[usize]| -> Result<Vec<CaseResult>> {
+        let next = AtomicUsize::new(0);
+        let results: Mutex<Vec<CaseResult>> = Mutex::new(Vec::with_capacity(cases.len()));
+        std::thread::scope(|scope| {
+            for _ in 0..threads.min(cases.len()) {
+                scope.spawn(|| loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    if k >= cases.len() {
+                        break;
+                    }
+                    let r = run_case(settings, cases[k]);
+                    results.lock().unwrap_or_else(|e| e.into_inner()).push(r);
+                });
+            }
+        });
+        Ok(results.into_inner().unwrap_or_else(|e| e.into_inner()))
+    };
+    stress_with(settings, &on_threads)
+}
+
+/// Runs the campaign's cases with `map` (which runs [`run_case`] for each index it is given,
+/// here or on other machines: `granet.campaigns` in Python runs them on Dask) and counts: the
+/// same counts as [`stress`] for the same settings.
+pub fn stress_with(
+    settings: &StressSettings,
+    map: &dyn Fn(&[usize]) -> Result<Vec<CaseResult>>,
+) -> Result<StressReport> {
     settings.validate()?;
     let started = Instant::now();
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<CaseResult>> = Mutex::new(Vec::with_capacity(settings.cases));
-    std::thread::scope(|scope| {
-        for _ in 0..effective_threads(settings.threads).min(settings.cases) {
-            scope.spawn(|| loop {
-                let index = next.fetch_add(1, Ordering::Relaxed);
-                if index >= settings.cases {
-                    break;
-                }
-                let r = run_case(settings, index);
-                results.lock().unwrap_or_else(|e| e.into_inner()).push(r);
-            });
-        }
-    });
-    let mut results = results.into_inner().unwrap_or_else(|e| e.into_inner());
+    let cases: Vec<usize> = (0..settings.cases).collect();
+    let mut results = map(&cases)?;
     results.sort_by_key(|r| r.index);
+    if results.iter().map(|r| r.index).ne(cases.iter().copied()) {
+        return Err(Error::field(
+            "stress",
+            format!(
+                "{} results for {} cases, not one per case",
+                results.len(),
+                cases.len()
+            ),
+        ));
+    }
+
     let mut report = StressReport {
         settings: settings.clone(),
         seconds: started.elapsed().as_secs_f64(),

@@ -11,8 +11,8 @@
 //! projection in that range, done by Gram-Schmidt on the active rows along a depth-first walk
 //! of the subsets (an inconsistent set prunes its whole subtree).
 
-use granet::analysis::State;
 use granet::solver::Status;
+use granet::State;
 mod common;
 
 use common::*;

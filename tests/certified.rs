@@ -6,10 +6,11 @@
 mod common;
 
 use common::*;
-use granet::analysis::State;
-use granet::solver::normal::Factorizer;
 use granet::solver::types::{Route, Unverified};
-use granet::solver::{self, certify, PhaseKind, Settings, Status};
+use granet::solver::{self, PhaseKind, Settings, Status};
+use granet::unstable::solver::certify;
+use granet::unstable::solver::normal::Factorizer;
+use granet::State;
 
 /// On every reference scene the certified answer decides every contact, agrees with every
 /// contact the reference decided, and matches its displacements.

@@ -1,16 +1,16 @@
-//! The hypothesis checks of `granet::checks`: positive and negative constructed cases for every
+//! The hypothesis checks of `granet::unstable::checks`: positive and negative constructed cases for every
 //! check, and randomized comparisons against independent methods (dense SVD, brute force).
 
 use std::collections::BTreeMap;
 
-use granet::boundary::Boundary;
-use granet::checks::planar::{self, Embedding};
-use granet::checks::{construct, geometry, regular, rigidity};
-use granet::graph::ContactGraph;
 use granet::output::Check;
-use granet::packing::Packing;
-use granet::problem::Problem;
 use granet::scene::{Delta, Effects, GroupSpec, ModelSpec};
+use granet::unstable::boundary::Boundary;
+use granet::unstable::checks::planar::{self, Embedding};
+use granet::unstable::checks::{construct, geometry, regular, rigidity};
+use granet::unstable::graph::ContactGraph;
+use granet::unstable::packing::Packing;
+use granet::unstable::problem::Problem;
 use granet::{Built, Scene};
 use nalgebra::{DMatrix, Point2, Vector2};
 use rand::{Rng, SeedableRng};
@@ -72,7 +72,7 @@ fn kind(c: &Check) -> &str {
 
 fn all(scene: &Scene) -> (Built, BTreeMap<String, Check>) {
     let built = Built::new(scene).expect("scene builds");
-    let h = granet::checks::hypotheses(&built, scene);
+    let h = granet::unstable::checks::hypotheses(&built, scene);
     (built, h)
 }
 
@@ -133,7 +133,7 @@ fn random_points(rng: &mut ChaCha8Rng, n: usize) -> Vec<[f64; 2]> {
 
 fn delaunay_built(points: &[[f64; 2]], boundary: &[usize]) -> Built {
     let centres: Vec<Point2<f64>> = points.iter().map(|p| Point2::new(p[0], p[1])).collect();
-    let g = granet::graph::delaunay(&centres);
+    let g = granet::unstable::graph::delaunay(&centres);
     raw(points, g.edges(), boundary)
 }
 
@@ -662,7 +662,7 @@ fn boundary_adjacency_and_anchored_on_regular_scene() {
         assert!(ends.iter().all(|&w| placed[w]));
         let c = &b.packing.centres;
         assert_ne!(
-            granet::checks::predicates::orient2d(&c[ends[0]], &c[v], &c[ends[1]]),
+            granet::unstable::checks::predicates::orient2d(&c[ends[0]], &c[v], &c[ends[1]]),
             0
         );
         placed[v] = true;
@@ -1031,11 +1031,11 @@ fn a1_cases() {
     assert_eq!(c.holds, Some(false), "{c:?}");
     // granet's interior point finds no point there, and says so within its iterations.
     let feasibility = built.assemble(&squeeze).without_objective();
-    let found = granet::solver::ipm::feasible_point(
+    let found = granet::unstable::solver::ipm::feasible_point(
         &feasibility,
         1e-8,
-        granet::checks::a1::FEASIBLE_ITERATIONS,
-        &mut granet::solver::normal::Factorizer::new(&feasibility),
+        granet::unstable::checks::a1::FEASIBLE_ITERATIONS,
+        &mut granet::unstable::solver::normal::Factorizer::new(&feasibility),
     );
     assert!(found.is_none(), "{found:?}");
     let edges: Vec<u64> = c.witness["farkas_edges"]
@@ -1074,8 +1074,8 @@ fn a1_feasible_agrees_with_clarabel() {
             let built = Built::new(&scene).expect("scene builds");
             let problem = built.assemble(&scene);
             let feasibility = problem.without_objective();
-            let check = granet::checks::a1::a1_feasible(&problem, &scene);
-            let clarabel = granet::solver::clarabel::solve(&feasibility, &scene.solve);
+            let check = granet::unstable::checks::a1::a1_feasible(&problem, &scene);
+            let clarabel = granet::unstable::solver::clarabel::solve(&feasibility, &scene.solve);
             let expected = match clarabel.status {
                 Status::Optimal => Some(true),
                 Status::Infeasible => Some(false),
@@ -1089,11 +1089,12 @@ fn a1_feasible_agrees_with_clarabel() {
             feasible += usize::from(expected == Some(true));
             if check.detail.contains("granet's interior point,") {
                 by_interior += 1;
-                let mut factorizer = granet::solver::normal::Factorizer::new(&feasibility);
-                let (z, _) = granet::solver::ipm::feasible_point(
+                let mut factorizer =
+                    granet::unstable::solver::normal::Factorizer::new(&feasibility);
+                let (z, _) = granet::unstable::solver::ipm::feasible_point(
                     &feasibility,
                     scene.solve.tolerance,
-                    granet::checks::a1::FEASIBLE_ITERATIONS,
+                    granet::unstable::checks::a1::FEASIBLE_ITERATIONS,
                     &mut factorizer,
                 )
                 .expect("found once, found again");
@@ -1144,21 +1145,27 @@ fn no_new_contacts_cases() {
     let scene = construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4).unwrap();
     let b = Built::new(&scene).unwrap();
     let mut u = vec![Vector2::zeros(); b.packing.len()];
-    let c = granet::checks::no_new_contacts(&b, &u);
+    let c = granet::unstable::checks::no_new_contacts(&b, &u);
     assert_eq!(c.holds, Some(true), "{c:?}");
     // Push particle (1, 1) towards its second neighbour (2, 2), which it does not touch.
     let (v, w) = (6, 12);
     assert!(b.graph.edge_id(v, w).is_none());
     let dir = (b.packing.centres[w] - b.packing.centres[v]).normalize();
     u[v] = 0.8 * dir;
-    let c = granet::checks::no_new_contacts(&b, &u);
+    let c = granet::unstable::checks::no_new_contacts(&b, &u);
     assert_eq!(c.holds, Some(false), "{c:?}");
     assert_eq!(c.witness["pair"], serde_json::json!([6, 12]));
     assert_eq!(c.witness["already_in_reference"], false);
     // Bad input is undecided, not a panic.
-    assert_eq!(granet::checks::no_new_contacts(&b, &u[..3]).holds, None);
+    assert_eq!(
+        granet::unstable::checks::no_new_contacts(&b, &u[..3]).holds,
+        None
+    );
     u[0] = Vector2::new(f64::NAN, 0.0);
-    assert_eq!(granet::checks::no_new_contacts(&b, &u).holds, None);
+    assert_eq!(
+        granet::unstable::checks::no_new_contacts(&b, &u).holds,
+        None
+    );
 }
 
 #[test]

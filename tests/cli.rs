@@ -85,6 +85,50 @@ fn run_writes_the_result_json() {
 }
 
 #[test]
+fn export_writes_the_problem_as_npz() {
+    let dir = scratch("export_writes_the_problem_as_npz");
+    let out_path = dir.join("problem.npz");
+    let out = granet(&["export", "--out", out_path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let bytes = std::fs::read(&out_path).unwrap();
+    assert_eq!(&bytes[..2], b"PK", "a zip archive");
+    for name in [
+        "rows.npy",
+        "cols.npy",
+        "values.npy",
+        "a.npy",
+        "delta.npy",
+        "kappa.npy",
+        "edges.npy",
+        "interior.npy",
+    ] {
+        assert!(
+            bytes.windows(name.len()).any(|w| w == name.as_bytes()),
+            "{name} missing"
+        );
+    }
+    let summary = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        summary.contains(" rows, ") && summary.contains(" unknowns"),
+        "{summary}"
+    );
+    let unwritable = dir.join("missing").join("problem.npz");
+    let out = granet(&["export", "--out", unwritable.to_str().unwrap()]);
+    assert_ne!(out.status.code(), Some(0));
+    assert!(stderr(&out).contains("problem.npz"), "{}", stderr(&out));
+}
+
+#[test]
+fn runs_draw_no_progress_off_a_terminal_and_quiet_is_accepted() {
+    for args in [&["run"][..], &["run", "--quiet"], &["-q", "run"]] {
+        let out = granet(args);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        assert_eq!(stderr(&out), "", "{args:?}");
+        assert!(String::from_utf8_lossy(&out.stdout).contains("optimal"));
+    }
+}
+
+#[test]
 fn check_solves_nothing() {
     let dir = scratch("check_solves_nothing");
     let scene = dir.join("box.toml");

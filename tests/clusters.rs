@@ -6,8 +6,8 @@
 
 use std::collections::BTreeSet;
 
-use granet::analysis::State;
 use granet::clusters::RigidClusters;
+use granet::State;
 use granet::{Built, Report, Scene};
 use nalgebra::DMatrix;
 
@@ -239,8 +239,9 @@ fn clusters_are_computed_only_when_asked() {
 #[test]
 fn regular_scenes_have_no_rattlers() {
     for (side, seed) in [(4, 0), (5, 1), (6, 2), (7, 3)] {
-        let scene = granet::checks::construct::regular_scene(side, side, 0.5, 0.05, seed, 1e5)
-            .expect("a regular scene");
+        let scene =
+            granet::unstable::checks::construct::regular_scene(side, side, 0.5, 0.05, seed, 1e5)
+                .expect("a regular scene");
         let (scene, report, clusters) = with_clusters(scene);
         assert_eq!(report.theorem.as_ref().and_then(|t| t.holds), Some(true));
         assert!(

@@ -7,8 +7,8 @@
 //! `q_k = (cos φ_k, sin φ_k)`, `φ_k = 60° (k - 1)`, so `Σ q_k = 0` and `Σ q_k q_kᵀ = 3 I`; the
 //! three spokes of the triangle (90°, 210°, 330°) have `Σ q_k = 0`, `Σ q_k q_kᵀ = 3/2 I`.
 
-use granet::analysis::State;
 use granet::solver::Status;
+use granet::State;
 mod common;
 
 use common::*;
@@ -135,7 +135,11 @@ fn ring_translated_as_one_group() {
     let out = check(&scene, &exp, 1e-8);
     for c in out.report.contacts.unwrap().iter().take(6) {
         if c.state == State::Solid {
-            assert_eq!(c.motion, Some(granet::analysis::Motion::Stuck), "{c:?}");
+            assert_eq!(
+                c.motion,
+                Some(granet::unstable::analysis::Motion::Stuck),
+                "{c:?}"
+            );
         }
         assert!(c.tangential.abs() < 1e-8 * 0.03);
     }
@@ -178,7 +182,11 @@ fn ring_rotated_as_one_group() {
     for c in out.report.contacts.unwrap().iter().take(6) {
         assert!((c.tangential + alpha).abs() < 1e-9, "{c:?}");
         if c.state == State::Solid {
-            assert_eq!(c.motion, Some(granet::analysis::Motion::Sheared), "{c:?}");
+            assert_eq!(
+                c.motion,
+                Some(granet::unstable::analysis::Motion::Sheared),
+                "{c:?}"
+            );
         }
     }
 }
@@ -513,7 +521,10 @@ fn pair_dilated_strong_middle_edge() {
     };
     let out = check(&scene, &exp, 1e-8);
     let contacts = out.report.contacts.as_ref().unwrap();
-    assert_eq!(contacts[1].motion, Some(granet::analysis::Motion::Stuck));
+    assert_eq!(
+        contacts[1].motion,
+        Some(granet::unstable::analysis::Motion::Stuck)
+    );
     let theorem = out.report.theorem.as_ref().unwrap();
     assert_eq!(theorem.violations, vec![0, 1]);
 }

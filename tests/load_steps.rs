@@ -63,7 +63,8 @@ fn clarabel_steps_end_at_the_one_step_answer() {
 /// extrapolates `z`.
 #[test]
 fn each_step_solves_its_own_fraction() {
-    use granet::solver::{normal::Factorizer, Settings};
+    use granet::solver::Settings;
+    use granet::unstable::solver::normal::Factorizer;
     let scene = small_box(8, 8);
     let built = granet::Built::new(&scene).unwrap();
     let problem = built.assemble(&scene);

@@ -10,10 +10,10 @@ mod common;
 use std::collections::BTreeMap;
 
 use common::*;
-use granet::checks::rigidity;
 use granet::fuzz::{self, FuzzSettings};
 use granet::scene::{Delta, QpForm, Solver};
 use granet::strategies::{self, HYPOTHESES};
+use granet::unstable::checks::rigidity;
 use granet::{Built, Scene};
 use proptest::prelude::*;
 
@@ -33,7 +33,7 @@ fn with_contacts(scene: &Scene) -> Scene {
 /// The hypotheses report of a scene, by name.
 fn hypotheses(scene: &Scene) -> BTreeMap<String, Option<bool>> {
     let built = Built::new(scene).expect("strategy scenes build");
-    granet::checks::hypotheses(&built, scene)
+    granet::unstable::checks::hypotheses(&built, scene)
         .into_iter()
         .map(|(k, c)| (k, c.holds))
         .collect()
@@ -376,7 +376,7 @@ proptest! {
         let base = if which {
             granet::scene::DEFAULT_SCENE.to_string()
         } else {
-            granet::checks::construct::regular_scene(4, 3, 0.5, 0.05, 1, 1e4).unwrap().to_toml_string()
+            granet::unstable::checks::construct::regular_scene(4, 3, 0.5, 0.05, 1, 1e4).unwrap().to_toml_string()
         };
         let mut bytes = base.into_bytes();
         for (at, by) in edits {

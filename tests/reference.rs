@@ -5,7 +5,7 @@
 
 mod common;
 
-use granet::analysis::State;
+use granet::State;
 
 use common::*;
 

@@ -16,8 +16,8 @@
 //! `cargo test --release --all-features --test stability -- --ignored` (docs/stability.md has
 //! the running time).
 
-use granet::analysis::State;
 use granet::solver::Status;
+use granet::State;
 mod common;
 
 use common::*;
@@ -534,7 +534,7 @@ fn zero_wall_motion() {
     }
     for c in contacts(&out) {
         assert_eq!(c.state, State::Solid, "contact ({}, {})", c.i, c.j);
-        assert_eq!(c.motion, Some(granet::analysis::Motion::Stuck));
+        assert_eq!(c.motion, Some(granet::unstable::analysis::Motion::Stuck));
     }
     assert_eq!(out.report.solver.as_ref().unwrap().length_scale, r);
 }
@@ -556,7 +556,7 @@ fn every_group_translated_by_the_same_c() {
     }
     for cnt in contacts(&out) {
         assert_eq!(cnt.state, State::Solid, "contact ({}, {})", cnt.i, cnt.j);
-        assert_eq!(cnt.motion, Some(granet::analysis::Motion::Stuck));
+        assert_eq!(cnt.motion, Some(granet::unstable::analysis::Motion::Stuck));
     }
 }
 
@@ -1094,7 +1094,7 @@ fn touching_rule_with_extreme_extent() {
 /// any unit of length; a vector that is no certificate is rejected.
 #[test]
 fn infeasible_verdicts_carry_a_checked_certificate() {
-    use granet::checks::a1::{farkas_holds, farkas_residual};
+    use granet::unstable::checks::a1::{farkas_holds, farkas_residual};
     for k in [1e-9, 1.0, 1e9] {
         let mut scene = squeeze_scene(0.1);
         for p in scene.packing.particles.as_mut().unwrap() {

@@ -2,8 +2,8 @@
 //! shape: `check` is `build` + `checks`; without impenetrability one Cholesky solve that equals
 //! a dense least-squares solve; without pre-stress `d_e = 0`; outputs switch stages off.
 
-use granet::analysis::State;
 use granet::solver::Status;
+use granet::State;
 mod common;
 
 use common::*;

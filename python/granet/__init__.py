@@ -17,7 +17,7 @@ Examples
 >>> scene = granet.Scene.hex(8, 8, jitter=0.05, seed=3, shear=0.02, lift=0.02)
 >>> result = scene.solve()
 >>> result.status
-'optimal'
+<Status.OPTIMAL: 'optimal'>
 >>> result.displacements.shape
 (64, 2)
 >>> int(result.solid.sum() + (result.states != "solid").sum()) == len(result.edges)
@@ -46,28 +46,73 @@ from granet._core import (
     UnsupportedError,
     __version__,
 )
+from granet.records import (
+    Certificate,
+    Counts,
+    FloppyModes,
+    Form,
+    Hypotheses,
+    Hypothesis,
+    Kkt,
+    Method,
+    Motion,
+    Percolation,
+    Phase,
+    PhaseEnd,
+    PhaseKind,
+    Reason,
+    Route,
+    Solver,
+    Stage,
+    State,
+    Status,
+    Theorem,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     import networkx  # type: ignore[import-untyped,unused-ignore]
     from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "Certificate",
     "Cluster",
+    "Counts",
     "DEFAULT_SCENE",
+    "FloppyModes",
+    "Form",
     "GeometryError",
     "GranetError",
+    "Hypotheses",
+    "Hypothesis",
     "InterpenetrationError",
+    "Kkt",
+    "Method",
+    "Motion",
     "NumericalError",
     "ParseError",
+    "Percolation",
+    "Phase",
+    "PhaseEnd",
+    "PhaseKind",
     "Problem",
+    "Reason",
     "Result",
     "RigidClusters",
+    "Route",
     "Scene",
     "SceneError",
+    "Solver",
+    "Stage",
+    "State",
+    "Status",
+    "Theorem",
     "UncertifiedWarning",
     "UnsupportedError",
     "__version__",
+    "load_problem",
     "plot",
+    "plot_save",
+    "sweep",
 ]
 
 Delta = Union[float, "ArrayLike", Mapping[str, Any], None]
@@ -184,7 +229,7 @@ class Scene:
         ... side = "bottom"
         ... ''')
         >>> scene.solve().status
-        'optimal'
+        <Status.OPTIMAL: 'optimal'>
         """
         return cls(_core.Scene.from_toml(text))
 
@@ -213,7 +258,7 @@ class Scene:
         ...     "groups": [{"particles": [0, 1]}],
         ... })
         >>> scene.solve().status
-        'optimal'
+        <Status.OPTIMAL: 'optimal'>
         >>> Scene.from_dict({"packing": {"particles": [[0, 0, 1]]}, "colour": "red"})
         Traceback (most recent call last):
         ...
@@ -263,7 +308,7 @@ class Scene:
         Examples
         --------
         >>> hypotheses = Scene.regular(6, 5).check()
-        >>> all(h["holds"] for h in hypotheses.values())
+        >>> all(h.holds for h in hypotheses.values())
         True
         """
         return cls(_core.Scene.regular(nx, ny, radius, jitter, seed, d))
@@ -431,30 +476,24 @@ class Scene:
         >>> result.displacements[result.group_of == 1][0].tolist()
         [0.01, 0.01]
         """
-        if groups is None:
-            half = [shear / 2, lift / 2]
-            groups = [
-                {"name": "bottom", "side": "bottom"},
-                {"name": "top", "side": "top", "translate": [shear, lift]},
-                {"name": "left", "side": "left", "translate": half},
-                {"name": "right", "side": "right", "translate": half},
-            ]
-        elif shear != 0.0 or lift != 0.0:
+        if groups is not None and (shear != 0.0 or lift != 0.0):
             raise SceneError("groups: give either `groups` or the shear box's `shear` and `lift`")
-        generator = {
-            "kind": "hex",
-            "nx": nx,
-            "ny": ny,
-            "radius": radius,
-            "jitter": jitter,
-            "seed": seed,
-            "polydispersity": polydispersity,
-        }
+        for key, value in (("nx", nx), ("ny", ny), ("seed", seed)):
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise SceneError(f"packing.generator.{key}: {value!r} is not a non-negative integer")
+        try:
+            reals = [float(v) for v in (radius, jitter, polydispersity, shear, lift)]
+        except (TypeError, ValueError) as e:
+            raise SceneError(f"packing.generator: {e}") from e
+        # The one shear-box builder (granet::ShearBox) makes the packing and the walls.
+        built = json.loads(_core.shear_box(nx, ny, reals[0], reals[1], seed, *reals[2:]))
         data = {
             "name": name,
-            "packing": {"generator": generator},
+            "packing": built["packing"],
             "contacts": {"rule": rule, "tolerance": touch_tolerance},
-            "groups": [_group_data(g, nx * ny) for g in groups],
+            "groups": built["groups"] if groups is None else [
+                _group_data(g, nx * ny) for g in groups
+            ],
             **_sections(d, delta, effects, solve, outputs),
         }
         return cls.from_dict(data)
@@ -503,24 +542,23 @@ class Scene:
 
     # -- computations -------------------------------------------------------------------------
 
-    def check(self) -> dict[str, Any]:
+    def check(self) -> Hypotheses:
         """Check the paper's hypotheses; the scene's QP is not solved (A1 decides feasibility).
 
         Returns
         -------
-        dict
-            One entry per hypothesis, ``{"holds": True | False | None, "witness": ...,
-            "detail": str}`` (``None``: undecided, with the reason in ``detail``).
+        Hypotheses
+            One :class:`Hypothesis` per hypothesis, each with ``holds`` (True, False, or None:
+            undecided, with the reason in ``detail``), ``witness`` and ``detail``.
 
         Examples
         --------
         >>> report = Scene.hex(5, 5, jitter=0.05, lift=0.01).check()
-        >>> report["a1_feasible"]["holds"]
+        >>> report.a1_feasible.holds
         True
         """
         report = json.loads(self._core.check().to_json())
-        hypotheses: dict[str, Any] = report.get("hypotheses") or {}
-        return hypotheses
+        return Hypotheses._from(report["hypotheses"])
 
     def problem(self) -> "Problem":
         """The assembled, nondimensionalized QP, for other solvers.
@@ -542,25 +580,14 @@ class Scene:
         >>> p.R.shape[0] == len(p.a) == len(p.delta), p.R.shape[1] == 2 * len(p.interior)
         (True, True)
         """
-        from scipy import sparse
-
-        raw = self._core.problem()
-        return Problem(
-            R=sparse.csr_matrix((raw["values"], (raw["rows"], raw["cols"])), shape=raw["shape"]),
-            a=raw["a"],
-            delta=raw["delta"],
-            kappa=float(raw["kappa"]),
-            length_scale=float(raw["length_scale"]),
-            d=float(raw["d"]),
-            edges=raw["edges"],
-            interior=raw["interior"],
-        )
+        return _problem_from(self._core.problem())
 
     def solve(
         self,
         tolerance: Optional[float] = None,
         exact: Optional[bool] = None,
         solver: Optional[str] = None,
+        progress: bool = False,
     ) -> Result:
         """Solve the scene; the GIL is released while the Rust core runs.
 
@@ -571,14 +598,18 @@ class Scene:
             scene's ``[solve] tolerance``.
         exact : bool, optional
             Certify the answer: every contact solid or broken, the answer the exact KKT point
-            of the scene with its data moved by at most ``result.solver["certificate"]
-            ["epsilon"]`` (relative); default: the scene's ``[solve] exact`` (``True``).
-            ``False`` runs the interior point alone, for the accuracy-versus-time study.
+            of the scene with its data moved by at most ``result.solver.certificate.epsilon``
+            (relative); default: the scene's ``[solve] exact`` (``True``). ``False`` runs the
+            interior point alone, for the accuracy-versus-time study.
         solver : {"auto", "clarabel", "ipm"}, optional
             The interior point of a solve with ``exact=False``: granet's own on the normal
             equations (``"ipm"``, faster), clarabel, or ``"auto"`` (granet's, then clarabel when
             it does not converge); default: the scene's ``[solve] solver`` (``"auto"``). Given
             without ``exact``, it means ``exact=False``.
+        progress : bool
+            Show a status line on stderr while the core runs: the stage and the latest solver
+            message, such as the interior point's iteration and gap (tqdm when installed;
+            :mod:`granet.progress`).
 
         Returns
         -------
@@ -589,23 +620,31 @@ class Scene:
         Examples
         --------
         >>> result = Scene.default().solve(tolerance=1e-9)
-        >>> result.status, result.kkt["dual"] < 1e-6
-        ('optimal', True)
+        >>> result.status == "optimal", result.kkt.dual < 1e-6
+        (True, True)
         >>> Scene.default().solve(tolerance=1.0)
         Traceback (most recent call last):
         ...
         granet.SceneError: solve.tolerance: 1 is outside [1e-14, 0.1]
-        >>> Scene.default().solve().solver["certificate"]["verified"]
+        >>> Scene.default().solve().solver.certificate.verified
         True
-        >>> Scene.default().solve(solver="ipm").solver["name"]
-        'ipm'
+        >>> Scene.default().solve(solver="ipm").solver.name
+        <Method.IPM: 'ipm'>
         """
-        result = Result(self._core.solve(tolerance, exact, True, solver), self)
-        certificate = result._meta.get("solver", {}).get("certificate", {})
-        if result.solved and not certificate.get("verified") and certificate.get(
-            "reason"
-        ) not in (None, "not_asked"):
-            for line in result._meta.get("warnings", []):
+        if progress:
+            from granet.progress import progress as status_line
+
+            with status_line():
+                core = self._core.solve(tolerance, exact, True, solver)
+        else:
+            core = self._core.solve(tolerance, exact, True, solver)
+        result = Result(core, self)
+        certificate = result.solver.certificate
+        if result.solved and not certificate.verified and certificate.reason not in (
+            None,
+            Reason.NOT_ASKED,
+        ):
+            for line in result.warnings:
                 if "not certified" in line:
                     warnings.warn(line, UncertifiedWarning, stacklevel=2)
         return result
@@ -641,8 +680,8 @@ class Result:
     (2, dtype('int64'))
     >>> bool((result.elongation[result.solid] < 1e-6).all())
     True
-    >>> sorted(result.stages)[:2]
-    ['analysis', 'assemble']
+    >>> [stage.name for stage in result.stages][:2]
+    ['build', 'assemble']
     """
 
     def __init__(self, core: _core.Outcome, scene: Scene) -> None:
@@ -663,9 +702,10 @@ class Result:
     # -- the report ---------------------------------------------------------------------------
 
     @property
-    def status(self) -> str:
-        """``"optimal"``, ``"infeasible"``, ``"solver_failed"`` or ``"not_solved"``."""
-        return self._core.status
+    def status(self) -> Status:
+        """How the solve ended: :attr:`Status.OPTIMAL`, ``INFEASIBLE`` or ``SOLVER_FAILED``
+        (equal to the JSON's word, ``"optimal"``, ...)."""
+        return Status(self._core.status)
 
     @property
     def message(self) -> Optional[str]:
@@ -680,14 +720,22 @@ class Result:
         return energy
 
     @property
-    def stages(self) -> dict[str, float]:
-        """Seconds of each stage that ran, in order (``build``, ``assemble``, ``solve``, ...)."""
-        return {s["name"]: s["seconds"] for s in self._meta["stages"]}
+    def stages(self) -> tuple[Stage, ...]:
+        """The stages that ran, in order (``build``, ``assemble``, ``solve``, ...), each with
+        its seconds."""
+        stages: tuple[Stage, ...] = self._get(
+            "stages", lambda: tuple(Stage._from(s) for s in self._meta["stages"])
+        )
+        return stages
 
     @property
-    def theorem(self) -> Optional[dict[str, Any]]:
-        """The Theorem 5.1 check: ``{"holds", "violations", "undecided", ...}``."""
-        theorem: Optional[dict[str, Any]] = self._meta["theorem"]
+    def theorem(self) -> Optional[Theorem]:
+        """The Theorem 5.1 check when the scene asked for it (``outputs.theorem``) and the solve
+        found a solution with impenetrability, else None."""
+        raw: Optional[dict[str, Any]] = self._meta["theorem"]
+        if raw is None:
+            return None
+        theorem: Theorem = self._get("theorem", lambda: Theorem._from(raw))
         return theorem
 
     @property
@@ -699,9 +747,13 @@ class Result:
         return warnings
 
     @property
-    def hypotheses(self) -> Optional[dict[str, Any]]:
-        """The hypotheses report when the scene asked for it (``outputs.hypotheses``)."""
-        hypotheses: Optional[dict[str, Any]] = self._meta["hypotheses"]
+    def hypotheses(self) -> Optional[Hypotheses]:
+        """The hypotheses report when the scene asked for it (``outputs.hypotheses``), with
+        ``no_new_contacts`` when the solve found a solution, else None."""
+        raw: Optional[dict[str, Any]] = self._meta["hypotheses"]
+        if raw is None:
+            return None
+        hypotheses: Hypotheses = self._get("hypotheses", lambda: Hypotheses._from(raw))
         return hypotheses
 
     @property
@@ -714,21 +766,25 @@ class Result:
         return self._get("rigid_clusters", lambda: RigidClusters._from(raw))  # type: ignore[no-any-return]
 
     @property
-    def solver(self) -> dict[str, Any]:
-        """What the solver did: name, status, iterations, tolerance, KKT residuals, ..."""
-        solver: dict[str, Any] = self._meta["solver"]
+    def solver(self) -> Solver:
+        """What the solver did: name, status, iterations, tolerance, KKT residuals, certificate
+        and phases."""
+        solver: Solver = self._get("solver", lambda: Solver._from(self._meta["solver"]))
         return solver
 
     @property
-    def kkt(self) -> dict[str, float]:
+    def kkt(self) -> Kkt:
         """KKT residuals granet computed from the returned point: primal, dual, complementarity."""
-        kkt: dict[str, float] = self.solver["kkt"]
-        return kkt
+        return self.solver.kkt
 
     @property
-    def counts(self) -> Optional[dict[str, int]]:
-        """Counts of contact states: solid (stuck, sheared), broken, undecided."""
-        counts: Optional[dict[str, int]] = self._meta["states"]
+    def counts(self) -> Optional[Counts]:
+        """Counts of contact states: solid (stuck, sheared), broken, undecided, overlap; None
+        without a solution."""
+        raw: Optional[dict[str, Any]] = self._meta["states"]
+        if raw is None:
+            return None
+        counts: Counts = self._get("counts", lambda: Counts._from(raw))
         return counts
 
     @property
@@ -776,7 +832,7 @@ class Result:
             value = make()
             if value is None:
                 raise GranetError(
-                    f"{key}: no solution, the solve ended {self.status!r}: {self.message}"
+                    f"{key}: no solution, the solve ended {self.status.value!r}: {self.message}"
                 )
             return value
 
@@ -792,7 +848,7 @@ class Result:
     @property
     def solved(self) -> bool:
         """Whether the solve ended ``"optimal"``: only then are the solution's arrays there."""
-        return self.status == "optimal"
+        return self.status is Status.OPTIMAL
 
     @property
     def displacements(self) -> NDArray[np.float64]:
@@ -821,7 +877,8 @@ class Result:
 
     @property
     def states(self) -> NDArray[np.str_]:
-        """``"solid"``, ``"broken"`` or ``"undecided"`` per contact, shape (E,)."""
+        """The :class:`State` word of each contact (``"solid"``, ``"broken"``, ``"undecided"``,
+        ``"overlap"``), shape (E,)."""
 
         def make() -> Optional[NDArray[np.str_]]:
             states = self._core.states
@@ -835,9 +892,17 @@ class Result:
         return self._solved("solid", lambda: _frozen(self.states == "solid"))  # type: ignore[no-any-return]
 
     @property
-    def motions(self) -> list[Optional[str]]:
-        """``"stuck"`` or ``"sheared"`` per solid contact, None for the others."""
-        return self._solved("motions", lambda: self._core.motions)  # type: ignore[no-any-return]
+    def motions(self) -> list[Optional[Motion]]:
+        """:attr:`Motion.STUCK` or :attr:`Motion.SHEARED` per solid contact, None for the
+        others."""
+
+        def make() -> Optional[list[Optional[Motion]]]:
+            motions = self._core.motions
+            if motions is None:
+                return None
+            return [None if m is None else Motion(m) for m in motions]
+
+        return self._solved("motions", make)  # type: ignore[no-any-return]
 
     def order_parameter(self, k: int) -> NDArray[np.float64]:
         """The order parameter ``rho(i, k)`` (Def. 6.2) of every particle.
@@ -888,7 +953,7 @@ class Result:
         """
         import networkx as nx  # type: ignore[import-untyped,unused-ignore]
 
-        graph = nx.Graph(name=self.scene.name or "", status=self.status)
+        graph = nx.Graph(name=self.scene.name or "", status=self.status.value)
         names = self.group_names
         u = self.displacements if self.solved else None
         for i, (x, r, g) in enumerate(zip(self.centres, self.radii, self.group_of)):
@@ -925,7 +990,7 @@ class Result:
 
     def __repr__(self) -> str:
         return (
-            f"Result(status={self.status!r}, particles={len(self.radii)}, "
+            f"Result(status={self.status.value!r}, particles={len(self.radii)}, "
             f"edges={len(self.edges)})"
         )
 
@@ -952,6 +1017,61 @@ class Problem:
     """The particle of each pair of columns ``(2k, 2k + 1)``, shape (n,)."""
 
 
+def _problem_from(raw: Mapping[str, Any]) -> Problem:
+    """A :class:`Problem` from the core's arrays (the keys ``granet export`` writes)."""
+    from scipy import sparse  # type: ignore[import-untyped,unused-ignore]
+
+    shape = tuple(int(v) for v in np.asarray(raw["shape"]).reshape(-1))
+    return Problem(
+        R=sparse.csr_matrix((raw["values"], (raw["rows"], raw["cols"])), shape=shape),
+        a=np.asarray(raw["a"], dtype=np.float64),
+        delta=np.asarray(raw["delta"], dtype=np.float64),
+        kappa=float(raw["kappa"]),
+        length_scale=float(raw["length_scale"]),
+        d=float(raw["d"]),
+        edges=np.asarray(raw["edges"], dtype=np.int64).reshape(-1, 2),
+        interior=np.asarray(raw["interior"], dtype=np.int64),
+    )
+
+
+def load_problem(path: Union[str, os.PathLike[str]]) -> Problem:
+    """Read the archive ``granet export SCENE --out PATH`` writes, as :meth:`Scene.problem` gives it.
+
+    Needs scipy.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib, subprocess, sys
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "problem.npz"
+    >>> _ = subprocess.run([sys.executable, "-m", "granet", "export", "--out", str(out)],
+    ...                    check=True, capture_output=True)
+    >>> load_problem(out).R.shape == Scene.default().problem().R.shape
+    True
+    """
+    name = os.fspath(path)
+    try:
+        with np.load(name) as archive:
+            raw = {key: archive[key] for key in archive.files}
+    except (OSError, ValueError) as e:
+        raise OSError(f"{name}: {e}") from e
+    expected = {"rows", "cols", "values", "shape", "a", "delta", "kappa", "length_scale", "d",
+                "edges", "interior"}
+    missing = sorted(expected - raw.keys())
+    if missing:
+        raise ValueError(f"{name}: not a granet problem, no {', '.join(missing)}")
+    return _problem_from(raw)
+
+
+def sweep(scenes: Any, **options: Any) -> Any:
+    """Solve many scenes on Dask into a pandas DataFrame (:func:`granet.sweeps.sweep`).
+
+    Needs the ``dask`` extra (``pip install granet[dask]``).
+    """
+    from granet import sweeps
+
+    return sweeps.sweep(scenes, **options)
+
+
 @dataclasses.dataclass(frozen=True)
 class Cluster:
     """One rigid cluster of the solid network."""
@@ -973,7 +1093,7 @@ class RigidClusters:
     --------
     >>> scene = Scene.hex(8, 8, lift=0.02, outputs={"rigid_clusters": True})
     >>> rc = scene.solve().rigid_clusters
-    >>> len(rc.rattlers), rc.floppy_modes["generic"] == rc.floppy_modes["numerical"]
+    >>> len(rc.rattlers), rc.floppy_modes.generic == rc.floppy_modes.numerical
     (0, True)
     >>> int((rc.contact_cluster >= 0).sum()) == sum(c.contacts for c in rc.clusters)
     True
@@ -987,16 +1107,17 @@ class RigidClusters:
     """The clusters of each particle (several at a hinge, none for a rattler)."""
     rattlers: NDArray[np.int64]
     """Interior disks without two non-collinear solid contacts to disks that are not rattlers."""
-    floppy_modes: dict[str, Any]
+    floppy_modes: FloppyModes
     """``2n - rank`` of the solid rows: ``generic`` (pebble game), ``numerical`` (dense SVD,
     None on large scenes), ``unknowns`` and ``detail``."""
-    percolates: Optional[dict[str, Any]]
-    """For ``[outputs] percolates = [a, b]``: ``{"groups", "holds", "clusters"}``."""
+    percolates: Optional[Percolation]
+    """For ``[outputs] percolates = [a, b]``: whether one cluster joins the two groups."""
     undecided_contacts: int
     """Undecided contacts (an uncertified answer), counted as not solid."""
 
     @classmethod
     def _from(cls, raw: Mapping[str, Any]) -> RigidClusters:
+        percolates = raw.get("percolates")
         return cls(
             clusters=[
                 Cluster(
@@ -1011,10 +1132,11 @@ class RigidClusters:
             ),
             particle_clusters=[list(p) for p in raw["particle_clusters"]],
             rattlers=_frozen(np.array(raw["rattlers"], dtype=np.int64)),
-            floppy_modes=dict(raw["floppy_modes"]),
-            percolates=raw.get("percolates"),
+            floppy_modes=FloppyModes._from(raw["floppy_modes"]),
+            percolates=None if percolates is None else Percolation._from(percolates),
             undecided_contacts=int(raw["undecided_contacts"]),
         )
 
 
 from granet.plot import plot  # noqa: E402  (the function shadows the submodule's name)
+from granet.plot import save as plot_save  # noqa: E402

@@ -1,6 +1,6 @@
 """The compiled core of granet (Rust, pyo3). Use the wrappers in :mod:`granet`."""
 
-from typing import Any, Optional, final
+from typing import Any, Callable, Optional, final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -18,10 +18,36 @@ __all__ = [
     "InterpenetrationError",
     "UnsupportedError",
     "NumericalError",
+    "cli_main",
+    "fuzz_campaign",
+    "fuzz_task",
+    "shear_box",
+    "stress_campaign",
+    "stress_case",
 ]
 
 __version__: str
 DEFAULT_SCENE: str
+
+def cli_main(argv: list[str], program: list[str], logging: Callable[[int], None]) -> int: ...
+
+def shear_box(
+    nx: int,
+    ny: int,
+    radius: float,
+    jitter: float,
+    seed: int,
+    polydispersity: float,
+    shear: float,
+    lift: float,
+) -> str: ...
+
+def stress_case(settings: str, index: int) -> str: ...
+def stress_campaign(settings: str, map: Callable[[list[int]], list[str]]) -> tuple[str, str]: ...
+def fuzz_task(settings: str, task: str) -> str: ...
+def fuzz_campaign(
+    settings: str, workers: int, map: Callable[[str, list[str]], list[str]]
+) -> tuple[str, str]: ...
 
 class GranetError(ValueError): ...
 class ParseError(GranetError): ...
@@ -105,3 +131,10 @@ class Outcome:
     @property
     def motions(self) -> Optional[list[Optional[str]]]: ...
     def order_parameter(self, k: int) -> NDArray[np.float64]: ...
+    def drawing(
+        self,
+        clusters: bool,
+        arrows: bool,
+        arrow_scale: Optional[float],
+        linewidths: tuple[float, float],
+    ) -> dict[str, Any]: ...

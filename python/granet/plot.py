@@ -1,7 +1,10 @@
 """Draw a solved contact network with matplotlib: the force chains.
 
-matplotlib is imported when a function here is called, not when granet is imported. From the
-command line, ``python -m granet run [SCENE] --plot OUT.png`` solves a scene and draws it.
+The picture is decided once, in the core (``granet::plot``), and the command line's SVG
+(``--plot net.svg``, ``[outputs] plot``) is the same picture.
+
+matplotlib is imported when a function here is called, not when granet is imported;
+:func:`save` writes any image format matplotlib knows (``.png``, ``.pdf``, ``.svg``).
 """
 
 from __future__ import annotations
@@ -89,116 +92,90 @@ def plot(
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle
 
+    if clusters and result.solved and result.rigid_clusters is None:
+        raise ValueError("clusters: the result has no rigid clusters "
+                         "(solve with outputs={'rigid_clusters': True})")
+    names = result.group_names
+    if group_colors is not None and len(group_colors) < len(names):
+        raise ValueError(f"group_colors: {len(group_colors)} colours for {len(names)} groups")
+    # What is drawn is decided by the core (granet::plot), the same picture as the SVG.
+    picture = result._core.drawing(
+        clusters, arrows, arrow_scale, (float(linewidths[0]), float(linewidths[1]))
+    )
     if ax is None:
         _, ax = plt.subplots(figsize=(8, 8))
-    centres, radii, groups = result.centres, result.radii, result.group_of
-    names = result.group_names
-    colours = list(group_colors) if group_colors is not None else [
-        plt.get_cmap("tab10")(k % 10) for k in range(len(names))
-    ]
-    if len(colours) < len(names):
-        raise ValueError(f"group_colors: {len(colours)} colours for {len(names)} groups")
-    handles: list[Any] = []
-
+    centres, radii, groups = picture["centres"], picture["radii"], result.group_of
+    fills: list[Any] = list(picture["fills"])
+    if group_colors is not None:
+        fills = [group_colors[g] if g >= 0 else f for g, f in zip(groups, fills)]
     if disks:
-        faces = [colours[g] if g >= 0 else (0.85, 0.85, 0.85, 1.0) for g in groups]
         circles = [Circle((x, y), r) for (x, y), r in zip(centres, radii)]
-        patches = PatchCollection(
-            circles, facecolors=faces, edgecolors="0.55", linewidths=0.4, alpha=0.45, zorder=1
-        )
-        ax.add_collection(patches)
+        ax.add_collection(PatchCollection(
+            circles, facecolors=fills, edgecolors="0.55", linewidths=0.4, alpha=0.45, zorder=1
+        ))
     else:
         boundary = groups >= 0
-        ax.scatter(
-            centres[boundary, 0],
-            centres[boundary, 1],
-            c=[colours[g] for g in groups[boundary]],
-            s=12,
-            zorder=3,
-        )
+        ax.scatter(centres[boundary, 0], centres[boundary, 1],
+                   c=[fills[i] for i in np.flatnonzero(boundary)], s=12, zorder=3)
         ax.scatter(centres[~boundary, 0], centres[~boundary, 1], c="0.5", s=6, zorder=3)
-    for name, colour in zip(names, colours):
-        handles.append(Line2D([], [], marker="o", ls="", color=colour, label=name, alpha=0.7))
 
-    segments = centres[result.edges]
-    if not result.solved:
-        ax.add_collection(LineCollection(list(segments), colors="0.4", linewidths=0.5, zorder=2))
-        handles.append(Line2D([], [], color="0.4", lw=0.5, label="contact (not solved)"))
-    else:
-        states, mu = result.states, result.reaction
-        solid = states == "solid"
-        broken = states == "broken"
-        undecided = states == "undecided"
-        ax.add_collection(
-            LineCollection(
-                list(segments[broken]), colors="0.35", linewidths=0.6, linestyles="--", zorder=2
-            )
-        )
-        handles.append(Line2D([], [], color="0.35", lw=0.6, ls="--", label="broken"))
-        if undecided.any():
-            ax.add_collection(
-                LineCollection(
-                    list(segments[undecided]), colors="tab:red", linewidths=0.8, linestyles=":",
-                    zorder=2,
-                )
-            )
-            handles.append(Line2D([], [], color="tab:red", lw=0.8, ls=":", label="undecided"))
-        strength = mu[solid]
-        top = float(strength.max()) if strength.size else 0.0
-        norm = Normalize(vmin=0.0, vmax=top if top > 0 else 1.0)
-        lo, hi = linewidths
-        widths = lo + (hi - lo) * (strength / top if top > 0 else np.zeros_like(strength))
-        rc = result.rigid_clusters if clusters else None
-        if clusters and rc is None:
-            raise ValueError("clusters: the result has no rigid clusters "
-                             "(solve with outputs={'rigid_clusters': True})")
-        if rc is not None:
-            palette = plt.get_cmap("tab20")
-            ids = rc.contact_cluster[solid]
-            colours_of = [palette(int(c) % 20) if c >= 0 else (0.0, 0.0, 0.0, 1.0) for c in ids]
-            chains = LineCollection(list(segments[solid]), colors=colours_of, linewidths=widths,
-                                    capstyle="round", zorder=4)
-            ax.add_collection(chains)
-            handles.append(Line2D([], [], color=palette(0), lw=2.5,
-                                  label=f"solid, {len(rc.clusters)} rigid clusters"))
-            if len(rc.rattlers):
-                ax.scatter(centres[rc.rattlers, 0], centres[rc.rattlers, 1],
-                           s=60, facecolors="none", edgecolors="tab:red", zorder=6)
-                handles.append(Line2D([], [], marker="o", ls="", mfc="none", color="tab:red",
-                                      label="rattler"))
-        else:
+    segments, colours = picture["segments"], np.array(picture["colours"], dtype=object)
+    widths, dashes, shades = picture["widths"], np.array(picture["dashes"]), picture["shades"]
+    # Solid contacts not coloured by cluster take their colour from `cmap` and the reaction.
+    by_cluster = clusters and result.rigid_clusters is not None
+    by_reaction = ~np.isnan(shades) & (not by_cluster)
+    chains = None
+    for dash, style, zorder in (("dashed", "--", 2), ("dotted", ":", 2), ("solid", "-", 4)):
+        chosen = dashes == dash
+        plain = chosen & ~by_reaction
+        if plain.any():
+            ax.add_collection(LineCollection(
+                list(segments[plain]), colors=list(colours[plain]), linewidths=widths[plain],
+                linestyles=style, capstyle="round", zorder=zorder,
+            ))
+        if dash == "solid" and (chosen & by_reaction).any():
+            top = picture["reaction_max"]
+            shaded = chosen & by_reaction
             chains = LineCollection(
-                list(segments[solid]), array=strength, cmap=cmap, norm=norm, linewidths=widths,
-                capstyle="round", zorder=4,
+                list(segments[shaded]), array=shades[shaded] * top, cmap=cmap,
+                norm=Normalize(vmin=0.0, vmax=top if top > 0 else 1.0),
+                linewidths=widths[shaded], capstyle="round", zorder=zorder,
             )
             ax.add_collection(chains)
-            handles.append(Line2D([], [], color=plt.get_cmap(cmap)(0.8), lw=2.5, label="solid"))
-        if colorbar and rc is None:
-            ax.figure.colorbar(chains, ax=ax, shrink=0.75, label=r"reaction $\mu_e$ (energy units)")
+    if len(picture["rattlers"]):
+        ring = centres[picture["rattlers"]]
+        ax.scatter(ring[:, 0], ring[:, 1], s=60, facecolors="none", edgecolors="tab:red",
+                   zorder=6)
+    if picture["arrows"] is not None:
+        a = picture["arrows"]
+        ax.quiver(centres[:, 0], centres[:, 1], a[:, 0], a[:, 1], angles="xy",
+                  scale_units="xy", scale=1.0, width=0.003, color="tab:red", zorder=5)
+    if colorbar and chains is not None:
+        ax.figure.colorbar(chains, ax=ax, shrink=0.75, label=r"reaction $\mu_e$ (energy units)")
 
-    if arrows and result.solved:
-        u = result.displacements
-        largest = float(np.linalg.norm(u, axis=1).max())
-        scale = arrow_scale
-        if scale is None:
-            scale = 2.0 * float(radii.mean()) / largest if largest > 0 else 1.0
-        ax.quiver(
-            centres[:, 0], centres[:, 1], scale * u[:, 0], scale * u[:, 1],
-            angles="xy", scale_units="xy", scale=1.0, width=0.003, color="tab:red", zorder=5,
-        )
-        handles.append(
-            Line2D([], [], color="tab:red", marker=r"$\rightarrow$", ls="",
-                   label=f"displacement x {scale:.3g}")
-        )
+    handles: list[Any] = []
+    marks = {"line": "-", "dashed": "--", "dotted": ":"}
+    for k, (label, colour, mark) in enumerate(picture["legend"]):
+        if mark == "disk":
+            colour = group_colors[k] if group_colors is not None else colour
+            handles.append(Line2D([], [], marker="o", ls="", color=colour, label=label, alpha=0.7))
+        elif mark == "ring":
+            handles.append(Line2D([], [], marker="o", ls="", mfc="none", color=colour,
+                                  label=label))
+        elif mark == "arrow":
+            handles.append(Line2D([], [], color=colour, marker=r"$\rightarrow$", ls="",
+                                  label=label))
+        else:
+            if label == "solid" and chains is not None:
+                colour = plt.get_cmap(cmap)(0.8)
+            handles.append(Line2D([], [], color=colour, lw=2.5 if mark == "line" else 0.8,
+                                  ls=marks[mark], label=label))
 
-    pad = float(radii.max())
-    ax.set_xlim(centres[:, 0].min() - pad, centres[:, 0].max() + pad)
-    ax.set_ylim(centres[:, 1].min() - pad, centres[:, 1].max() + pad)
+    xmin, xmax, ymin, ymax = picture["bounds"]
+    ax.set_xlim(xmin, xmax)
+    ax.set_ylim(ymin, ymax)
     ax.set_aspect("equal")
-    if title is None:
-        scene_name = result.scene.name
-        title = f"{scene_name}: {result.status}" if scene_name else result.status
-    ax.set_title(title)
+    ax.set_title(picture["title"] if title is None else title)
     if legend:
         ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.06), fontsize=8,
                   ncol=min(len(handles), 4), frameon=False)

@@ -26,7 +26,7 @@ A property test to copy (it is also ``examples/python_property_test.py``):
 ... def test_every_solve_is_optimal(scene):
 ...     result = scene.solve()
 ...     assert result.status == "optimal"
-...     assert max(result.kkt.values()) < 1e-6
+...     assert max(result.kkt.primal, result.kkt.dual, result.kkt.complementarity) < 1e-6
 ...     assert (result.elongation >= -1e-6 * result.radii.mean()).all()
 >>> test_every_solve_is_optimal()
 """
@@ -115,7 +115,7 @@ def hex_scenes(
     >>> from hypothesis import find
     >>> scene = find(hex_scenes(), lambda s: True)
     >>> scene.solve().status
-    'optimal'
+    <Status.OPTIMAL: 'optimal'>
     """
     if min_side < 3:
         raise ValueError(f"min_side: {min_side} leaves no interior disk; use at least 3")

@@ -73,7 +73,7 @@ pub const MAX_JITTER: f64 = 0.1;
 ///
 /// # Examples
 /// ```
-/// let scene = granet::checks::construct::regular_scene(8, 6, 0.5, 0.05, 7, 1e4)?;
+/// let scene = granet::unstable::checks::construct::regular_scene(8, 6, 0.5, 0.05, 7, 1e4)?;
 /// let report = granet::check(&scene)?;
 /// let h = report.hypotheses.expect("check reports hypotheses");
 /// assert!(h.values().all(|c| c.holds == Some(true)));

@@ -26,9 +26,9 @@ pub const OVERLAP_TOLERANCE: f64 = 1e-12;
 ///
 /// # Examples
 /// ```
-/// let scene = granet::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
+/// let scene = granet::unstable::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
 /// let built = granet::Built::new(&scene)?;
-/// assert_eq!(granet::checks::geometry::a3_gaps(&built).holds, Some(true));
+/// assert_eq!(granet::unstable::checks::geometry::a3_gaps(&built).holds, Some(true));
 /// # Ok::<(), granet::Error>(())
 /// ```
 ///
@@ -101,9 +101,9 @@ type Closest = (f64, usize, Option<[usize; 2]>, f64, f64);
 ///
 /// # Examples
 /// ```
-/// let scene = granet::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
+/// let scene = granet::unstable::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
 /// let built = granet::Built::new(&scene)?;
-/// assert_eq!(granet::checks::geometry::generic_prestress(&built).holds, Some(true));
+/// assert_eq!(granet::unstable::checks::geometry::generic_prestress(&built).holds, Some(true));
 /// # Ok::<(), granet::Error>(())
 /// ```
 ///
@@ -200,10 +200,10 @@ pub fn generic_prestress(built: &Built) -> Check {
 /// # Examples
 /// ```
 /// use nalgebra::Vector2;
-/// let scene = granet::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
+/// let scene = granet::unstable::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
 /// let built = granet::Built::new(&scene)?;
 /// let still = vec![Vector2::zeros(); built.packing.len()];
-/// assert_eq!(granet::checks::no_new_contacts(&built, &still).holds, Some(true));
+/// assert_eq!(granet::unstable::checks::no_new_contacts(&built, &still).holds, Some(true));
 /// # Ok::<(), granet::Error>(())
 /// ```
 ///

@@ -57,9 +57,9 @@ pub const CERTIFICATE_LIMIT: usize = 10_000;
 ///
 /// # Examples
 /// ```
-/// let scene = granet::checks::construct::regular_scene(6, 5, 0.5, 0.05, 3, 1e4)?;
+/// let scene = granet::unstable::checks::construct::regular_scene(6, 5, 0.5, 0.05, 3, 1e4)?;
 /// let built = granet::Built::new(&scene)?;
-/// let report = granet::checks::hypotheses(&built, &scene);
+/// let report = granet::unstable::checks::hypotheses(&built, &scene);
 /// assert!(report.values().all(|c| c.holds == Some(true)), "{report:#?}");
 /// # Ok::<(), granet::Error>(())
 /// ```

@@ -178,8 +178,8 @@ impl Embedding {
     /// # Examples
     /// ```
     /// use nalgebra::Point2;
-    /// use granet::checks::planar::Embedding;
-    /// use granet::graph::ContactGraph;
+    /// use granet::unstable::checks::planar::Embedding;
+    /// use granet::unstable::graph::ContactGraph;
     /// let centres = [Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(0.0, 1.0)];
     /// let graph = ContactGraph::from_edges(3, [[0, 1], [1, 2], [0, 2]]);
     /// let emb = Embedding::new(&centres, &graph);
@@ -588,10 +588,10 @@ fn find_crossing(centres: &[Point2<f64>], graph: &ContactGraph) -> Option<Defect
 ///
 /// # Examples
 /// ```
-/// let scene = granet::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
+/// let scene = granet::unstable::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
 /// let built = granet::Built::new(&scene)?;
-/// let emb = granet::checks::planar::Embedding::new(&built.packing.centres, &built.graph);
-/// assert_eq!(granet::checks::planar::triangulation(&built, &emb).holds, Some(true));
+/// let emb = granet::unstable::checks::planar::Embedding::new(&built.packing.centres, &built.graph);
+/// assert_eq!(granet::unstable::checks::planar::triangulation(&built, &emb).holds, Some(true));
 /// # Ok::<(), granet::Error>(())
 /// ```
 ///
@@ -677,10 +677,10 @@ pub fn triangulation(built: &Built, emb: &Embedding) -> Check {
 ///
 /// # Examples
 /// ```
-/// let scene = granet::checks::construct::regular_scene(5, 4, 0.5, 0.05, 1, 1e4)?;
+/// let scene = granet::unstable::checks::construct::regular_scene(5, 4, 0.5, 0.05, 1, 1e4)?;
 /// let built = granet::Built::new(&scene)?;
-/// let emb = granet::checks::planar::Embedding::new(&built.packing.centres, &built.graph);
-/// assert_eq!(granet::checks::planar::delaunay(&built, &emb, 1e-6).holds, Some(true));
+/// let emb = granet::unstable::checks::planar::Embedding::new(&built.packing.centres, &built.graph);
+/// assert_eq!(granet::unstable::checks::planar::delaunay(&built, &emb, 1e-6).holds, Some(true));
 /// # Ok::<(), granet::Error>(())
 /// ```
 ///

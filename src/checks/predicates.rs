@@ -21,7 +21,7 @@ const ICC_ERRBOUND: f64 = (10.0 + 96.0 * EPS) * EPS;
 /// # Examples
 /// ```
 /// use nalgebra::Point2;
-/// use granet::checks::predicates::orient2d;
+/// use granet::unstable::checks::predicates::orient2d;
 /// let (a, b) = (Point2::new(0.1, 0.1), Point2::new(0.3, 0.3));
 /// assert_eq!(orient2d(&a, &b, &Point2::new(0.2, 0.2)), 0);
 /// assert_eq!(orient2d(&a, &b, &Point2::new(0.0, 1.0)), 1);
@@ -59,7 +59,7 @@ pub fn orient2d(a: &Point2<f64>, b: &Point2<f64>, c: &Point2<f64>) -> i8 {
 /// # Examples
 /// ```
 /// use nalgebra::Point2;
-/// use granet::checks::predicates::incircle;
+/// use granet::unstable::checks::predicates::incircle;
 /// let p = |x, y| Point2::new(x, y);
 /// let (a, b, c) = (p(0.0, 0.0), p(1.0, 0.0), p(1.0, 1.0));
 /// assert_eq!(incircle(&a, &b, &c, &p(0.0, 1.0)), 0);

@@ -38,10 +38,10 @@ pub const SEQUENTIAL_BUDGET: u64 = 200_000_000;
 ///
 /// # Examples
 /// ```
-/// let scene = granet::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
+/// let scene = granet::unstable::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
 /// let built = granet::Built::new(&scene)?;
-/// let emb = granet::checks::planar::Embedding::new(&built.packing.centres, &built.graph);
-/// let check = granet::checks::regular::sequential_triangles(&built, &emb);
+/// let emb = granet::unstable::checks::planar::Embedding::new(&built.packing.centres, &built.graph);
+/// let check = granet::unstable::checks::regular::sequential_triangles(&built, &emb);
 /// assert_eq!(check.holds, Some(true));
 /// # Ok::<(), granet::Error>(())
 /// ```
@@ -286,9 +286,9 @@ fn sequential_cycles(graph: &ContactGraph) -> Check {
 ///
 /// # Examples
 /// ```
-/// let scene = granet::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
+/// let scene = granet::unstable::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
 /// let built = granet::Built::new(&scene)?;
-/// assert_eq!(granet::checks::regular::boundary_adjacency(&built).holds, Some(true));
+/// assert_eq!(granet::unstable::checks::regular::boundary_adjacency(&built).holds, Some(true));
 /// # Ok::<(), granet::Error>(())
 /// ```
 ///
@@ -382,9 +382,9 @@ pub fn boundary_adjacency(built: &Built) -> Check {
 ///
 /// # Examples
 /// ```
-/// let scene = granet::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
+/// let scene = granet::unstable::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
 /// let built = granet::Built::new(&scene)?;
-/// assert_eq!(granet::checks::regular::anchored(&built).holds, Some(true));
+/// assert_eq!(granet::unstable::checks::regular::anchored(&built).holds, Some(true));
 /// # Ok::<(), granet::Error>(())
 /// ```
 ///
@@ -482,10 +482,10 @@ pub fn anchored(built: &Built) -> Check {
 ///
 /// # Examples
 /// ```
-/// let scene = granet::checks::construct::regular_scene(5, 5, 0.5, 0.0, 0, 1e4)?;
+/// let scene = granet::unstable::checks::construct::regular_scene(5, 5, 0.5, 0.0, 0, 1e4)?;
 /// let built = granet::Built::new(&scene)?;
-/// let emb = granet::checks::planar::Embedding::new(&built.packing.centres, &built.graph);
-/// let check = granet::checks::regular::cell_connected(&built, &emb, 100);
+/// let emb = granet::unstable::checks::planar::Embedding::new(&built.packing.centres, &built.graph);
+/// let check = granet::unstable::checks::regular::cell_connected(&built, &emb, 100);
 /// assert_eq!(check.holds, Some(true));
 /// # Ok::<(), granet::Error>(())
 /// ```

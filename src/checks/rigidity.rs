@@ -64,10 +64,10 @@ pub struct NumericRank {
 ///
 /// # Examples
 /// ```
-/// let scene = granet::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
+/// let scene = granet::unstable::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
 /// let built = granet::Built::new(&scene)?;
 /// let problem = built.assemble(&scene);
-/// let rank = granet::checks::rigidity::numerical_rank(&problem).expect("factorizes");
+/// let rank = granet::unstable::checks::rigidity::numerical_rank(&problem).expect("factorizes");
 /// assert!(rank.full && rank.sigma_min > 1e-3 * rank.sigma_max);
 /// # Ok::<(), granet::Error>(())
 /// ```
@@ -220,9 +220,9 @@ impl PebbleReport {
 ///
 /// # Examples
 /// ```
-/// let scene = granet::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
+/// let scene = granet::unstable::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
 /// let built = granet::Built::new(&scene)?;
-/// let game = granet::checks::rigidity::pebble_game(&built);
+/// let game = granet::unstable::checks::rigidity::pebble_game(&built);
 /// assert!(game.generically_full() && game.floppy.is_empty());
 /// # Ok::<(), granet::Error>(())
 /// ```
@@ -288,9 +288,9 @@ fn isolated(graph: &ContactGraph) -> usize {
 ///
 /// # Examples
 /// ```
-/// let scene = granet::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
+/// let scene = granet::unstable::checks::construct::regular_scene(5, 4, 0.5, 0.0, 0, 1e4)?;
 /// let built = granet::Built::new(&scene)?;
-/// let check = granet::checks::rigidity::full_rank(&built, &built.assemble(&scene));
+/// let check = granet::unstable::checks::rigidity::full_rank(&built, &built.assemble(&scene));
 /// assert_eq!(check.holds, Some(true));
 /// # Ok::<(), granet::Error>(())
 /// ```

@@ -252,7 +252,8 @@ pub fn backward_error(
 ///
 /// # Examples
 /// ```
-/// use granet::solver::{self, certify, normal::Factorizer, Settings};
+/// use granet::solver::{self, Settings};
+/// use granet::unstable::solver::{certify, normal::Factorizer};
 /// use granet::{Built, Scene};
 ///
 /// let scene = Scene::default_scene();

@@ -473,7 +473,8 @@ pub fn run(
 ///
 /// # Examples
 /// ```
-/// use granet::{solver::{ipm, normal::Factorizer}, Built, Scene};
+/// use granet::unstable::solver::{ipm, normal::Factorizer};
+/// use granet::{Built, Scene};
 ///
 /// let scene = Scene::default_scene();
 /// let built = Built::new(&scene)?;

@@ -7,13 +7,13 @@
 //! backward-error certificate, [`clarabel`] the adapter to clarabel, [`direct`] the one solve
 //! of the unconstrained network; [`driver`] runs them.
 
-pub mod certify;
-pub mod clarabel;
-pub mod direct;
-pub mod driver;
-pub mod ipm;
-pub mod normal;
-pub mod ordering;
+pub(crate) mod certify;
+pub(crate) mod clarabel;
+pub(crate) mod direct;
+pub(crate) mod driver;
+pub(crate) mod ipm;
+pub(crate) mod normal;
+pub(crate) mod ordering;
 pub mod settings;
 pub mod types;
 

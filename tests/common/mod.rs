@@ -8,9 +8,9 @@
 
 use std::path::PathBuf;
 
-use granet::analysis::State;
 use granet::scene::{ContactRule, ContactsSpec, Delta, Generator, GroupSpec, PackingSpec};
 use granet::solver::{Method, Status};
+use granet::State;
 use granet::{Outcome, Report, Scene};
 use nalgebra::{DMatrix, DVector};
 
@@ -26,7 +26,8 @@ pub fn explicit_scene(
     d: f64,
     delta: Delta,
 ) -> Scene {
-    let mut scene = granet::checks::construct::explicit_scene(particles, edges, groups, d, delta);
+    let mut scene =
+        granet::unstable::checks::construct::explicit_scene(particles, edges, groups, d, delta);
     scene.solve.tolerance = 1e-10;
     scene
 }

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import json
+import logging
 import os
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import granet
@@ -39,14 +41,24 @@ def test_run_json_and_out(tmp_path: Path) -> None:
     assert [s["name"] for s in printed["stages"]][0] == "build"
 
 
-def test_run_scene_file_with_svg_and_png_plots(tmp_path: Path) -> None:
+def test_run_scene_file_with_an_svg_plot(tmp_path: Path) -> None:
     scene = tmp_path / "box.toml"
     granet.Scene.hex(6, 6, jitter=0.05, lift=0.02).write(scene)
-    for name in ("net.svg", "net.png"):
-        out = granet_py("run", str(scene), "--plot", str(tmp_path / name))
-        assert out.returncode == 0, out.stderr
-        assert (tmp_path / name).stat().st_size > 1000
-    assert (tmp_path / "net.svg").read_text().lstrip().startswith("<")
+    out = granet_py("run", str(scene), "--plot", str(tmp_path / "net.svg"))
+    assert out.returncode == 0, out.stderr
+    svg = (tmp_path / "net.svg").read_text()
+    assert svg.lstrip().startswith("<svg") and svg.count("<line") >= 60
+    # Other formats are granet.plot.save's: the command line names the field it refused.
+    png = granet_py("run", str(scene), "--plot", str(tmp_path / "net.png"))
+    assert png.returncode == 2 and "outputs.plot" in png.stderr, png.stderr
+
+
+def test_help_is_the_binary_parser() -> None:
+    out = granet_py("--help")
+    assert out.returncode == 0
+    for command in ("run", "check", "fuzz", "stress", "bench", "regular-scene"):
+        assert command in out.stdout
+    assert granet_py("nonsense").returncode == 2
 
 
 def test_check(tmp_path: Path) -> None:
@@ -96,10 +108,10 @@ def test_the_core_logs_through_python_logging(caplog: pytest.LogCaptureFixture) 
     caplog.clear()
     with caplog.at_level("DEBUG", logger="granet"):
         result = granet.Scene.default().solve(solver="clarabel")
-    assert result.solver["status"] == "Solved"  # one form: its iterations are the table's
+    assert result.solver.status == "Solved"  # one form: its iterations are the table's
     rows = [r.getMessage() for r in caplog.records if r.getMessage().startswith("clarabel: ")]
     told = {int(row.split()[1]) for row in rows if row.split()[1].isdigit()}
-    assert told >= set(range(result.solver["iterations"] + 1)), rows
+    assert told >= set(range(result.solver.iterations + 1)), rows
 
 
 def test_default_scene_prints_the_embedded_scene() -> None:
@@ -113,7 +125,7 @@ def test_regular_scene_satisfies_every_hypothesis() -> None:
     out = granet_py("regular-scene", "6", "5", "--seed", "3")
     assert out.returncode == 0, out.stderr
     scene = granet.Scene.from_toml(out.stdout)
-    assert all(h["holds"] for h in scene.check().values())
+    assert all(h.holds for h in scene.check().values())
     assert granet_py("regular-scene", "2", "5").returncode == 2
 
 
@@ -158,3 +170,16 @@ def test_same_json_as_the_rust_binary(tmp_path: Path) -> None:
     for report in (a, b):
         report.pop("stages")
     assert a == b
+
+
+def test_progress_shows_the_stages_and_keeps_the_answer(capsys: pytest.CaptureFixture[str]) -> None:
+    scene = granet.Scene.hex(6, 6, jitter=0.05, lift=0.02)
+    plain = scene.solve()
+    shown = scene.solve(progress=True)
+    err = capsys.readouterr().err
+    assert "solve" in err and "interior point" in err, err
+    assert np.array_equal(shown.states, plain.states)
+    # The logger is as it was: no handler left behind, the level restored.
+    logger = logging.getLogger("granet")
+    assert logger.level == logging.NOTSET and logger.propagate
+    assert not [h for h in logger.handlers if type(h).__name__ == "_StatusLine"]

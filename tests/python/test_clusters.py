@@ -19,7 +19,7 @@ def test_clusters_partition_the_solid_contacts() -> None:
     result = solved(10, 10, 3)
     rc = result.rigid_clusters
     assert rc is not None
-    assert result.solver["certificate"]["verified"]
+    assert result.solver.certificate.verified
     cluster = rc.contact_cluster
     assert cluster.shape == result.solid.shape
     assert np.array_equal(cluster >= 0, result.solid), "no rattler here: every solid contact"
@@ -53,8 +53,9 @@ def test_percolation_between_named_groups() -> None:
     rc = result.rigid_clusters
     assert rc is not None and rc.percolates is not None
     joined = [k for k, c in enumerate(rc.clusters) if {"bottom", "top"} <= set(c.groups)]
-    assert rc.percolates["clusters"] == joined
-    assert rc.percolates["holds"] == bool(joined)
+    assert rc.percolates.groups == ("bottom", "top")
+    assert list(rc.percolates.clusters) == joined
+    assert rc.percolates.holds == bool(joined)
     with pytest.raises(ValueError, match=r"outputs\.percolates\[1\]"):
         granet.Scene.hex(4, 4, lift=0.01, outputs={"percolates": ["bottom", "roof"]})
 

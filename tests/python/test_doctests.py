@@ -10,7 +10,10 @@ import pytest
 
 matplotlib.use("Agg")
 
-MODULES = ["granet", "granet.plot", "granet.strategies", "granet.__main__"]
+MODULES = [
+    "granet", "granet.records", "granet.plot", "granet.progress", "granet.strategies",
+    "granet.__main__",
+]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -257,13 +257,13 @@ def test_the_default_solve_is_certified() -> None:
     scene = granet.Scene.hex(5, 5, jitter=0.05, lift=0.01)
     result = scene.solve()
     assert result.status == "optimal"
-    certificate = result.solver["certificate"]
-    assert certificate["verified"] is True
-    assert certificate["epsilon"] <= certificate["tolerance"] == 1e-10
-    assert "solve.exact" in result.stages
-    assert result.counts is not None and result.counts["undecided"] == 0
-    alone = scene.solve(exact=False).solver["certificate"]
-    assert alone["verified"] is False and alone["reason"] == "not_asked"
+    certificate = result.solver.certificate
+    assert certificate.verified is True
+    assert certificate.epsilon <= certificate.tolerance == 1e-10
+    assert "solve.exact" in [s.name for s in result.stages]
+    assert result.counts is not None and result.counts.undecided == 0
+    alone = scene.solve(exact=False).solver.certificate
+    assert alone.verified is False and alone.reason is granet.Reason.NOT_ASKED
 
 
 def test_solver_choice_and_agreement() -> None:
@@ -272,12 +272,12 @@ def test_solver_choice_and_agreement() -> None:
     scene = granet.Scene.hex(6, 6, jitter=0.05, lift=0.02)
     a = scene.solve(tolerance=1e-10, solver="clarabel")
     b = scene.solve(tolerance=1e-10, solver="ipm")
-    assert a.solver["name"] == "clarabel" and b.solver["name"] == "ipm"
+    assert a.solver.name == "clarabel" and b.solver.name == "ipm"
     # The default is certified; with exact=False, "auto" is granet's interior point when it
     # converges, as here.
-    assert scene.solve(tolerance=1e-10).solver["name"] == "exact"
-    assert scene.solve(tolerance=1e-10, exact=False).solver["name"] == "ipm"
-    assert "solve.ipm" in b.stages
+    assert scene.solve(tolerance=1e-10).solver.name == "exact"
+    assert scene.solve(tolerance=1e-10, exact=False).solver.name == "ipm"
+    assert "solve.ipm" in [s.name for s in b.stages]
     scale = float(np.abs(a.displacements).max())
     assert float(np.abs(a.displacements - b.displacements).max()) <= 1e-5 * scale
     with pytest.raises(ValueError, match="solve.solver"):

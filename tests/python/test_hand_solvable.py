@@ -123,8 +123,8 @@ def test_ring_expanded_one_strong_spoke() -> None:
     assert result.reaction[0] == pytest.approx(0.0, abs=1e-6 / d**2)
     assert result.energy == pytest.approx(energy(d, np.array(theta), np.array(delta)), rel=1e-7)
     assert result.theorem is not None
-    assert result.theorem["holds"] is False
-    assert result.theorem["violations"] == [0]
+    assert result.theorem.holds is False
+    assert result.theorem.violations == (0,)
     assert kkt_residual(result, d) < 1e-8
 
 
@@ -136,7 +136,7 @@ def test_ring_expanded_one_strong_spoke_unconstrained() -> None:
     scene = hex_ring_scene(d, delta, radial(eps), effects={"impenetrability": False})
     result = scene.solve()
     assert result.status == "optimal"
-    assert result.solver["name"] == "cholesky"
+    assert result.solver.name is granet.Method.CHOLESKY
     np.testing.assert_allclose(result.displacements[0], [-d / 6, 0.0], atol=1e-12)
     theta = [eps + d / 6 * math.cos(math.radians(60 * k)) for k in range(6)] + [eps] * 6
     np.testing.assert_allclose(result.elongation, theta, atol=1e-12)
@@ -167,7 +167,7 @@ def test_triangle_expanded_one_strong_spoke(d: float) -> None:
     np.testing.assert_allclose(result.displacements[1:], walls, atol=1e-15)
     np.testing.assert_allclose(result.elongation, theta + [eps * s3] * 3, atol=tol)
     assert_states(result, states + ["broken"] * 3)
-    assert result.theorem["holds"] is bound
+    assert result.theorem is not None and result.theorem.holds is bound
     assert kkt_residual(result, d) < 1e-7
 
 

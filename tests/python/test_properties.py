@@ -15,14 +15,15 @@ from granet.strategies import hex_scenes, prestress, wall_motions
 def test_solves_are_optimal_and_satisfy_kkt(scene: granet.Scene) -> None:
     result = scene.solve()
     assert result.status == "optimal", result.message
-    assert max(result.kkt.values()) < 1e-6
+    assert max(result.kkt.primal, result.kkt.dual, result.kkt.complementarity) < 1e-6
     d = scene.to_dict()["model"]["d"]
     assert kkt_residual(result, d) < 1e-5
     scale = float(np.abs(result.displacements).max()) or 1.0
     assert (result.elongation >= -1e-6 * scale).all()
     assert (result.reaction >= 0).all()
     # the reported theorem verdict agrees with the states
-    assert result.theorem["violations"] == theorem_violations(result, counting="undecided")
+    assert result.theorem is not None
+    assert list(result.theorem.violations) == theorem_violations(result, counting="undecided")
     assert len(result.states) == len(result.edges) == len(result.margin)
 
 

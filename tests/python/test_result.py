@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
+import subprocess
+import sys
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -31,11 +35,18 @@ def test_arrays_match_the_result_json(default_result: granet.Result) -> None:
     np.testing.assert_array_equal(r.states, [c["state"] for c in contacts])
     np.testing.assert_array_equal(r.displacements, report["displacements"])
     assert r.energy == report["energy"]
-    assert r.theorem == report["theorem"]
-    assert list(r.stages) == [s["name"] for s in report["stages"]]
-    assert r.counts == report["states"]
+    theorem = report["theorem"]
+    assert r.theorem is not None and r.theorem.holds is theorem["holds"]
+    assert list(r.theorem.violations) == theorem["violations"]
+    assert list(r.theorem.undecided) == theorem["undecided"]
+    assert r.theorem.collinearity_tolerance == theorem["collinearity_tolerance"]
+    assert [(s.name, s.seconds) for s in r.stages] == [
+        (s["name"], s["seconds"]) for s in report["stages"]
+    ]
+    assert r.counts is not None and dataclasses.asdict(r.counts) == report["states"]
     assert r.interior == report["interior"] == int((r.group_of < 0).sum())
-    assert r.solver["kkt"] == r.kkt == report["solver"]["kkt"]
+    assert r.solver.kkt is r.kkt
+    assert dataclasses.asdict(r.kkt) == report["solver"]["kkt"]
 
 
 def test_canonical_edge_order(default_result: granet.Result) -> None:
@@ -64,9 +75,10 @@ def test_kkt_and_theorem_from_the_arrays(default_result: granet.Result) -> None:
     assert (r.reaction >= 0).all()
     assert (r.elongation[r.solid] <= 1e-6).all()
     # the theorem's verdict agrees with the states: violations even counting undecided ones
-    assert r.theorem["violations"] == theorem_violations(r, counting="undecided")
-    certain = set(theorem_violations(r)) - set(r.theorem["violations"])
-    assert certain == set(r.theorem["undecided"])
+    assert r.theorem is not None
+    assert list(r.theorem.violations) == theorem_violations(r, counting="undecided")
+    certain = set(theorem_violations(r)) - set(r.theorem.violations)
+    assert certain == set(r.theorem.undecided)
 
 
 def test_order_parameter(default_result: granet.Result) -> None:
@@ -106,19 +118,21 @@ def test_repr() -> None:
 def test_outputs_hypotheses_come_with_the_result() -> None:
     r = granet.Scene.hex(5, 5, jitter=0.05, lift=0.01, outputs={"hypotheses": True}).solve()
     assert r.hypotheses is not None and "a1_feasible" in r.hypotheses
-    assert "checks" in r.stages
+    assert r.hypotheses.no_new_contacts is not None
+    assert "checks" in [s.name for s in r.stages]
 
 
 def test_check_returns_the_hypotheses() -> None:
     report = granet.Scene.hex(5, 5, jitter=0.05, lift=0.01).check()
-    assert report["a1_feasible"]["holds"] is True
+    assert report.a1_feasible.holds is True
+    assert report["a1_feasible"] is report.a1_feasible
     for entry in report.values():
-        assert set(entry) <= {"holds", "witness", "detail"}
+        assert isinstance(entry, granet.Hypothesis) and isinstance(entry.detail, str)
 
 
 def test_solve_tolerance_overrides_the_scene() -> None:
     r = granet.Scene.hex(5, 5, lift=0.01).solve(tolerance=1e-4)
-    assert r.solver["tolerance"] == 1e-4
+    assert r.solver.tolerance == 1e-4
 
 
 def test_solve_releases_the_gil() -> None:
@@ -173,15 +187,30 @@ def test_warnings_name_the_edge_the_feasibility_tolerance_accepted() -> None:
     assert ring(0.0).solve().warnings == []
 
 
-def test_the_exported_problem_is_the_one_granet_solves() -> None:
-    """The QP of ``Scene.problem()`` solved by clarabel from Python (where installed) gives
+@pytest.mark.parametrize("route", ["python", "npz"])
+def test_the_exported_problem_is_the_one_granet_solves(route: str, tmp_path: Path) -> None:
+    """The QP of ``Scene.problem()`` (and of ``granet export``'s archive, read back by
+    ``granet.load_problem``) solved by clarabel from Python (where installed) gives
     granet's certified elongations to clarabel's tolerance; without clarabel, granet's own answer
     satisfies the exported problem's KKT conditions."""
     scipy = pytest.importorskip("scipy")
     scene = granet.Scene.hex(8, 8, jitter=0.05, lift=0.02)
     p = scene.problem()
+    if route == "npz":
+        path = tmp_path / "scene.toml"
+        scene.write(path)
+        out = tmp_path / "problem.npz"
+        done = subprocess.run([sys.executable, "-m", "granet", "export", str(path), "--out",
+                               str(out)], capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr
+        exported = granet.load_problem(out)
+        assert (exported.R != p.R).nnz == 0 and exported.R.shape == p.R.shape
+        for key in ("a", "delta", "edges", "interior"):
+            assert np.array_equal(getattr(exported, key), getattr(p, key)), key
+        assert (exported.kappa, exported.length_scale, exported.d) == (p.kappa, p.length_scale, p.d)
+        p = exported
     result = scene.solve()
-    assert result.solver["certificate"]["verified"]
+    assert result.solver.certificate.verified
     m, n2 = p.R.shape
     assert m == len(p.a) == len(p.delta) == len(p.edges) and n2 == 2 * len(p.interior)
     # granet's displacements of the interior particles, in the problem's units.
@@ -220,8 +249,8 @@ def test_an_uncertified_answer_warns_and_says_why() -> None:
     scene = granet.Scene.from_file(path)
     with pytest.warns(granet.UncertifiedWarning, match="not certified"):
         result = scene.solve()
-    certificate = result.solver["certificate"]
-    assert result.status == "optimal" and not certificate["verified"]
-    assert certificate["reason"] == "tolerance_not_reached"
-    assert certificate["epsilon"] > certificate["tolerance"]
+    certificate = result.solver.certificate
+    assert result.status == "optimal" and not certificate.verified
+    assert certificate.reason is granet.Reason.TOLERANCE_NOT_REACHED
+    assert certificate.epsilon > certificate.tolerance
     assert any("not certified" in w for w in result.warnings)

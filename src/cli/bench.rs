@@ -5,13 +5,14 @@
 //! its own; the rows are compared with the reference answer of the scene: the certified answer
 //! when it verifies, else clarabel at tolerance 1e-12 (the row says which).
 
+use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-use granet::analysis::State;
-use granet::scene::Solver;
-use granet::{Error, Report, Scene};
+use crate::analysis::State;
+use crate::scene::Solver;
+use crate::{Error, Report, Scene};
 use serde::Serialize;
 
 /// One solve of the table.
@@ -89,7 +90,7 @@ struct Child {
     process_seconds: f64,
 }
 
-fn run_child(exe: &Path, scene: &Scene, dir: &Path, tag: &str) -> Result<Child, Error> {
+fn run_child(program: &[OsString], scene: &Scene, dir: &Path, tag: &str) -> Result<Child, Error> {
     let scene_path = dir.join(format!("{tag}.toml"));
     let out_path = dir.join(format!("{tag}.json"));
     let io = |path: &Path, e: std::io::Error| Error::Io {
@@ -98,13 +99,18 @@ fn run_child(exe: &Path, scene: &Scene, dir: &Path, tag: &str) -> Result<Child, 
     };
     std::fs::write(&scene_path, scene.to_toml_string()).map_err(|e| io(&scene_path, e))?;
     let started = Instant::now();
+    let (exe, first_args) = program.split_first().ok_or_else(|| Error::Io {
+        path: "granet".into(),
+        message: "no program to run".into(),
+    })?;
     let output = Command::new(exe)
+        .args(first_args)
         .arg("run")
         .arg(&scene_path)
         .arg("--out")
         .arg(&out_path)
         .output()
-        .map_err(|e| io(exe, e))?;
+        .map_err(|e| io(Path::new(exe), e))?;
     let process_seconds = started.elapsed().as_secs_f64();
     if output.status.code() == Some(2) {
         return Err(Error::Io {
@@ -211,12 +217,13 @@ fn row(
 
 /// Runs the table for `sizes` and the scene kinds `scenes` (`hex`, `disordered`), printing
 /// progress to stderr.
-pub fn accuracy(sizes: &[usize], methods: &[String], scenes: &[String]) -> Result<Table, Error> {
+pub fn accuracy(
+    program: &[OsString],
+    sizes: &[usize],
+    methods: &[String],
+    scenes: &[String],
+) -> Result<Table, Error> {
     let started = Instant::now();
-    let exe = std::env::current_exe().map_err(|e| Error::Io {
-        path: "granet".into(),
-        message: e.to_string(),
-    })?;
     let dir: PathBuf = std::env::temp_dir().join(format!("granet-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|e| Error::Io {
         path: dir.display().to_string(),
@@ -234,7 +241,7 @@ pub fn accuracy(sizes: &[usize], methods: &[String], scenes: &[String]) -> Resul
             };
             eprintln!("granet bench: {kind} N = {n}: reference");
             let certified = run_child(
-                &exe,
+                program,
                 &variant(&base, "certified", None),
                 &dir,
                 &tag("certified", None),
@@ -248,7 +255,7 @@ pub fn accuracy(sizes: &[usize], methods: &[String], scenes: &[String]) -> Resul
                 (certified.report.clone(), "certified")
             } else {
                 let tight = variant(&base, "clarabel", Some(1e-12));
-                let child = run_child(&exe, &tight, &dir, &tag("reference", Some(1e-12)))?;
+                let child = run_child(program, &tight, &dir, &tag("reference", Some(1e-12)))?;
                 (child.report, "clarabel 1e-12 (not certified)")
             };
             if methods.iter().any(|m| m == "certified") {
@@ -265,7 +272,7 @@ pub fn accuracy(sizes: &[usize], methods: &[String], scenes: &[String]) -> Resul
                 for t in TOLERANCES {
                     eprintln!("granet bench: {kind} N = {n}: {method} at {t:e}");
                     let child = run_child(
-                        &exe,
+                        program,
                         &variant(&base, method, Some(t)),
                         &dir,
                         &tag(method, Some(t)),

@@ -4,8 +4,8 @@
 //! then certified in `K` load steps whose later steps start from the previous answer. Seeds
 //! vary the packing.
 
-use granet::solver::{Method, Status};
-use granet::{Error, Report};
+use crate::solver::{Method, Status};
+use crate::{Error, Report};
 use serde::Serialize;
 
 /// One solve.
@@ -70,15 +70,15 @@ pub fn certify(sizes: &[usize], seeds: &[u64], steps: usize) -> Result<Vec<Certi
             for &seed in seeds {
                 let mut scene = super::bench::shear_box(kind, n);
                 // The default tolerance: the interior point alone stops there.
-                scene.solve.tolerance = granet::scene::SolveSettings::default().tolerance;
-                if let Some(granet::scene::Generator::Hex { seed: s, .. }) =
+                scene.solve.tolerance = crate::scene::SolveSettings::default().tolerance;
+                if let Some(crate::scene::Generator::Hex { seed: s, .. }) =
                     scene.packing.generator.as_mut()
                 {
                     *s = seed;
                 }
                 scene.solve.exact = false;
                 // A seed whose walls make boundary disks interpenetrate is no scene: skipped.
-                let first = match granet::run(&scene) {
+                let first = match crate::run(&scene) {
                     Ok(report) => report,
                     Err(e) => {
                         eprintln!("{kind} N = {n} seed {seed}: skipped ({e})");
@@ -88,10 +88,10 @@ pub fn certify(sizes: &[usize], seeds: &[u64], steps: usize) -> Result<Vec<Certi
                 let particles = first.particles;
                 let alone = solve_of(&first);
                 scene.solve.exact = true;
-                let certified = solve_of(&granet::run(&scene)?);
+                let certified = solve_of(&crate::run(&scene)?);
                 let stepped = if steps > 1 {
                     scene.effects.steps = steps;
-                    let report = granet::run(&scene)?;
+                    let report = crate::run(&scene)?;
                     report
                         .steps
                         .unwrap_or_default()

@@ -7,9 +7,9 @@
 
 use std::time::Instant;
 
-use granet::solver::normal::Factorizer;
-use granet::solver::ordering::Ordering;
-use granet::{Built, Error};
+use crate::solver::normal::Factorizer;
+use crate::solver::ordering::Ordering;
+use crate::{Built, Error};
 use serde::Serialize;
 
 /// One ordering on one scene.

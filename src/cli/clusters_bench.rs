@@ -2,7 +2,7 @@
 //! solve it follows, in one run, on hex and disordered shear boxes (seed 7): the seconds of
 //! the stage `solve` and of `analysis.clusters`, and what the decomposition found.
 
-use granet::Error;
+use crate::Error;
 use serde::Serialize;
 
 /// One scene.
@@ -36,11 +36,11 @@ pub fn clusters(sizes: &[usize], certified: bool) -> Result<Vec<ClustersRow>, Er
     for &n in sizes {
         for kind in super::bench::KINDS {
             let mut scene = super::bench::shear_box(kind, n);
-            scene.solve.tolerance = granet::scene::SolveSettings::default().tolerance;
+            scene.solve.tolerance = crate::scene::SolveSettings::default().tolerance;
             scene.solve.exact = certified;
             scene.outputs.rigid_clusters = true;
             scene.outputs.contacts = false;
-            let report = granet::run(&scene)?;
+            let report = crate::run(&scene)?;
             let Some(rc) = &report.rigid_clusters else {
                 eprintln!(
                     "{kind} N = {n}: {} (no solution to decompose)",
