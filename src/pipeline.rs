@@ -273,23 +273,14 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
             _ => format!("the solver stopped without a solution: {}", solution.detail),
         });
     }
-    if let Some(c) = solution
+    if let Some(warning) = solution
         .certificate
         .as_ref()
-        .filter(|c| solved && !c.verified)
+        .filter(|_| solved)
+        .and_then(Certificate::warning)
     {
-        let why = c
-            .reason
-            .unwrap_or(crate::solver::types::Unverified::ToleranceNotReached);
-        let undecided = format!(
-            "the answer is not certified ({}; the best backward error was {:.1e}, above {:.0e}); \
-             contacts the interior point cannot decide are reported undecided",
-            why.describe(),
-            c.epsilon,
-            c.tolerance
-        );
-        log::warn!("{undecided}");
-        report.warnings.push(undecided);
+        log::warn!("{warning}");
+        report.warnings.push(warning);
     }
     let elongations = problem.elongations(&solution.theta);
     if solved {

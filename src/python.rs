@@ -527,6 +527,17 @@ impl PyOutcome {
         )
     }
 
+    /// The warning of an answer asked to be certified that is not; None otherwise.
+    #[getter]
+    fn uncertified(&self) -> Option<String> {
+        let report = &self.inner.report;
+        report
+            .solver
+            .as_ref()
+            .filter(|_| report.status == crate::solver::Status::Optimal)
+            .and_then(|s| s.certificate.warning())
+    }
+
     /// ``stuck`` or ``sheared`` per solid contact, None for the others; None without a
     /// solution.
     #[getter]

@@ -639,14 +639,9 @@ class Scene:
         else:
             core = self._core.solve(tolerance, exact, True, solver)
         result = Result(core, self)
-        certificate = result.solver.certificate
-        if result.solved and not certificate.verified and certificate.reason not in (
-            None,
-            Reason.NOT_ASKED,
-        ):
-            for line in result.warnings:
-                if "not certified" in line:
-                    warnings.warn(line, UncertifiedWarning, stacklevel=2)
+        uncertified = core.uncertified
+        if uncertified is not None:
+            warnings.warn(uncertified, UncertifiedWarning, stacklevel=2)
         return result
 
     def __eq__(self, other: object) -> bool:

@@ -49,11 +49,13 @@ def _client(client: Any, scheduler: Optional[str], workers: Optional[int]) -> It
     if client is not None:
         yield client
     elif scheduler is not None:
-        with Client(scheduler) as connected:
+        with Client(scheduler) as connected:  # type: ignore[no-untyped-call]
             yield connected
     else:
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                          dashboard_address=None) as cluster, Client(cluster) as local:
+        cluster = LocalCluster(  # type: ignore[no-untyped-call]
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
+        )
+        with cluster, Client(cluster) as local:  # type: ignore[no-untyped-call]
             yield local
 
 

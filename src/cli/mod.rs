@@ -456,17 +456,13 @@ fn dispatch(command: &Command, host: &Host<'_>) -> Result<bool, Error> {
             let report = crate::run(&scene)?;
             emit(&report, *json, out.as_ref())?;
             // An answer left uncertified says so on stderr too, whatever the output.
-            let certificate = report.solver.as_ref().map(|s| &s.certificate);
-            if certificate.is_some_and(|c| {
-                !c.verified && c.reason != Some(crate::solver::types::Unverified::NotAsked)
-            }) {
-                for w in report
-                    .warnings
-                    .iter()
-                    .filter(|w| w.contains("not certified"))
-                {
-                    eprintln!("granet: warning: {w}");
-                }
+            let warning = report
+                .solver
+                .as_ref()
+                .filter(|_| report.status == crate::solver::Status::Optimal)
+                .and_then(|s| s.certificate.warning());
+            if let Some(warning) = warning {
+                eprintln!("granet: warning: {warning}");
             }
             Ok(report.status == crate::solver::Status::Optimal)
         }),

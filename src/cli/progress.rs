@@ -84,9 +84,10 @@ impl log::Log for CliLogger {
             && line.bar.is_none()
             && self.started.elapsed() >= QUIET_START
         {
-            let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+            let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr())
+                .with_elapsed(self.started.elapsed());
             bar.set_style(
-                ProgressStyle::with_template("{spinner} [{elapsed_precise}] {prefix}: {wide_msg}")
+                ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_msg}")
                     .unwrap_or_else(|_| ProgressStyle::default_spinner()),
             );
             bar.enable_steady_tick(Duration::from_millis(200));
@@ -95,6 +96,11 @@ impl log::Log for CliLogger {
         if record.level() <= log::Level::Info {
             if let Some(stage) = text.strip_suffix(": started") {
                 line.stage = stage.to_string();
+            } else if text
+                .split_once(": done in ")
+                .is_some_and(|(stage, _)| stage == line.stage)
+            {
+                line.stage.clear();
             }
         }
         if record.level() <= self.lines {
@@ -106,8 +112,11 @@ impl log::Log for CliLogger {
             }
         }
         if let Some(bar) = &line.bar {
-            bar.set_prefix(line.stage.clone());
-            bar.set_message(text.lines().next().unwrap_or("").to_string());
+            let first = text.lines().next().unwrap_or("");
+            bar.set_message(match line.stage.as_str() {
+                "" => first.to_string(),
+                stage => format!("{stage} · {first}"),
+            });
         }
     }
 

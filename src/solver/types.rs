@@ -173,6 +173,22 @@ mod finite_or_null {
 }
 
 impl Certificate {
+    /// The warning of an answer that was asked to be certified and is not: `None` when it is
+    /// verified or no certificate was asked for.
+    pub fn warning(&self) -> Option<String> {
+        if self.verified || self.reason == Some(Unverified::NotAsked) {
+            return None;
+        }
+        let why = self.reason.unwrap_or(Unverified::ToleranceNotReached);
+        Some(format!(
+            "the answer is not certified ({}; the best backward error was {:.1e}, above {:.0e}); \
+             contacts the interior point cannot decide are reported undecided",
+            why.describe(),
+            self.epsilon,
+            self.tolerance
+        ))
+    }
+
     /// The record of a solve that asked for no certificate.
     pub fn not_asked(unknowns: usize, tolerance: f64) -> Self {
         Certificate {

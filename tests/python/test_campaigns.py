@@ -36,7 +36,7 @@ def command(*args: str) -> dict[str, Any]:
 @pytest.fixture(scope="module")
 def client() -> Any:
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster) as c:
+                      dashboard_address=":0") as cluster, Client(cluster) as c:
         yield c
 
 
