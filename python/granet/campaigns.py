@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import math
 import sys
 from contextlib import contextmanager
@@ -25,10 +26,19 @@ from granet import _core
 __all__ = ["fuzz", "stress", "main"]
 
 
+def _quiet_worker() -> None:
+    """Keeps the core's per-case warnings (counted in the summary) off a worker's stderr,
+    unless the worker's logging was configured."""
+    logger = logging.getLogger("granet")
+    if logger.level == logging.NOTSET:
+        logger.setLevel(logging.ERROR)
+
+
 def _fuzz_tasks(settings: str, tasks: list[str]) -> list[str]:
     """Runs a batch of fuzz tasks on a worker."""
     from granet import _core as core
 
+    _quiet_worker()
     return [core.fuzz_task(settings, task) for task in tasks]
 
 
@@ -36,6 +46,7 @@ def _stress_cases(settings: str, cases: list[int]) -> list[str]:
     """Runs a batch of stress cases on a worker."""
     from granet import _core as core
 
+    _quiet_worker()
     return [core.stress_case(settings, index) for index in cases]
 
 
@@ -139,8 +150,10 @@ def stress(cases: int = 1000, seed: int = 0, *, client: Any = None,
         The counts as ``granet stress --json`` prints them, with ``"table"``, the text it
         prints without ``--json``.
     """
-    settings = _settings_json("stress", cases, seed, options)
+    _settings_json("stress", cases, seed, options)
     with _client(client, scheduler, workers) as c:
+        # The report's thread count is the workers'.
+        settings = _settings_json("stress", cases, seed, {**options, "threads": _workers(c)})
         text, table = _core.stress_campaign(
             settings, lambda indices: _mapped(c, _stress_cases, settings, indices)
         )
