@@ -167,6 +167,25 @@ pub struct Verdict {
 }
 
 impl Verdict {
+    /// The verdict of a scene that did not run, with the error.
+    fn error(particles: usize, error: String) -> Self {
+        Verdict {
+            particles,
+            interior: 0,
+            edges: 0,
+            hypotheses: BTreeMap::new(),
+            status: "error".into(),
+            certificate: false,
+            theorem: None,
+            rho: None,
+            rho_bound: 0.0,
+            printed_bound: 0.0,
+            literal_cell_connected: None,
+            failed: vec!["error".into()],
+            error: Some(error),
+        }
+    }
+
     fn is_conclusion_failure(&self) -> bool {
         self.failed
             .iter()
@@ -207,21 +226,10 @@ fn judge(scene: &Scene, hypotheses: bool) -> Verdict {
     let outcome = match crate::run_detailed(&scene) {
         Ok(o) => o,
         Err(e) => {
-            return Verdict {
-                particles: scene.packing.particles.as_ref().map_or(0, Vec::len),
-                interior: 0,
-                edges: 0,
-                hypotheses: BTreeMap::new(),
-                status: "error".into(),
-                certificate: false,
-                theorem: None,
-                rho: None,
-                rho_bound: 0.0,
-                printed_bound: 0.0,
-                literal_cell_connected: None,
-                failed: vec!["error".into()],
-                error: Some(e.to_string()),
-            }
+            return Verdict::error(
+                scene.packing.particles.as_ref().map_or(0, Vec::len),
+                e.to_string(),
+            )
         }
     };
     let report = &outcome.report;
@@ -639,21 +647,7 @@ pub fn run_task(settings: &FuzzSettings, task: &Task) -> TaskOutput {
         Task::Case { case } => TaskOutput::Case {
             verdict: match case_scene(settings, *case) {
                 Ok(scene) => evaluate(&scene),
-                Err(e) => Verdict {
-                    particles: 0,
-                    interior: 0,
-                    edges: 0,
-                    hypotheses: BTreeMap::new(),
-                    status: "error".into(),
-                    certificate: false,
-                    theorem: None,
-                    rho: None,
-                    rho_bound: 0.0,
-                    printed_bound: 0.0,
-                    literal_cell_connected: None,
-                    failed: vec!["error".into()],
-                    error: Some(format!("the strategy gave no scene: {e}")),
-                },
+                Err(e) => Verdict::error(0, format!("the strategy gave no scene: {e}")),
             },
         },
         Task::Shrink { case, category } => TaskOutput::Shrink {

@@ -22,35 +22,49 @@ pub fn export(scene: &Scene, path: &Path) -> Result<Export, Error> {
     Ok(export)
 }
 
+/// Writes one array of `data` with `shape` into the archive.
+fn array<T: npyz::AutoSerialize + Copy>(
+    npz: &mut NpzWriter<std::io::BufWriter<std::fs::File>>,
+    name: &str,
+    data: &[T],
+    shape: &[u64],
+) -> io::Result<()> {
+    npz.array::<T>(name, Default::default())?
+        .default_dtype()
+        .shape(shape)
+        .begin_nd()?
+        .extend(data.iter().copied())
+}
+
 fn write(export: &Export, path: &Path) -> io::Result<()> {
     let mut npz = NpzWriter::create(path)?;
-    let mut vector_i64 = |name: &str, data: &[i64], shape: &[u64]| -> io::Result<()> {
-        npz.array::<i64>(name, Default::default())?
-            .default_dtype()
-            .shape(shape)
-            .begin_nd()?
-            .extend(data.iter().copied())
-    };
-    let n = |v: usize| v as u64;
-    vector_i64("rows", &export.rows, &[n(export.rows.len())])?;
-    vector_i64("cols", &export.cols, &[n(export.cols.len())])?;
-    vector_i64("shape", &export.shape, &[2])?;
+    let n = |v: &[_]| [v.len() as u64];
     let edges: Vec<i64> = export.edges.iter().flatten().copied().collect();
-    vector_i64("edges", &edges, &[n(export.edges.len()), 2])?;
-    vector_i64("interior", &export.interior, &[n(export.interior.len())])?;
-    let mut vector_f64 = |name: &str, data: &[f64], shape: &[u64]| -> io::Result<()> {
-        npz.array::<f64>(name, Default::default())?
-            .default_dtype()
-            .shape(shape)
-            .begin_nd()?
-            .extend(data.iter().copied())
-    };
-    vector_f64("values", &export.values, &[n(export.values.len())])?;
-    vector_f64("a", &export.a, &[n(export.a.len())])?;
-    vector_f64("delta", &export.delta, &[n(export.delta.len())])?;
-    vector_f64("kappa", &[export.kappa], &[])?;
-    vector_f64("length_scale", &[export.length_scale], &[])?;
-    vector_f64("d", &[export.d], &[])?;
+    array(&mut npz, "rows", &export.rows, &n(&export.rows))?;
+    array(&mut npz, "cols", &export.cols, &n(&export.cols))?;
+    array(&mut npz, "shape", &export.shape, &[2])?;
+    array(&mut npz, "edges", &edges, &[export.edges.len() as u64, 2])?;
+    array(&mut npz, "interior", &export.interior, &n(&export.interior))?;
+    array(
+        &mut npz,
+        "values",
+        &export.values,
+        &[export.values.len() as u64],
+    )?;
+    array(&mut npz, "a", &export.a, &[export.a.len() as u64])?;
+    array(
+        &mut npz,
+        "delta",
+        &export.delta,
+        &[export.delta.len() as u64],
+    )?;
+    for (name, value) in [
+        ("kappa", export.kappa),
+        ("length_scale", export.length_scale),
+        ("d", export.d),
+    ] {
+        array(&mut npz, name, &[value], &[])?;
+    }
     npz.zip_writer().finish()?;
     Ok(())
 }
