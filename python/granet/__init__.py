@@ -1062,9 +1062,9 @@ def sweep(scenes: Any, **options: Any) -> Any:
 
     Needs the ``dask`` extra (``pip install granet[dask]``).
     """
-    from granet import sweeps
+    from granet.sweeps import sweep as run
 
-    return sweeps.sweep(scenes, **options)
+    return run(scenes, **options)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -48,13 +48,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     """
     args = list(sys.argv[1:] if argv is None else argv)
     if args[:1] == ["sweep"]:
-        from granet import sweeps
+        from granet.sweeps import main as sweep
 
-        return int(sweeps.main(args[1:]))
+        return sweep(args[1:])
     if args[:1] == ["campaign"]:
-        from granet import campaigns
+        from granet.campaigns import main as campaign
 
-        return campaigns.main(args[1:])
+        return campaign(args[1:])
     sys.stdout.flush()
     # Ctrl-C stops a long solve at once, as it does the binary.
     if signal.getsignal(signal.SIGINT) is signal.default_int_handler:

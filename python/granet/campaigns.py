@@ -52,22 +52,15 @@ def _stress_cases(settings: str, cases: list[int]) -> list[str]:
 
 @contextmanager
 def _client(client: Any, scheduler: Optional[str], workers: Optional[int]) -> Iterator[Any]:
-    """The given client, one connected to `scheduler`, or a LocalCluster of `workers` processes."""
+    """The client to run on, as for sweeps (:func:`granet.sweeps.connect`), closed afterwards."""
+    from granet.sweeps import connect
+
+    connected, started = connect(client, scheduler, workers)
     try:
-        from dask.distributed import Client, LocalCluster
-    except ImportError as e:  # pragma: no cover - depends on the environment
-        raise ImportError("campaigns on Dask need dask: pip install granet[dask]") from e
-    if client is not None:
-        yield client
-    elif scheduler is not None:
-        with Client(scheduler) as connected:  # type: ignore[no-untyped-call]
-            yield connected
-    else:
-        cluster = LocalCluster(  # type: ignore[no-untyped-call]
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
-        )
-        with cluster, Client(cluster) as local:  # type: ignore[no-untyped-call]
-            yield local
+        yield connected
+    finally:
+        for thing in started:
+            thing.close()
 
 
 def _workers(client: Any) -> int:

@@ -12,7 +12,7 @@ matplotlib.use("Agg")
 
 MODULES = [
     "granet", "granet.records", "granet.plot", "granet.progress", "granet.strategies",
-    "granet.__main__",
+    "granet.sweeps", "granet.__main__",
 ]
 
 
