@@ -632,7 +632,7 @@ pub enum TaskOutput {
     /// longer fails that way).
     Shrink {
         /// The shrunk case.
-        shrunk: Option<(Scene, Verdict, usize)>,
+        shrunk: Option<Box<(Scene, Verdict, usize)>>,
     },
     /// The threshold in `d` (`None`: none in the range).
     Probe {
@@ -651,7 +651,7 @@ pub fn run_task(settings: &FuzzSettings, task: &Task) -> TaskOutput {
             },
         },
         Task::Shrink { case, category } => TaskOutput::Shrink {
-            shrunk: shrink(settings, *case, category),
+            shrunk: shrink(settings, *case, category).map(Box::new),
         },
         Task::Probe { case } => TaskOutput::Probe {
             d: case_scene(settings, *case)
@@ -751,10 +751,10 @@ pub fn campaign_with(settings: &FuzzSettings, workers: usize, map: Map<'_>) -> R
     let mut counterexamples = Vec::new();
     for (k, result) in shrunk.into_iter().enumerate() {
         let i = chosen[k];
-        let (scene, verdict, steps) = match result {
-            Some(r) => r,
-            None => continue,
+        let Some(shrunk) = result else {
+            continue;
         };
+        let (scene, verdict, steps) = *shrunk;
         let scene = prepared(&scene);
         let path = match &settings.out {
             Some(dir) => {

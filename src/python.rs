@@ -724,13 +724,13 @@ fn refresh_log_levels() {
 }
 
 /// Runs the `granet` command line on `argv` (the program name first) and returns its exit
-/// status; `program` is the command that runs it again, `logging(verbose)` sets Python's
-/// `granet` logger to the level `-v` asked for.
+/// status; `program` is the command that runs it again, `logging(verbose, progress)` sets
+/// Python's `granet` logger to the level `-v` asked for and shows progress when allowed.
 #[pyfunction]
 fn cli_main(py: Python<'_>, argv: Vec<String>, program: Vec<String>, logging: Py<PyAny>) -> u8 {
-    let set_level = |verbose: u8, _progress: bool| {
+    let set_level = |verbose: u8, progress: bool| {
         Python::attach(|py| {
-            if let Err(e) = logging.call1(py, (verbose,)) {
+            if let Err(e) = logging.call1(py, (verbose, progress)) {
                 e.print(py);
             }
             refresh_log_levels();

@@ -13,6 +13,7 @@ from __future__ import annotations
 import logging
 import signal
 import sys
+from contextlib import ExitStack
 from typing import Optional, Sequence
 
 from granet import _core
@@ -25,15 +26,28 @@ class _SecondsFormatter(logging.Formatter):
         return f"[{record.relativeCreated / 1000.0:9.2f} s] {record.getMessage()}"
 
 
-def _log_to_stderr(verbose: int) -> None:
-    """Sends the core's messages to stderr at the level ``-v`` asked for (none without it)."""
+_STATUS_LINE: list[ExitStack] = []
+
+
+def _log_to_stderr(verbose: int, progress: bool) -> None:
+    """Sends the core's messages to stderr at the level ``-v`` asked for (none without it), and
+    shows the progress line on a terminal when the command allows it."""
+    if progress and sys.stderr.isatty():
+        from granet.progress import progress as status_line
+
+        stack = ExitStack()
+        stack.enter_context(status_line())
+        _STATUS_LINE.append(stack)
     if verbose <= 0:
         return
+    level = logging.INFO if verbose == 1 else logging.DEBUG
     handler = logging.StreamHandler(sys.stderr)
     handler.setFormatter(_SecondsFormatter())
+    handler.setLevel(level)
     logger = logging.getLogger("granet")
     logger.addHandler(handler)
-    logger.setLevel(logging.INFO if verbose == 1 else logging.DEBUG)
+    if logger.level == logging.NOTSET or logger.level > level:
+        logger.setLevel(level)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -56,10 +70,18 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
         return campaign(args[1:])
     sys.stdout.flush()
+    # The command line prints the warnings itself; logging's fallback would print them again.
+    logging.getLogger("granet").addHandler(logging.NullHandler())
     # Ctrl-C stops a long solve at once, as it does the binary.
     if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
         signal.signal(signal.SIGINT, signal.SIG_DFL)
-    return int(_core.cli_main(["granet", *args], [sys.executable, "-m", "granet"], _log_to_stderr))
+    try:
+        return int(
+            _core.cli_main(["granet", *args], [sys.executable, "-m", "granet"], _log_to_stderr)
+        )
+    finally:
+        while _STATUS_LINE:
+            _STATUS_LINE.pop().close()
 
 
 if __name__ == "__main__":

@@ -29,7 +29,9 @@ __all__ = [
 __version__: str
 DEFAULT_SCENE: str
 
-def cli_main(argv: list[str], program: list[str], logging: Callable[[int], None]) -> int: ...
+def cli_main(
+    argv: list[str], program: list[str], logging: Callable[[int, bool], None]
+) -> int: ...
 
 def shear_box(
     nx: int,

@@ -2,21 +2,24 @@
 
 The core tells what it does through the ``logging`` logger ``granet`` (each stage, each
 interior-point iteration with its gap). While a solve runs with ``progress=True`` those
-messages drive a status line on stderr: a tqdm bar when tqdm is installed, else a line
-rewritten in place. Messages at the level the ``granet`` logger had before still reach the
-application's handlers.
+messages drive a status line on stderr, drawn once the solve has run for a second: a tqdm bar
+when tqdm is installed, else a line rewritten in place. Messages at the level the ``granet`` logger had before still reach the
+application's handlers, when it has any.
 """
 
 from __future__ import annotations
 
 import logging
 import sys
+import time
 from contextlib import contextmanager
 from typing import Any, Iterator, Optional
 
 __all__ = ["progress"]
 
 _WIDTH = 100
+_QUIET_START = 1.0
+"""Seconds a solve runs before the status line appears."""
 
 
 class _StatusLine(logging.Handler):
@@ -26,32 +29,42 @@ class _StatusLine(logging.Handler):
         super().__init__(logging.DEBUG)
         self.passed_on = passed_on
         self.stage = ""
+        self.started = time.monotonic()
+        self.drawn = False
         self.bar: Optional[Any] = None
-        try:
-            from tqdm import tqdm  # type: ignore[import-untyped,unused-ignore]
 
-            self.bar = tqdm(total=None, bar_format="[{elapsed}] {desc}", file=sys.stderr,
-                            leave=False, dynamic_ncols=True)
-        except ImportError:
-            pass
+    def _draw(self, text: str) -> None:
+        if not self.drawn:
+            self.drawn = True
+            try:
+                from tqdm import tqdm  # type: ignore[import-untyped,unused-ignore]
 
-    def emit(self, record: logging.LogRecord) -> None:
-        message = record.getMessage().splitlines()[0] if record.getMessage() else ""
-        if message.endswith(": started"):
-            self.stage = message[: -len(": started")]
-        text = f"{self.stage}: {message}" if self.stage else message
+                self.bar = tqdm(total=None, bar_format="[{elapsed}] {desc}", file=sys.stderr,
+                                leave=False)
+            except ImportError:
+                pass
         if self.bar is not None:
             self.bar.set_description_str(text[:_WIDTH])
         else:
             sys.stderr.write("\r" + text[:_WIDTH].ljust(_WIDTH))
             sys.stderr.flush()
-        if record.levelno >= self.passed_on:
-            logging.getLogger().handle(record)
+
+    def emit(self, record: logging.LogRecord) -> None:
+        message = record.getMessage().splitlines()[0] if record.getMessage() else ""
+        if message.endswith(": started"):
+            self.stage = message[: -len(": started")]
+        elif message.startswith(f"{self.stage}: done in "):
+            self.stage = ""
+        if time.monotonic() - self.started >= _QUIET_START:
+            self._draw(f"{self.stage} · {message}" if self.stage else message)
+        root = logging.getLogger()
+        if record.levelno >= self.passed_on and root.handlers:
+            root.handle(record)
 
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
-        else:
+        elif self.drawn:
             sys.stderr.write("\r" + " " * _WIDTH + "\r")
             sys.stderr.flush()
         super().close()

@@ -172,7 +172,12 @@ def test_same_json_as_the_rust_binary(tmp_path: Path) -> None:
     assert a == b
 
 
-def test_progress_shows_the_stages_and_keeps_the_answer(capsys: pytest.CaptureFixture[str]) -> None:
+def test_progress_shows_the_stages_and_keeps_the_answer(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import granet.progress
+
+    monkeypatch.setattr(granet.progress, "_QUIET_START", 0.0)  # small solves end within a second
     scene = granet.Scene.hex(6, 6, jitter=0.05, lift=0.02)
     plain = scene.solve()
     shown = scene.solve(progress=True)
@@ -183,3 +188,7 @@ def test_progress_shows_the_stages_and_keeps_the_answer(capsys: pytest.CaptureFi
     logger = logging.getLogger("granet")
     assert logger.level == logging.NOTSET and logger.propagate
     assert not [h for h in logger.handlers if type(h).__name__ == "_StatusLine"]
+    # Without the delay lifted a small solve draws nothing.
+    monkeypatch.setattr(granet.progress, "_QUIET_START", 60.0)
+    scene.solve(progress=True)
+    assert "interior point" not in capsys.readouterr().err
