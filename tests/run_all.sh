@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every test of granet, Rust and Python, and the fixed-seed property campaign, from a fresh
 # clone: the README's test command and all that .ci/run calls. Installs what it needs (crates
-# through cargo, Python packages into .venv).
+# through cargo, the wheel's build tools and the test tools into venvs of their own).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -9,16 +9,16 @@ cargo fmt --check
 cargo clippy --all-targets --all-features -- -D warnings
 cargo test --all-features
 
-python3 -m venv .venv
-. .venv/bin/activate
-python -m pip install --quiet --upgrade pip
-python -m pip install --quiet ".[test]"
-python -m pytest -q tests/python
-python -m mypy.stubtest granet._core
+# The Python tests and stubtest run against the portable wheel, installed into a fresh venv with
+# no Rust toolchain on PATH (tests/wheel.sh, docs/install.md): the extension is compiled once.
+# The wheel builds in target/x86_64-unknown-linux-gnu, so the release build below does not reuse
+# it and starts cold in a fresh clone.
+bash tests/wheel.sh
 
 # A fixed-seed property campaign (granet fuzz, docs/FINDINGS.md): 200 scenes that satisfy every
 # hypothesis by construction, each solved by the certified route. The campaign itself takes about a
-# second on 2 cores (the release build before it, about a minute from a warm target/).
+# second on 2 cores (the release build before it starts cold in a fresh clone: the wheel above
+# builds elsewhere in target/).
 # These 200 scenes are known to satisfy the conclusion, so any conclusion failure, solver/KKT
 # failure or scene that does not run is a regression of granet and fails CI; the shrunk
 # counterexample is left in target/fuzz-ci for `granet run`. (Findings about the paper come from

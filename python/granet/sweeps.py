@@ -680,9 +680,9 @@ def connect(
     return started, [started, cluster]
 
 
-TASK_PARTICLES = 2048
-"""The particles (times load steps) an automatic chunk gathers into one task: about 20 ms of
-solving at N = 256, several times the cluster's own cost per task."""
+TASK_PARTICLES = 8192
+"""The particles (times load steps) an automatic chunk gathers into one task, so that the
+cluster's own cost per task is small beside the solving (docs/sweeps.md, benchmark)."""
 
 
 def _size(data: Mapping[str, Any]) -> int:
@@ -761,7 +761,7 @@ def sweep(
         How often a failed or cancelled task is submitted again before its scenes are ``lost``;
         a worker that dies counts against the scheduler's ``allowed-failures`` (default 3).
     chunk : int, optional
-        Scenes per task. Default: consecutive scenes until they hold about 2048 particles
+        Scenes per task. Default: consecutive scenes until they hold about 8192 particles
         (times load steps), at most 32 and leaving four tasks per worker thread; a task each
         for larger scenes. More scenes a task amortize the cluster's cost per task.
     flush_seconds : float
@@ -951,7 +951,7 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--workers", type=int, help="Worker processes of the local cluster")
     parser.add_argument("--retries", type=int, default=3, help="Retries of a failed task")
     parser.add_argument(
-        "--chunk", type=int, help="Scenes per task (default: about 2048 particles a task)"
+        "--chunk", type=int, help="Scenes per task (default: about 8192 particles a task)"
     )
     parser.add_argument("--quiet", action="store_true", help="No progress bar")
     return parser
