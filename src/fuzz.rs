@@ -3,7 +3,7 @@
 //!
 //! A campaign draws `cases` scenes from [`crate::strategies`] — the regular family, or with
 //! `drop` the strategy that breaks that hypothesis — solves each certified (see
-//! [`crate::solver::certify`]) and records
+//! [`crate::unstable::solver::certify`]) and records
 //! - every hypothesis check (held / failed / undecided);
 //! - the **conclusion**: Theorem 5.1 at every interior vertex (the analysis' verdict; a vertex
 //!   that only undecided contacts could save counts as `undecided`, not as a failure) and the

@@ -18,7 +18,7 @@ use crate::solver::types::Certificate;
 use crate::solver::{self, Settings, Solution, Status};
 
 /// The boundary-feasibility tolerance under its former name; the check is now per edge
-/// ([`Boundary::feasibility_tolerance`]).
+/// ([`crate::unstable::boundary::Boundary::feasibility_tolerance`]).
 pub use crate::boundary::FEASIBILITY_TOLERANCE as INTERPENETRATION_TOLERANCE;
 
 pub use crate::build::Built;

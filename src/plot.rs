@@ -155,7 +155,7 @@ pub struct Drawing {
     pub title: String,
 }
 
-/// Interpolates [`VIRIDIS`] at `t ∈ [0, 1]`.
+/// The reaction colour map at `t ∈ [0, 1]`: viridis at eight stops, interpolated.
 pub fn viridis(t: f64) -> String {
     let t = if t.is_finite() {
         t.clamp(0.0, 1.0)

@@ -158,7 +158,7 @@ pub struct Problem {
     /// Number of interior particles `n` (unknowns: `2n`).
     pub interior: usize,
     /// The centre of each interior particle, in interior order (what the fill-reducing
-    /// ordering of [`crate::solver::ordering`] cuts along).
+    /// ordering of [`crate::unstable::solver::ordering`] cuts along).
     pub positions: Vec<Vector2<f64>>,
     /// `q_e` for every edge.
     pub directions: Vec<Vector2<f64>>,

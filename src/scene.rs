@@ -359,7 +359,7 @@ pub enum Solver {
     /// clarabel-rs on the lifted or reduced form.
     Clarabel,
     /// granet's own primal-dual interior point on the normal equations `Rᵀ W R`
-    /// ([`crate::solver::ipm`]): one `2n × 2n` Cholesky per iteration with the symbolic part
+    /// ([`crate::unstable::solver::ipm`]): one `2n × 2n` Cholesky per iteration with the symbolic part
     /// done once.
     Ipm,
 }
@@ -372,7 +372,7 @@ pub struct SolveSettings {
     /// `[1e-14, 1e-1]`; the certified route runs its interior point at least this far.
     pub tolerance: f64,
     /// Certify the answer (the default): every contact solid or broken, with the backward
-    /// error `ε` of [`crate::solver::certify`]; `false` for the interior point alone. When the
+    /// error `ε` of [`crate::unstable::solver::certify`]; `false` for the interior point alone. When the
     /// file names a `solver` and not this, it is `false`.
     pub exact: bool,
     /// The form of the QP handed to clarabel.

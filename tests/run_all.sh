@@ -8,6 +8,8 @@ cd "$(dirname "$0")/.."
 cargo fmt --check
 cargo clippy --all-targets --all-features -- -D warnings
 cargo test --all-features
+# The API docs build without a broken or private link (cargo doc opens on the crate's example).
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --all-features
 
 # The Python tests and stubtest run against the portable wheel, installed into a fresh venv with
 # no Rust toolchain on PATH (tests/wheel.sh, docs/install.md): the extension is compiled once.

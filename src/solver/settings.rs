@@ -29,7 +29,7 @@ impl Settings {
     }
 }
 
-/// The interior point ([`super::ipm`]).
+/// The interior point ([`crate::unstable::solver::ipm`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct IpmSettings {
     /// Iterations at most.
@@ -68,7 +68,7 @@ impl Default for IpmSettings {
     }
 }
 
-/// The certification ([`super::certify`]).
+/// The certification ([`crate::unstable::solver::certify`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CertifySettings {
     /// The largest backward error `ε` of a verified answer (relative).

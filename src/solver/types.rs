@@ -43,7 +43,7 @@ impl Status {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
-    /// granet's interior point with the certificate ([`super::certify`]).
+    /// granet's interior point with the certificate ([`crate::unstable::solver::certify`]).
     Exact,
     /// granet's interior point alone.
     Ipm,
@@ -119,7 +119,7 @@ impl Unverified {
     }
 }
 
-/// The backward-error certificate of an answer ([`super::certify`]).
+/// The backward-error certificate of an answer ([`crate::unstable::solver::certify`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Certificate {
     /// `ε <= tolerance`: the answer is the exact KKT point of the scene with `a` and `δ`
