@@ -313,17 +313,21 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
         phases: solution.phases.clone(),
     });
     let factor = problem.reaction_factor();
-    // A zero multiplier is a zero reaction even where the factor overflows (d near the smallest
-    // double).
-    let reactions: Vec<f64> = problem
-        .row_of_edge
-        .iter()
-        .map(|row| {
-            row.map(|r| solution.lambda[r])
-                .filter(|&l| l > 0.0)
-                .map_or(0.0, |l| l * factor)
-        })
-        .collect();
+    // Per contact, for the contact rows and the plot only. A zero multiplier is a zero reaction
+    // even where the factor overflows (d near the smallest double).
+    let reactions: Vec<f64> = if outputs.contacts || !outputs.plot.is_empty() {
+        problem
+            .row_of_edge
+            .iter()
+            .map(|row| {
+                row.map(|r| solution.lambda[r])
+                    .filter(|&l| l > 0.0)
+                    .map_or(0.0, |l| l * factor)
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
     if let Some(states) = &states {
         report.states = Some(count_states(states));
         if outputs.contacts {

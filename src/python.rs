@@ -811,9 +811,13 @@ fn stress_case(py: Python<'_>, settings: &str, index: usize) -> PyResult<String>
 }
 
 /// Runs the stress campaign `settings` with `map(indices) -> [case JSON]` running its cases;
-/// returns the report as JSON and as the table `granet stress` prints.
+/// returns the report as JSON, as the table `granet stress` prints, and whether it passed.
 #[pyfunction]
-fn stress_campaign(py: Python<'_>, settings: &str, map: Py<PyAny>) -> PyResult<(String, String)> {
+fn stress_campaign(
+    py: Python<'_>,
+    settings: &str,
+    map: Py<PyAny>,
+) -> PyResult<(String, String, bool)> {
     let settings: crate::stress::StressSettings = settings_of("stress", settings)?;
     let failure = std::sync::Mutex::new(None);
     let run = |cases: &[usize]| -> crate::Result<Vec<crate::stress::CaseResult>> {
@@ -834,7 +838,7 @@ fn stress_campaign(py: Python<'_>, settings: &str, map: Py<PyAny>) -> PyResult<(
     }
     let report = report.map_err(to_py_err)?;
     let json = serde_json::to_string_pretty(&report).expect("stress reports serialize");
-    Ok((json, report.table()))
+    Ok((json, report.table(), report.passed()))
 }
 
 /// Runs one task (JSON of `granet::fuzz::Task`) of the fuzz campaign `settings` (JSON of

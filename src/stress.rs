@@ -204,6 +204,12 @@ pub struct StressReport {
 }
 
 impl StressReport {
+    /// Whether the campaign passed: no case crashed, failed the KKT check or stayed uncertified
+    /// (`granet stress` exits 0 then).
+    pub fn passed(&self) -> bool {
+        self.crashes == 0 && self.kkt_failures == 0 && self.uncertified == 0
+    }
+
     /// The counts as a table for the terminal.
     pub fn table(&self) -> String {
         let s = &self.settings;

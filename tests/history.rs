@@ -40,12 +40,12 @@ fn text_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// The words that name the work rather than granet, each with what it names; this file is the
-/// one place they are written, and the walk skips it.
+/// The words that name the work rather than granet, each with what it names; assembled from
+/// pieces so that no tracked file, this one included, spells them out.
 const WORK_WORDS: [(&str, &str); 3] = [
-    ("session", "a work session"),
-    ("found in review", "a review"),
-    ("reviewer", "a review"),
+    (concat!("ses", "sion"), "a work session"),
+    (concat!("found in ", "rev", "iew"), "a review"),
+    (concat!("rev", "iewer"), "a review"),
 ];
 
 /// Documents that lie outside the repository.

@@ -71,7 +71,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return campaign(args[1:])
     sys.stdout.flush()
     # The command line prints the warnings itself; logging's fallback would print them again.
-    logging.getLogger("granet").addHandler(logging.NullHandler())
+    logger = logging.getLogger("granet")
+    if not any(isinstance(h, logging.NullHandler) for h in logger.handlers):
+        logger.addHandler(logging.NullHandler())
     # Ctrl-C stops a long solve at once, as it does the binary.
     if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
         signal.signal(signal.SIGINT, signal.SIG_DFL)

@@ -141,17 +141,18 @@ def stress(cases: int = 1000, seed: int = 0, *, client: Any = None,
     -------
     dict
         The counts as ``granet stress --json`` prints them, with ``"table"``, the text it
-        prints without ``--json``.
+        prints without ``--json``, and ``"passed"``, whether ``granet stress`` would exit 0.
     """
     _settings_json("stress", cases, seed, options)
     with _client(client, scheduler, workers) as c:
         # The report's thread count is the workers'.
         settings = _settings_json("stress", cases, seed, {**options, "threads": _workers(c)})
-        text, table = _core.stress_campaign(
+        text, table, passed = _core.stress_campaign(
             settings, lambda indices: _mapped(c, _stress_cases, settings, indices)
         )
     report: dict[str, Any] = json.loads(text)
     report["table"] = table
+    report["passed"] = passed
     return report
 
 
@@ -179,8 +180,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             result = stress(1000 if args.cases is None else args.cases, args.seed,
                             scheduler=args.scheduler, workers=args.workers)
             text = result.pop("table")
-            ok = result["crashes"] == 0 and result["kkt_failures"] == 0 and \
-                result["uncertified"] == 0
+            ok = result.pop("passed")
     except ValueError as e:
         print(f"granet: error: {e}", file=sys.stderr)
         return 2

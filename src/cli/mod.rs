@@ -193,7 +193,7 @@ fn stress_command(
     } else {
         print!("{}", report.table());
     }
-    Ok(report.crashes == 0 && report.kkt_failures == 0 && report.uncertified == 0)
+    Ok(report.passed())
 }
 
 #[derive(Subcommand)]

@@ -54,6 +54,8 @@ def test_fuzz_on_dask_is_the_command_s_campaign(client: Any) -> None:
 def test_stress_on_dask_is_the_command_s_count(client: Any) -> None:
     mine = campaigns.stress(30, 5, client=client)
     assert "cases" in mine.pop("table")
+    assert mine.pop("passed") == (mine["crashes"] == 0 and mine["kkt_failures"] == 0
+                                  and mine["uncertified"] == 0)
     theirs = command("stress", "--cases", "30", "--seed", "5")
     assert without_timings(mine) == without_timings(theirs)
     assert sum(mine["statuses"].values()) + mine["crashes"] + sum(mine["errors"].values()) == 30
