@@ -19,11 +19,14 @@
 //! solve's own gain. Then
 //!
 //! ```text
-//! ε = max( |Δa|_∞ / s,  |Δδ|_∞ / max(|δ|_∞, κ|θ|_∞) ),
+//! ε = max( |Δa|_∞ / max(s, |θ|_∞),  |Δδ|_∞ / max(|δ|_∞, κ|θ|_∞) ),
 //! ```
 //!
 //! `s` the largest wall displacement (the length scale of the scaled problem), and the answer is
-//! verified when `ε <= 1e-10` ([`super::settings::CertifySettings::tolerance`]).
+//! verified when `ε <= 1e-10` ([`super::settings::CertifySettings::tolerance`]). Each part is
+//! relative to the size of the terms of the equation it perturbs: in a confined packing no
+//! contact opens by more than `s`, and in one that the pre-stress pushes apart (elongations many
+//! times the wall motion) the rounding of the displacements alone exceeds `1e-10 s`.
 //!
 //! # The projection
 //! From an interior point `(z⁰, s, λ⁰)`, the rows with `λ⁰_r > c θ⁰_r` are *sure*: held shut
@@ -101,7 +104,7 @@ fn rt_mul_dd(problem: &Problem, terms: impl Fn(usize, &mut Dd)) -> Vec<f64> {
 /// The backward error of an answer (module doc).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BackwardError {
-    /// `|Δa|_∞ / s`.
+    /// `|Δa|_∞ / max(s, |θ|_∞)`.
     pub imposed: f64,
     /// `|Δδ|_∞` relative to `max(|δ|_∞, κ|θ|_∞)`.
     pub prestress: f64,
@@ -132,9 +135,20 @@ fn rounding(problem: &Problem, z: &[f64], r: usize) -> f64 {
     5.0 * f64::EPSILON * ((row.q.x * dx).abs() + (row.q.y * dy).abs() + problem.a_scaled[r].abs())
 }
 
-/// `|Δa|_∞ / s` of `z` (with `theta = θ(z)`) and the solid rows: the given ones and the open
-/// rows whose elongation is not positive (module doc). The rounding of `θ(z)` counts on the
-/// solid rows and on open rows whose elongation it could take below zero.
+/// The length the imposed part of the backward error is relative to: the larger of the wall
+/// motion (1 in scaled units) and the largest elongation `|θ|_∞` (module doc).
+pub fn reach(theta: &[f64]) -> f64 {
+    let largest = inf(theta);
+    if largest.is_finite() {
+        largest.max(1.0)
+    } else {
+        1.0
+    }
+}
+
+/// `|Δa|_∞ / max(s, |θ|_∞)` of `z` (with `theta = θ(z)`) and the solid rows: the given ones and
+/// the open rows whose elongation is not positive (module doc). The rounding of `θ(z)` counts
+/// on the solid rows and on open rows whose elongation it could take below zero.
 pub fn imposed_error(
     problem: &Problem,
     z: &[f64],
@@ -155,7 +169,14 @@ pub fn imposed_error(
         }
     }
     let finite = theta.iter().all(|t| t.is_finite());
-    (if finite { imposed } else { f64::INFINITY }, solid)
+    (
+        if finite {
+            imposed / reach(theta)
+        } else {
+            f64::INFINITY
+        },
+        solid,
+    )
 }
 
 /// Measures the backward error of `(z, λ)` with the solid rows `solid`; `Δδ` comes from
@@ -286,6 +307,151 @@ pub fn recheck(problem: &Problem, solution: &super::types::Solution) -> Option<B
     ))
 }
 
+/// The answer of a [`face_solve`]: the minimizer on the face of the rows held shut and its
+/// multipliers.
+pub struct Face {
+    /// `z` on the face.
+    pub z: Vec<f64>,
+    /// `λ` (zero off the face, negative ones set to zero).
+    pub lambda: Vec<f64>,
+    /// The rows held shut (the given ones, those that came out closed, less those whose
+    /// multiplier came out negative).
+    pub solid: Vec<bool>,
+    /// Numeric factorizations.
+    pub factorizations: usize,
+    /// Solves with those factors.
+    pub solves: usize,
+    /// The last factor and its weights (positive on every row), for [`backward_error`].
+    pub factor: (Factor, Vec<f64>),
+}
+
+/// Minimizes the objective on the face `θ_B = 0` of the rows `solid` by the method of
+/// multipliers from `(z, λ)`: each solve minimizes `f(θ) - μ·θ_B + ρ/2 |θ_B|²` with one
+/// factor of `Rᵀ diag(κ + ρ 1_B) R`, then `μ_B -= ρ θ_B`. Where the rows held shut do not
+/// determine every particle (a packing the walls do not confine, a rattler, a free direction),
+/// the displacements along the face must minimize the energy, which the projection's primal
+/// side does not ask; the face solve does. Open rows that come out closed join the face, rows
+/// whose multiplier comes out negative leave it, and the face is solved again, up to
+/// `settings.face_rounds` factorizations. `None` when a matrix does not factor.
+///
+/// # Runtime
+/// One numeric factorization a round and a few refined solves with it.
+pub fn face_solve(
+    problem: &Problem,
+    z: &[f64],
+    lambda: &[f64],
+    solid: &[bool],
+    settings: &CertifySettings,
+    factorizer: &mut Factorizer,
+) -> Option<Face> {
+    let m = problem.rows.len();
+    let kappa = problem.kappa;
+    let rho = settings.face_penalty * kappa;
+    let mut solid = solid.to_vec();
+    let mut z = z.to_vec();
+    let mut mu: Vec<f64> = (0..m)
+        .map(|r| if solid[r] { lambda[r].max(0.0) } else { 0.0 })
+        .collect();
+    let size = inf(&problem.rt_mul(&problem.delta_scaled)).max(f64::MIN_POSITIVE);
+    let mut factorizations = 0;
+    let mut solves = 0;
+    loop {
+        let weights: Vec<f64> = (0..m)
+            .map(|r| if solid[r] { kappa + rho } else { kappa })
+            .collect();
+        let (factor, _) = factorizer.factor(&weights).ok()?;
+        factorizations += 1;
+        let mut theta = problem.theta(&z);
+        let cut = settings.solid_share * settings.tolerance * reach(&theta);
+        let mut last = f64::INFINITY;
+        let mut trail = Vec::new();
+        for _ in 0..settings.face_solves {
+            let gradient: Vec<f64> = (0..m)
+                .map(|r| {
+                    let g = kappa * theta[r] - problem.delta_scaled[r];
+                    if solid[r] {
+                        g - mu[r] + rho * theta[r]
+                    } else {
+                        g
+                    }
+                })
+                .collect();
+            let rhs: Vec<f64> = problem.rt_mul(&gradient).iter().map(|g| -g).collect();
+            // Stationarity to a small share of the tolerance, or no more progress.
+            let now = inf(&rhs);
+            trail.push(now / size);
+            if now <= 1e-3 * settings.tolerance * size || now > 0.5 * last {
+                break;
+            }
+            last = now;
+            let dz = weighted_solve(problem, &factor, &weights, &rhs, settings.refinements);
+            solves += 1;
+            z.iter_mut().zip(&dz).for_each(|(a, b)| *a += b);
+            theta = problem.theta(&z);
+            for r in 0..m {
+                if solid[r] {
+                    mu[r] -= rho * theta[r];
+                }
+            }
+        }
+        let closed: Vec<usize> = (0..m).filter(|&r| !solid[r] && theta[r] < -cut).collect();
+        let pulling: Vec<usize> = (0..m).filter(|&r| solid[r] && mu[r] < 0.0).collect();
+        log::debug!(
+            "face solve, round {factorizations}: {} rows held, {} open rows closed, {} held rows \
+             pulling, |θ_B| {:.1e}, stationarity {:?}",
+            solid.iter().filter(|&&s| s).count(),
+            closed.len(),
+            pulling.len(),
+            (0..m)
+                .filter(|&r| solid[r])
+                .fold(0.0f64, |a, r| a.max(theta[r].abs())),
+            trail.iter().map(|t| format!("{t:.1e}")).collect::<Vec<_>>()
+        );
+        let done = closed.is_empty() && pulling.is_empty();
+        if done || factorizations >= settings.face_rounds {
+            // The multiplier updates carry the rounding of `θ_B` times `ρ`; what stationarity
+            // still misses with the face shut is taken up by the held rows' multipliers, in
+            // proportion to their weights (the dual side of the projection, with this factor).
+            let mut lambda: Vec<f64> = (0..m)
+                .map(|r| if solid[r] { mu[r].max(0.0) } else { 0.0 })
+                .collect();
+            for _ in 0..2 {
+                let residual = rt_mul_dd(problem, |r, v| {
+                    if !solid[r] {
+                        v.add_prod(kappa, theta[r]);
+                    }
+                    v.add(-problem.delta_scaled[r]);
+                    v.add(-lambda[r]);
+                });
+                let y = weighted_solve(problem, &factor, &weights, &residual, settings.refinements);
+                solves += 1;
+                let ry = problem.r_mul(&y);
+                for r in 0..m {
+                    if solid[r] {
+                        lambda[r] = (lambda[r] + weights[r] * ry[r]).max(0.0);
+                    }
+                }
+            }
+            return Some(Face {
+                z,
+                lambda,
+                solid,
+                factorizations,
+                solves,
+                factor: (factor, weights),
+            });
+        }
+        factorizer.recycle(factor);
+        for r in closed {
+            solid[r] = true;
+        }
+        for r in pulling {
+            solid[r] = false;
+            mu[r] = 0.0;
+        }
+    }
+}
+
 /// The projection of an interior point onto the optimal face (module doc).
 pub struct Projection {
     /// `z¹`.
@@ -376,7 +542,7 @@ pub fn project(
         let theta = problem.theta(&z);
         // Every row is decided by its elongation at z¹: solid within a share of the tolerance
         // (the certificate moves `a` by that much there), broken above.
-        let cut = settings.solid_share * settings.tolerance;
+        let cut = settings.solid_share * settings.tolerance * reach(&theta0);
         let solid: Vec<bool> = theta.iter().map(|&t| t <= cut).collect();
         let opened: Vec<usize> = (0..m).filter(|&r| sure[r] && !solid[r]).collect();
         log::debug!(

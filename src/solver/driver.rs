@@ -302,10 +302,42 @@ fn attempt(
     } else if let Some((factor, _)) = projection.dual {
         factorizer.recycle(factor);
     }
-    let (prestress, lambda, solid) = match measured {
+    let (mut prestress, mut lambda, mut solid) = match measured {
         Some(m) => (m.prestress, m.lambda, m.solid),
         None => (f64::INFINITY, projection.lambda, solid),
     };
+    let mut imposed = imposed;
+    let mut z = projection.z;
+    // Where the solid rows do not hold every particle, the displacements along the face must
+    // minimize the energy too: the face solve moves `z` and `λ` together.
+    if imposed.max(prestress) > tolerance {
+        if let Some(face) =
+            certify::face_solve(problem, &z, &lambda, &solid, &settings.certify, factorizer)
+        {
+            factorizations += face.factorizations;
+            let (factor, weights) = face.factor;
+            let m = certify::backward_error(
+                problem,
+                &face.z,
+                &face.lambda,
+                &face.solid,
+                &factor,
+                &weights,
+            );
+            factorizer.recycle(factor);
+            log::debug!(
+                "face solve: ε {:.1e} (imposed {:.1e}, pre-stress {:.1e}) in {} solves",
+                m.epsilon(),
+                m.imposed,
+                m.prestress,
+                face.solves
+            );
+            if m.epsilon() < imposed.max(prestress) {
+                (imposed, prestress, lambda, solid, z) =
+                    (m.imposed, m.prestress, m.lambda, m.solid, face.z);
+            }
+        }
+    }
     let epsilon = imposed.max(prestress);
     log::info!(
         "projection: {} sure rows, {} solid, ε {:.1e} (imposed {imposed:.1e}, pre-stress \
@@ -329,7 +361,7 @@ fn attempt(
         epsilon: Some(epsilon),
     });
     Some(Attempt {
-        z: projection.z,
+        z,
         lambda,
         solid,
         imposed,

@@ -103,6 +103,12 @@ pub struct CertifySettings {
     /// When the sure rows cannot balance the forces, every solid row joins the dual side with at
     /// least this share of the median multiplier as its weight.
     pub widened_floor: f64,
+    /// The weight `ρ` of the face solve's penalty on the rows held shut, in units of `κ`.
+    pub face_penalty: f64,
+    /// Factorizations of the face solve at most (rows that close or pull change the face).
+    pub face_rounds: usize,
+    /// Solves (multiplier updates) with each factor of the face solve at most.
+    pub face_solves: usize,
 }
 
 impl Default for CertifySettings {
@@ -121,6 +127,9 @@ impl Default for CertifySettings {
             primal_rounds: 3,
             dual_solves: 30,
             widened_floor: 1e-3,
+            face_penalty: 1e6,
+            face_rounds: 3,
+            face_solves: 8,
         }
     }
 }
