@@ -123,6 +123,21 @@ impl Row {
     }
 }
 
+/// A direction in which one interior particle moves without changing any elongation: every
+/// contact of the particle is perpendicular to it (it has none, one, or only collinear ones),
+/// so `R` has the null vector that moves this particle alone along `direction`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FreeDirection {
+    /// The interior index of the particle (its unknowns are `2k` and `2k + 1`).
+    pub unknown: usize,
+    /// The unit direction.
+    pub direction: Vector2<f64>,
+}
+
+/// Contacts within this angle squared (relative) of collinear count as collinear: a direction
+/// they leave free to rounding is free for the factorizations too.
+const COLLINEAR: f64 = 1e-16;
+
 /// The nondimensionalized QP `min 1/2 κ|θ|² - δ·θ`, `θ = R z + a >= 0`, as plain arrays.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Export {
@@ -189,6 +204,61 @@ pub struct Problem {
 }
 
 impl Problem {
+    /// The free directions of single particles ([`FreeDirection`]): for each interior particle,
+    /// the eigenvectors of `Σ q qᵀ` over its rows whose eigenvalue is zero to rounding.
+    ///
+    /// # Runtime
+    /// `O(E)`.
+    pub fn free_directions(&self) -> Vec<FreeDirection> {
+        let mut gram = vec![[0.0f64; 3]; self.interior];
+        for row in &self.rows {
+            for k in [row.from, row.to].into_iter().flatten() {
+                let g = &mut gram[k];
+                g[0] += row.q.x * row.q.x;
+                g[1] += row.q.x * row.q.y;
+                g[2] += row.q.y * row.q.y;
+            }
+        }
+        let mut free = Vec::new();
+        for (k, &[xx, xy, yy]) in gram.iter().enumerate() {
+            let half = 0.5 * (xx + yy);
+            let spread = (0.25 * (xx - yy).powi(2) + xy * xy).sqrt();
+            let (large, small) = (half + spread, (half - spread).max(0.0));
+            if large == 0.0 {
+                for direction in [Vector2::new(1.0, 0.0), Vector2::new(0.0, 1.0)] {
+                    free.push(FreeDirection {
+                        unknown: k,
+                        direction,
+                    });
+                }
+            } else if small <= COLLINEAR * large {
+                // The eigenvector of `small`: perpendicular to that of `large`.
+                let along = if xx >= yy {
+                    Vector2::new(large - yy, xy)
+                } else {
+                    Vector2::new(xy, large - xx)
+                };
+                let along = along.normalize();
+                free.push(FreeDirection {
+                    unknown: k,
+                    direction: Vector2::new(-along.y, along.x),
+                });
+            }
+        }
+        free
+    }
+
+    /// `z` without its components along `free` (the minimum-norm displacement of the same
+    /// elongations).
+    pub fn without_free(&self, z: &mut [f64], free: &[FreeDirection]) {
+        for f in free {
+            let (x, y) = (2 * f.unknown, 2 * f.unknown + 1);
+            let along = z[x] * f.direction.x + z[y] * f.direction.y;
+            z[x] -= along * f.direction.x;
+            z[y] -= along * f.direction.y;
+        }
+    }
+
     /// The same constraints with no objective (`κ = 0`, `δ = 0`): A1's feasibility problem,
     /// whose solutions are the points of `R z + a >= 0`.
     pub fn without_objective(&self) -> Problem {

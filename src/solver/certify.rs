@@ -296,7 +296,9 @@ pub fn recheck(problem: &Problem, solution: &super::types::Solution) -> Option<B
             .collect()
     });
     let ones = vec![1.0; m];
-    let (factor, _) = Factorizer::new(problem).factor(&ones).ok()?;
+    let mut factorizer = Factorizer::new(problem);
+    factorizer.pin_free_directions();
+    let (factor, _) = factorizer.factor(&ones).ok()?;
     Some(backward_error(
         problem,
         &solution.z,

@@ -44,6 +44,7 @@ pub fn solve(
     warm: Option<Warm<'_>>,
     factorizer: &mut Factorizer,
 ) -> Solution {
+    factorizer.pin_free_directions();
     if problem.rows.is_empty() {
         let method = if settings.solve.exact {
             Method::Exact
@@ -65,7 +66,7 @@ pub fn solve(
         }
         return nothing;
     }
-    if settings.solve.exact {
+    let mut solution = if settings.solve.exact {
         exact(problem, settings, warm, factorizer)
     } else {
         match settings.solve.solver {
@@ -87,7 +88,16 @@ pub fn solve(
                 second
             }
         }
+    };
+    // The displacements along free directions are the minimum-norm ones: zero.
+    let free = problem.free_directions();
+    if !free.is_empty() && solution.z.len() == problem.unknowns() {
+        problem.without_free(&mut solution.z, &free);
+        if solution.solid.is_none() {
+            solution.theta = problem.theta(&solution.z);
+        }
     }
+    solution
 }
 
 /// The phase record of an interior-point run.
@@ -249,7 +259,7 @@ fn attempt(
     let tolerance = settings.certify.tolerance;
     let sure = certify::sure_rows(problem, point, settings.certify.ratio);
     let projection = certify::project(problem, point, sure, &settings.certify, factorizer);
-    let Some(projection) = projection else {
+    let Some(mut projection) = projection else {
         phases.push(Phase {
             kind: PhaseKind::Projection,
             end: PhaseEnd::Breakdown,
@@ -262,6 +272,8 @@ fn attempt(
         return None;
     };
     let mut factorizations = projection.factorizations;
+    let free = problem.free_directions();
+    problem.without_free(&mut projection.z, &free);
     let theta = problem.theta(&projection.z);
     let (imposed, solid) =
         certify::imposed_error(problem, &projection.z, &theta, &projection.solid);
@@ -311,9 +323,10 @@ fn attempt(
     // Where the solid rows do not hold every particle, the displacements along the face must
     // minimize the energy too: the face solve moves `z` and `λ` together.
     if imposed.max(prestress) > tolerance {
-        if let Some(face) =
+        if let Some(mut face) =
             certify::face_solve(problem, &z, &lambda, &solid, &settings.certify, factorizer)
         {
+            problem.without_free(&mut face.z, &free);
             factorizations += face.factorizations;
             let (factor, weights) = face.factor;
             let m = certify::backward_error(

@@ -20,7 +20,7 @@ use faer::{Conj, MatMut, Side};
 use crate::problem::Problem;
 use crate::solver::ordering::{unknown_permutation, Ordering};
 
-/// The upper triangle of `Σ_r w_r R_rᵀR_r + τ I` with a fixed pattern, assembled once (in the
+/// The upper triangle of `Σ_r w_r R_rᵀR_r + τ I` (plus the free directions' pins) with a fixed pattern, assembled once (in the
 /// fill-reducing order, so that faer factors it without permuting it at every factorization)
 /// and refilled in `O(E)` for new weights.
 pub struct NormalMatrix {
@@ -32,6 +32,13 @@ pub struct NormalMatrix {
     entries: Vec<(usize, f64)>,
     offsets: Vec<usize>,
     diagonal: Vec<usize>,
+    /// The free directions' `e eᵀ` on their particles' blocks, `(position, coefficient)`:
+    /// added at the scale of the largest diagonal entry, so that the matrix is definite along
+    /// them and the solves, whose right-hand sides are orthogonal to them, do not drift there.
+    pins: Vec<(usize, f64)>,
+    /// Whether [`NormalMatrix::fill`] adds the pins (the solver's factorizations; the rank
+    /// checks look for the null vectors the pins would hide).
+    pinned: bool,
     values: Vec<f64>,
 }
 
@@ -59,6 +66,19 @@ impl NormalMatrix {
         for k in 0..size {
             t.push((k, k, usize::MAX, 0.0));
         }
+        // The free directions' blocks, owner `usize::MAX - 1 - f` for free direction `f`.
+        let free = problem.free_directions();
+        for (f, d) in free.iter().enumerate() {
+            let e = [d.direction.x, d.direction.y];
+            for a in 0..2 {
+                for b in 0..2 {
+                    let (i, j) = (map(2 * d.unknown + a), map(2 * d.unknown + b));
+                    if i <= j {
+                        t.push((j, i, usize::MAX - 1 - f, e[a] * e[b]));
+                    }
+                }
+            }
+        }
         t.sort_unstable_by_key(|&(c, i, _, _)| (c, i));
         let mut col_ptr = vec![0usize; size + 1];
         let mut row_idx = Vec::new();
@@ -74,10 +94,13 @@ impl NormalMatrix {
             col_ptr[c + 1] += col_ptr[c];
         }
         let mut diagonal = vec![0usize; size];
+        let mut pins = Vec::new();
         let mut per_row: Vec<Vec<(usize, f64)>> = vec![Vec::new(); problem.rows.len()];
         for (k, &(c, i, owner, v)) in t.iter().enumerate() {
             if owner == usize::MAX {
                 diagonal[c] = position[k];
+            } else if owner >= usize::MAX - free.len() {
+                pins.push((position[k], v));
             } else {
                 debug_assert!(i <= c);
                 per_row[owner].push((position[k], v));
@@ -98,6 +121,8 @@ impl NormalMatrix {
             entries,
             offsets,
             diagonal,
+            pins,
+            pinned: false,
             values,
         }
     }
@@ -111,6 +136,12 @@ impl NormalMatrix {
             }
             for &(p, c) in &self.entries[self.offsets[r]..self.offsets[r + 1]] {
                 self.values[p] += w * c;
+            }
+        }
+        if self.pinned && !self.pins.is_empty() {
+            let top = self.max_diagonal().max(f64::MIN_POSITIVE);
+            for &(p, c) in &self.pins {
+                self.values[p] += top * c;
             }
         }
         if shift != 0.0 {
@@ -312,6 +343,14 @@ impl Factorizer {
         self.matrix.fill(weights, shift);
         self.factor_current()
             .map_err(|_| "the matrix is not numerically positive definite".to_string())
+    }
+
+    /// Makes every later factorization definite along the free directions of single particles
+    /// ([`crate::unstable::problem::FreeDirection`]) by adding their `e eᵀ` at the scale of
+    /// the largest diagonal entry: the solver's right-hand sides are orthogonal to them, so
+    /// the solutions do not change, and nothing drifts along them.
+    pub fn pin_free_directions(&mut self) {
+        self.matrix.pinned = true;
     }
 
     /// Hands a factor that is no longer needed back, so that the next factorization reuses its
