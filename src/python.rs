@@ -387,6 +387,28 @@ impl PyOutcome {
         let column: Vec<f64> = contacts.iter().map(field).collect();
         Some(column.into_pyarray(py))
     }
+
+    /// The picture of the result with `options`: the network alone without a solution.
+    fn picture(&self, options: &crate::plot::PlotOptions) -> crate::plot::Drawing {
+        let report = &self.inner.report;
+        let (states, reaction): (Vec<analysis::State>, Vec<f64>) = report
+            .contacts
+            .iter()
+            .flatten()
+            .map(|c| (c.state, c.reaction))
+            .unzip();
+        let answer = report
+            .displacements
+            .as_ref()
+            .filter(|_| report.contacts.is_some())
+            .map(|u| crate::plot::Answer {
+                displacements: u,
+                states: &states,
+                reaction: &reaction,
+                clusters: report.rigid_clusters.as_ref(),
+            });
+        crate::plot::drawing(&self.inner.built, answer.as_ref(), &report.title(), options)
+    }
 }
 
 #[pymethods]
@@ -562,35 +584,12 @@ impl PyOutcome {
         arrow_scale: Option<f64>,
         linewidths: (f64, f64),
     ) -> PyResult<Bound<'py, PyDict>> {
-        let report = &self.inner.report;
-        let (states, reaction): (Vec<analysis::State>, Vec<f64>) = report
-            .contacts
-            .iter()
-            .flatten()
-            .map(|c| (c.state, c.reaction))
-            .unzip();
-        let answer = report
-            .displacements
-            .as_ref()
-            .filter(|_| report.contacts.is_some())
-            .map(|u| crate::plot::Answer {
-                displacements: u,
-                states: &states,
-                reaction: &reaction,
-                clusters: report.rigid_clusters.as_ref(),
-            });
-        let options = crate::plot::PlotOptions {
+        let d = self.picture(&crate::plot::PlotOptions {
             clusters,
             arrows,
             arrow_scale,
             linewidths,
-        };
-        let d = crate::plot::drawing(
-            &self.inner.built,
-            answer.as_ref(),
-            &report.title(),
-            &options,
-        );
+        });
         let out = PyDict::new(py);
         out.set_item("bounds", d.bounds.to_vec())?;
         let centres: Vec<[f64; 2]> = d.disks.iter().map(|(c, _, _)| *c).collect();
@@ -689,6 +688,13 @@ impl PyOutcome {
         out.set_item("legend", legend)?;
         out.set_item("title", d.title)?;
         Ok(out)
+    }
+
+    /// The picture of the result as SVG text (what ``granet run --plot FILE.svg`` writes), for
+    /// notebooks.
+    fn svg(&self, py: Python<'_>) -> String {
+        let drawing = self.picture(&crate::plot::PlotOptions::default());
+        py.detach(|| crate::plot::svg(&drawing))
     }
 
     /// The order parameter ``ρ(i, k)`` of every particle, NaN where the ball holds no edge.

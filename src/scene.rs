@@ -23,7 +23,7 @@ pub struct Scene {
     #[serde(default)]
     pub contacts: ContactsSpec,
     /// Boundary groups and their rigid motions; particles in no group are interior.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "groups_of_ids")]
     pub groups: Vec<GroupSpec>,
     /// Spring constants and pre-stress.
     #[serde(default)]
@@ -156,6 +156,56 @@ pub struct GroupSpec {
     /// The centre of rotation `x*`; the group's centroid when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub about: Option<[f64; 2]>,
+}
+
+/// `[[groups]]` as read: the ids as signed integers, so that a negative one is named with its
+/// group instead of serde's "expected usize".
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GroupData {
+    #[serde(default)]
+    name: Option<String>,
+    #[serde(default)]
+    particles: Option<Vec<i64>>,
+    #[serde(default)]
+    side: Option<Side>,
+    #[serde(default)]
+    translate: [f64; 2],
+    #[serde(default)]
+    rotate: f64,
+    #[serde(default)]
+    about: Option<[f64; 2]>,
+}
+
+fn groups_of_ids<'de, D: Deserializer<'de>>(
+    deserializer: D,
+) -> std::result::Result<Vec<GroupSpec>, D::Error> {
+    let groups = Vec::<GroupData>::deserialize(deserializer)?;
+    let mut out = Vec::with_capacity(groups.len());
+    for (k, g) in groups.into_iter().enumerate() {
+        let mut spec = GroupSpec {
+            name: g.name,
+            particles: None,
+            side: g.side,
+            translate: g.translate,
+            rotate: g.rotate,
+            about: g.about,
+        };
+        if let Some(ids) = g.particles {
+            let ids = ids.into_iter().map(|id| {
+                usize::try_from(id).map_err(|_| {
+                    de::Error::custom(format!(
+                        "groups[{k}].particles ({}): particle id {id} is negative (ids count \
+                         the particles from 0)",
+                        spec.label(k)
+                    ))
+                })
+            });
+            spec.particles = Some(ids.collect::<std::result::Result<_, _>>()?);
+        }
+        out.push(spec);
+    }
+    Ok(out)
 }
 
 impl GroupSpec {

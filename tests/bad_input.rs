@@ -214,6 +214,30 @@ fn ids_out_of_range() {
 }
 
 #[test]
+fn negative_group_ids_name_the_group_and_the_id() {
+    let message = rejects(
+        &base_with("particles = [3, 4]", "particles = [3, -1]"),
+        &["groups[0].particles (fixed)", "particle id -1 is negative"],
+    );
+    assert!(!message.contains("usize"), "{message}");
+    let unnamed = BASE.replacen("name = \"moving\"\n", "", 1).replacen(
+        "particles = [1, 2]",
+        "particles = [-2, 2]",
+        1,
+    );
+    rejects(&unnamed, &["groups[1].particles (groups[1])", "id -2"]);
+    let json = r#"{"packing": {"particles": [[0, 0, 0.5], [1, 0, 0.5]]},
+                   "groups": [{"name": "wall", "particles": [0, -1]}]}"#;
+    let e = Scene::from_json_str(json).unwrap_err();
+    let message = e.to_string();
+    assert!(e.is_bad_input(), "{message}");
+    assert!(
+        message.contains("groups[0].particles (wall): particle id -1"),
+        "{message}"
+    );
+}
+
+#[test]
 fn particle_in_two_groups() {
     let text = base_with("particles = [1, 2]", "particles = [1, 2, 4]");
     rejects(&text, &["particle 4", "fixed", "moving"]);

@@ -178,6 +178,12 @@ fn bad_scene_files_exit_2_with_one_line() {
              [[groups]]\nparticles = [1]\ntranslate = [-0.01, 0.0]\n",
             &["interpenetrate", "(0, 1)"],
         ),
+        (
+            "negative.toml",
+            "[packing]\nparticles = [[0.0, 0.0, 0.5], [1.0, 0.0, 0.5]]\n\
+             [[groups]]\nname = \"wall\"\nparticles = [0, -1]\n",
+            &["groups[0].particles (wall)", "particle id -1"],
+        ),
     ];
     for (file, text, needles) in cases {
         let path = dir.join(file);
