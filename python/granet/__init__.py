@@ -29,6 +29,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import re
 import warnings
 from typing import TYPE_CHECKING, Any, Mapping, Optional, Sequence, Union
 
@@ -71,6 +72,7 @@ from granet.records import (
 
 if TYPE_CHECKING:  # pragma: no cover
     import networkx  # type: ignore[import-untyped,unused-ignore]
+    import pandas  # type: ignore[import-untyped,unused-ignore]
     from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
@@ -88,6 +90,7 @@ __all__ = [
     "Kkt",
     "Method",
     "Motion",
+    "NotComputedError",
     "NumericalError",
     "ParseError",
     "Percolation",
@@ -118,6 +121,12 @@ __all__ = [
 Delta = Union[float, "ArrayLike", Mapping[str, Any], None]
 
 
+class NotComputedError(GranetError, AttributeError):
+    """An output the solve did not compute was read: the message says which ``[outputs]`` key
+    or :meth:`Scene.solve` argument computes it. A ``ValueError``, and an ``AttributeError`` so
+    that ``hasattr`` and ``getattr(result, name, None)`` tell whether it is there."""
+
+
 class UncertifiedWarning(UserWarning):
     """A solve that asked for a certificate returned an answer without one: the contacts the
     interior point cannot decide are ``"undecided"`` (the message says why)."""
@@ -138,6 +147,51 @@ def _group_data(group: Mapping[str, Any], count: Optional[int]) -> dict[str, Any
             ids = np.flatnonzero(ids)
         data["particles"] = ids
     return data
+
+
+def _table(value: Any, argument: str, columns: Sequence[str], dtype: Any) -> NDArray[Any]:
+    """An array_like argument, or a DataFrame with the named columns, as an array of shape
+    (rows, len(columns)); a ``SceneError`` that names the argument otherwise."""
+    shape = f"(N, {len(columns)}) ([{', '.join(columns)}] per row)"
+    if hasattr(value, "columns") and hasattr(value, "to_numpy"):  # a pandas DataFrame
+        missing = [c for c in columns if c not in value.columns]
+        if missing:
+            raise SceneError(
+                f"{argument}: a DataFrame needs the columns {', '.join(columns)}; it has "
+                f"{', '.join(map(str, value.columns)) or 'none'}"
+            )
+        value = value[list(columns)].to_numpy()
+    if isinstance(value, (str, bytes, Mapping)):
+        raise SceneError(f"{argument}: expected an array_like of shape {shape}, got a "
+                         f"{type(value).__name__}")
+    try:
+        array = np.asarray(value, dtype=dtype)
+    except (TypeError, ValueError) as e:
+        raise SceneError(f"{argument}: expected an array_like of shape {shape}: {e}") from e
+    if array.size == 0:  # the scene's own check names an empty packing
+        array = array.reshape(0, len(columns))
+    if array.ndim != 2 or array.shape[1] != len(columns):
+        raise SceneError(f"{argument}: expected an array_like of shape {shape}, got shape "
+                         f"{array.shape}")
+    return array
+
+
+def _ids(value: Any, argument: str, columns: Sequence[str]) -> NDArray[np.int64]:
+    """Particle ids (edges) as int64: whole numbers only, named by `argument` otherwise."""
+    array = _table(value, argument, columns, None)
+    if array.dtype.kind == "b" or array.dtype.kind not in "iuf":
+        raise SceneError(f"{argument}: particle ids are integers, got {array.dtype} values")
+    if array.dtype.kind == "f":
+        whole = np.isfinite(array) & (array == np.round(array))
+        if not whole.all():
+            k = int(np.flatnonzero(~whole.all(axis=1))[0])
+            raise SceneError(f"{argument}[{k}]: {array[k].tolist()} are not particle ids")
+    ids = array.astype(np.int64)
+    negative = np.flatnonzero((ids < 0).any(axis=1))
+    if len(negative):
+        k = int(negative[0])
+        raise SceneError(f"{argument}[{k}]: particle id {int(ids[k].min())} is negative")
+    return ids
 
 
 def _sections(
@@ -177,12 +231,13 @@ class Scene:
     True
     """
 
-    __slots__ = ("_core",)
+    __slots__ = ("_core", "_repr")
 
     def __init__(self, core: _core.Scene) -> None:
         if not isinstance(core, _core.Scene):
             raise TypeError("use Scene.from_file, Scene.from_arrays, Scene.hex, ... to make a Scene")
         self._core = core
+        self._repr: Optional[str] = None
 
     # -- constructors -------------------------------------------------------------------------
 
@@ -333,8 +388,9 @@ class Scene:
 
         Parameters
         ----------
-        particles : array_like, shape (N, 3)
-            ``[x, y, radius]`` per particle; the row order gives the ids.
+        particles : array_like of shape (N, 3), or DataFrame
+            ``[x, y, radius]`` per particle (a list, tuple or numpy array; a pandas DataFrame
+            with the columns ``x``, ``y`` and ``radius``); the row order gives the ids.
         groups : sequence of dict
             Boundary groups, each ``{"name": str, "particles": ids or boolean mask,
             "translate": (cx, cy), "rotate": alpha, "about": (x, y)}``; only ``particles`` is
@@ -349,8 +405,8 @@ class Scene:
             ``{"uniform": [0.5, 1.0], "seed": 0}``).
         rule : {"delaunay", "touching", "explicit"}, optional
             The contact rule; ``"explicit"`` when `edges` is given, else ``"delaunay"``.
-        edges : array_like of shape (E, 2), optional
-            The contacts of the explicit rule.
+        edges : array_like of shape (E, 2), or DataFrame, optional
+            The contacts of the explicit rule (a DataFrame with the columns ``i`` and ``j``).
         touch_tolerance : float, optional
             The relative gap of the touching rule, ``|x_i - x_j| <= (a_i + a_j)(1 + tol)``.
         name : str, optional
@@ -392,8 +448,23 @@ class Scene:
         Traceback (most recent call last):
         ...
         granet.GeometryError: particles 0 and 1 have the same centre (0, 0)
+        >>> Scene.from_arrays([[0, 0], [1, 0]])
+        Traceback (most recent call last):
+        ...
+        granet.SceneError: particles: expected an array_like of shape (N, 3) ([x, y, radius] per row), got shape (2, 2)
+
+        A DataFrame with the columns ``x``, ``y`` and ``radius`` (other columns are ignored):
+
+        >>> import pandas as pd
+        >>> frame = pd.DataFrame({"x": [0.0, 1.0, 0.5], "y": [0.0, 0.0, 0.9],
+        ...                       "radius": 0.5, "colour": "grey"})
+        >>> Scene.from_arrays(frame, groups=[{"particles": [0, 1]}]).solve().status
+        <Status.OPTIMAL: 'optimal'>
         """
-        count = len(particles) if isinstance(particles, (Sequence, np.ndarray)) else None
+        rows = _table(particles, "particles", ("x", "y", "radius"), np.float64)
+        count = len(rows)
+        if edges is not None:
+            edges = _ids(edges, "edges", ("i", "j"))
         contacts: dict[str, Any] = {
             "rule": rule if rule is not None else ("explicit" if edges is not None else None),
             "edges": edges,
@@ -401,7 +472,7 @@ class Scene:
         }
         data = {
             "name": name,
-            "packing": {"particles": particles},
+            "packing": {"particles": rows},
             "contacts": contacts,
             "groups": [_group_data(g, count) for g in groups],
             **_sections(d, delta, effects, solve, outputs),
@@ -652,7 +723,28 @@ class Scene:
     __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
-        return f"Scene(name={self.name!r})" if self.name is not None else "Scene()"
+        """The scene in one line: name, particles, boundary groups, contact rule and ``d``.
+
+        Examples
+        --------
+        >>> Scene.hex(4, 3, lift=0.01)
+        Scene(particles=12 (hex 4 x 3), groups=['bottom', 'top', 'left', 'right'], rule='delaunay', d=10000.0)
+        """
+        if self._repr is None:
+            data = self.to_dict()
+            packing = data["packing"]
+            generator = packing.get("generator")
+            if generator is not None:
+                size = (f"{generator['nx'] * generator['ny']} ({generator['kind']} "
+                        f"{generator['nx']} x {generator['ny']})")
+            else:
+                size = str(len(packing["particles"]))
+            groups = [g.get("name") or g.get("side") or f"groups[{k}]"
+                      for k, g in enumerate(data.get("groups", []))]
+            name = f"name={self.name!r}, " if self.name is not None else ""
+            self._repr = (f"Scene({name}particles={size}, groups={groups}, "
+                          f"rule={data['contacts']['rule']!r}, d={float(data['model']['d'])!r})")
+        return self._repr
 
 
 def _frozen(array: NDArray[Any]) -> NDArray[Any]:
@@ -723,13 +815,40 @@ class Result:
         )
         return stages
 
+    def _missing(self, name: str, how: str) -> NotComputedError:
+        """The error for an output this result does not hold: no solution, or not asked for."""
+        if not self.solved:
+            return NotComputedError(
+                f"{name}: no solution, the solve ended {self.status.value!r}: {self.message}"
+            )
+        return NotComputedError(f"{name}: not computed; {how}")
+
+    def _optional(self, name: str) -> Any:
+        """The record `name` (``counts``, ``theorem``, ``hypotheses``, ``rigid_clusters``), or
+        None when the result does not hold it."""
+        try:
+            return getattr(self, name)
+        except NotComputedError:
+            return None
+
     @property
-    def theorem(self) -> Optional[Theorem]:
-        """The Theorem 5.1 check when the scene asked for it (``outputs.theorem``) and the solve
-        found a solution with impenetrability, else None."""
+    def theorem(self) -> Theorem:
+        """The Theorem 5.1 check (``[outputs] theorem``, on by default).
+
+        Raises
+        ------
+        NotComputedError
+            Without a solution, with ``[outputs] theorem = false``, or without impenetrability
+            (the theorem is about the constrained problem).
+        """
         raw: Optional[dict[str, Any]] = self._meta["theorem"]
         if raw is None:
-            return None
+            impenetrable = self.scene.to_dict()["effects"]["impenetrability"]
+            raise self._missing(
+                "theorem",
+                "set `[outputs] theorem = true` (outputs={'theorem': True})" if impenetrable
+                else "the theorem is checked only with `[effects] impenetrability = true`",
+            )
         theorem: Theorem = self._get("theorem", lambda: Theorem._from(raw))
         return theorem
 
@@ -742,22 +861,40 @@ class Result:
         return warnings
 
     @property
-    def hypotheses(self) -> Optional[Hypotheses]:
-        """The hypotheses report when the scene asked for it (``outputs.hypotheses``), with
-        ``no_new_contacts`` when the solve found a solution, else None."""
+    def hypotheses(self) -> Hypotheses:
+        """The hypotheses report (``[outputs] hypotheses``), with ``no_new_contacts`` when the
+        solve found a solution.
+
+        Raises
+        ------
+        NotComputedError
+            When the scene did not ask for it.
+        """
         raw: Optional[dict[str, Any]] = self._meta["hypotheses"]
         if raw is None:
-            return None
+            raise NotComputedError(
+                "hypotheses: not computed; set `[outputs] hypotheses = true` "
+                "(outputs={'hypotheses': True}), or call Scene.check()"
+            )
         hypotheses: Hypotheses = self._get("hypotheses", lambda: Hypotheses._from(raw))
         return hypotheses
 
     @property
-    def rigid_clusters(self) -> Optional[RigidClusters]:
-        """The rigid clusters of the solid network when the scene asked for them
-        (``outputs.rigid_clusters`` or ``outputs.percolates``), else None."""
+    def rigid_clusters(self) -> RigidClusters:
+        """The rigid clusters of the solid network (``[outputs] rigid_clusters`` or
+        ``percolates``).
+
+        Raises
+        ------
+        NotComputedError
+            Without a solution, or when the scene did not ask for them.
+        """
         raw: Optional[dict[str, Any]] = self._meta.get("rigid_clusters")
         if raw is None:
-            return None
+            raise self._missing(
+                "rigid_clusters",
+                "set `[outputs] rigid_clusters = true` (outputs={'rigid_clusters': True})",
+            )
         return self._get("rigid_clusters", lambda: RigidClusters._from(raw))  # type: ignore[no-any-return]
 
     @property
@@ -773,12 +910,17 @@ class Result:
         return self.solver.kkt
 
     @property
-    def counts(self) -> Optional[Counts]:
-        """Counts of contact states: solid (stuck, sheared), broken, undecided, overlap; None
-        without a solution."""
+    def counts(self) -> Counts:
+        """Counts of contact states: solid (stuck, sheared), broken, undecided, overlap.
+
+        Raises
+        ------
+        NotComputedError
+            Without a solution.
+        """
         raw: Optional[dict[str, Any]] = self._meta["states"]
         if raw is None:
-            return None
+            raise self._missing("counts", "")
         counts: Counts = self._get("counts", lambda: Counts._from(raw))
         return counts
 
@@ -919,8 +1061,17 @@ class Result:
         >>> rho = result.order_parameter(1)
         >>> rho.shape, bool(((rho >= 0) & (rho <= 1)).all())
         ((256,), True)
+        >>> result.order_parameter(-1)
+        Traceback (most recent call last):
+        ...
+        granet.SceneError: order_parameter: k = -1 is not a non-negative integer (a hop radius)
         """
-        return self._core.order_parameter(k)
+        if isinstance(k, (bool, np.bool_)) or not isinstance(k, (int, np.integer)) or k < 0:
+            raise SceneError(
+                f"order_parameter: k = {k!r} is not a non-negative integer (a hop radius)"
+            )
+        # a ball of more hops than particles is the whole connected component
+        return self._core.order_parameter(min(int(k), len(self.radii)))
 
     # -- output -------------------------------------------------------------------------------
 
@@ -972,7 +1123,7 @@ class Result:
                     margin=float(margin[e]),
                 )
             graph.add_edge(i, j, **attributes)
-        rc = self.rigid_clusters
+        rc: Optional[RigidClusters] = self._optional("rigid_clusters")
         if rc is not None:
             rattlers = set(rc.rattlers.tolist())
             for i in graph.nodes:
@@ -983,11 +1134,218 @@ class Result:
                 graph.edges[i, j]["cluster"] = None if c < 0 else c
         return graph
 
-    def __repr__(self) -> str:
-        return (
-            f"Result(status={self.status.value!r}, particles={len(self.radii)}, "
-            f"edges={len(self.edges)})"
+    # -- tables -------------------------------------------------------------------------------
+
+    def to_pandas(self, kind: str = "contacts") -> pandas.DataFrame:
+        """The result as a table: one row per contact, or one row per particle.
+
+        Parameters
+        ----------
+        kind : {"contacts", "particles"}
+            ``"contacts"``: a row per contact in canonical edge order (the row's index is the
+            edge's), columns ``i``, ``j``, ``state``, ``motion``, ``elongation``, ``reaction``,
+            ``tangential``, ``margin``, ``delta``, ``gap`` (the distance between the two disks'
+            surfaces before the walls move), ``cluster`` (its rigid cluster, missing where none
+            or when clusters were not computed), and of each end ``group_i``/``group_j`` (the
+            boundary group's name, missing for an interior particle) and
+            ``boundary_i``/``boundary_j`` (whether it is a wall particle). ``"particles"``: a
+            row per particle id, columns ``id``, ``x``, ``y``, ``radius``, ``ux``, ``uy``,
+            ``group``, ``interior``, ``cluster`` (the largest rigid cluster it is in, missing
+            where none) and ``rattler`` (missing when clusters were not computed).
+
+        Returns
+        -------
+        pandas.DataFrame
+            Without a solution the solution's columns are missing values and the geometry is
+            there. ``state``, ``motion`` and ``group`` are categoricals; ``cluster`` a nullable
+            integer, ``rattler`` a nullable boolean.
+
+        Raises
+        ------
+        ImportError
+            Without pandas (``pip install granet[pandas]``).
+        ValueError
+            For another `kind`.
+
+        Examples
+        --------
+        >>> result = Scene.hex(6, 6, lift=0.02, outputs={"rigid_clusters": True}).solve()
+        >>> contacts = result.to_pandas()
+        >>> len(contacts) == len(result.edges), int((contacts.state == "solid").sum()) == result.counts.solid
+        (True, True)
+        >>> contacts[["i", "j", "state", "group_i", "boundary_j"]].head(2)
+           i  j   state group_i  boundary_j
+        0  0  1   solid  bottom        True
+        1  0  6  broken  bottom        True
+        >>> particles = result.to_pandas("particles")
+        >>> particles.groupby("group", observed=True).size().to_dict()
+        {'bottom': 6, 'top': 6, 'left': 4, 'right': 4}
+        >>> int(particles.interior.sum()) == result.interior
+        True
+        """
+        try:
+            import pandas as pd
+        except ImportError as e:
+            raise ImportError(
+                "Result.to_pandas needs pandas: pip install granet[pandas]"
+            ) from e
+        if kind == "contacts":
+            return self._contacts_table(pd)
+        if kind == "particles":
+            return self._particles_table(pd)
+        raise ValueError(f"to_pandas: kind = {kind!r} is neither 'contacts' nor 'particles'")
+
+    def _solution(self, name: str, count: int) -> NDArray[Any]:
+        """A solution array, or NaN without a solution."""
+        if self.solved:
+            return np.asarray(getattr(self, name))
+        return np.full(count, np.nan)
+
+    def _contacts_table(self, pd: Any) -> Any:
+        edges, names, group_of = self.edges, self.group_names, self.group_of
+        e = len(edges)
+        groups = pd.Categorical.from_codes(group_of, categories=names) if names else None
+        words = [w.value for w in State]
+        if self.solved:
+            states = pd.Categorical(self.states, categories=words)
+            motions = pd.Categorical(
+                [None if m is None else m.value for m in self.motions],
+                categories=[m.value for m in Motion],
+            )
+        else:
+            states = pd.Categorical([None] * e, categories=words)
+            motions = pd.Categorical([None] * e, categories=[m.value for m in Motion])
+        x, r = self.centres, self.radii
+        gap = np.linalg.norm(x[edges[:, 1]] - x[edges[:, 0]], axis=1) - r[edges[:, 0]] - r[edges[:, 1]]
+        rc: Optional[RigidClusters] = self._optional("rigid_clusters")
+        cluster = pd.array(
+            [pd.NA] * e if rc is None else [c if c >= 0 else pd.NA for c in rc.contact_cluster.tolist()],
+            dtype="Int64",
         )
+
+        def end(k: int) -> Any:
+            if groups is None:
+                return pd.Categorical([None] * e, categories=names)
+            return groups[edges[:, k]]
+
+        return pd.DataFrame({
+            "i": edges[:, 0],
+            "j": edges[:, 1],
+            "state": states,
+            "motion": motions,
+            "elongation": self._solution("elongation", e),
+            "reaction": self._solution("reaction", e),
+            "tangential": self._solution("tangential", e),
+            "margin": self._solution("margin", e),
+            "delta": self.delta,
+            "gap": gap,
+            "cluster": cluster,
+            "group_i": end(0),
+            "group_j": end(1),
+            "boundary_i": group_of[edges[:, 0]] >= 0,
+            "boundary_j": group_of[edges[:, 1]] >= 0,
+        })
+
+    def _particles_table(self, pd: Any) -> Any:
+        x, names, group_of = self.centres, self.group_names, self.group_of
+        n = len(x)
+        u = self.displacements if self.solved else np.full((n, 2), np.nan)
+        rc: Optional[RigidClusters] = self._optional("rigid_clusters")
+        if rc is None:
+            cluster = pd.array([pd.NA] * n, dtype="Int64")
+            rattler = pd.array([pd.NA] * n, dtype="boolean")
+        else:
+            # the clusters are numbered largest first: a hinge's smallest id is its largest
+            cluster = pd.array([min(c) if c else pd.NA for c in rc.particle_clusters],
+                               dtype="Int64")
+            flags = np.zeros(n, dtype=bool)
+            flags[rc.rattlers] = True
+            rattler = pd.array(flags, dtype="boolean")
+        return pd.DataFrame({
+            "id": np.arange(n, dtype=np.int64),
+            "x": x[:, 0],
+            "y": x[:, 1],
+            "radius": self.radii,
+            "ux": u[:, 0],
+            "uy": u[:, 1],
+            "group": pd.Categorical.from_codes(group_of, categories=names) if names
+            else pd.Categorical([None] * n),
+            "interior": group_of < 0,
+            "cluster": cluster,
+            "rattler": rattler,
+        })
+
+    # -- notebooks ----------------------------------------------------------------------------
+
+    def __repr__(self) -> str:
+        """The result in one line: status, sizes, contact states and certificate.
+
+        Examples
+        --------
+        >>> Scene.hex(6, 6, lift=0.02).solve()  # doctest: +ELLIPSIS
+        Result(status='optimal', particles=36, interior=16, contacts=89, solid=..., broken=..., undecided=0, certificate=verified (epsilon ...))
+        """
+        head = (f"Result(status={self.status.value!r}, particles={len(self.radii)}, "
+                f"interior={self.interior}, contacts={len(self.edges)}")
+        if not self.solved:
+            return f"{head}, message={self.message!r})"
+        c = self.counts
+        return (f"{head}, solid={c.solid}, broken={c.broken}, undecided={c.undecided}, "
+                f"certificate={self._certificate_words()})")
+
+    def _certificate_words(self) -> str:
+        certificate = self.solver.certificate
+        if certificate.verified:
+            return f"verified (epsilon {certificate.epsilon:.1e})"
+        reason = certificate.reason.value if certificate.reason is not None else "no reason"
+        return f"not verified ({reason})"
+
+    _HTML_PICTURE_PARTICLES = 5000
+    """Above this many particles ``_repr_html_`` leaves the picture out (its SVG would be
+    megabytes)."""
+
+    def _repr_html_(self) -> str:
+        """A summary table and the picture of the network (SVG), for Jupyter."""
+        import html
+
+        rows: list[tuple[str, str]] = [
+            ("status", self.status.value),
+            ("particles", f"{len(self.radii)} ({self.interior} interior)"),
+            ("contacts", str(len(self.edges))),
+        ]
+        if self.solved:
+            c = self.counts
+            rows += [
+                ("solid / broken / undecided", f"{c.solid} / {c.broken} / {c.undecided}"),
+                ("certificate", self._certificate_words()),
+                ("energy", f"{self.energy:.6g}" if self.energy is not None else "-"),
+            ]
+            theorem: Optional[Theorem] = self._optional("theorem")
+            if theorem is not None:
+                rows.append(("Theorem 5.1", {True: "holds", False: "fails", None: "undecided"}
+                             [theorem.holds]))
+            rc: Optional[RigidClusters] = self._optional("rigid_clusters")
+            if rc is not None:
+                rows.append(("rigid clusters", f"{len(rc.clusters)} ({len(rc.rattlers)} "
+                                               "rattlers)"))
+        else:
+            rows.append(("message", self.message or ""))
+        table = "".join(
+            f"<tr><th style='text-align:left'>{html.escape(k)}</th>"
+            f"<td style='text-align:left'>{html.escape(v)}</td></tr>"
+            for k, v in rows
+        )
+        title = html.escape(self.scene.name or "granet result")
+        out = f"<div><b>{title}</b><table>{table}</table>"
+        if len(self.radii) <= self._HTML_PICTURE_PARTICLES:
+            # the picture scales to the cell: its viewBox keeps the aspect
+            svg = re.sub(r'^<svg([^>]*?) width="[^"]*" height="[^"]*"', r'<svg\1 width="100%"',
+                         self._core.svg(), count=1)
+            out += f"<div style='max-width:480px'>{svg}</div>"
+        else:
+            out += (f"<p>(no picture above {self._HTML_PICTURE_PARTICLES} particles: "
+                    "granet.plot(result))</p>")
+        return out + "</div>"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -1057,17 +1415,7 @@ def load_problem(path: Union[str, os.PathLike[str]]) -> Problem:
     return _problem_from(raw)
 
 
-def sweep(scenes: Any, **options: Any) -> Any:
-    """Solve many scenes on Dask into a pandas DataFrame (:func:`granet.sweeps.sweep`).
-
-    Needs the ``dask`` extra (``pip install granet[dask]``).
-    """
-    from granet.sweeps import sweep as run
-
-    return run(scenes, **options)
-
-
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, repr=False)
 class Cluster:
     """One rigid cluster of the solid network."""
 
@@ -1078,8 +1426,12 @@ class Cluster:
     groups: list[str]
     """The boundary groups it touches, in scene order."""
 
+    def __repr__(self) -> str:
+        return (f"Cluster(particles={len(self.particles)}, contacts={self.contacts}, "
+                f"groups={self.groups})")
 
-@dataclasses.dataclass(frozen=True)
+
+@dataclasses.dataclass(frozen=True, repr=False)
 class RigidClusters:
     """The rigid clusters of a solution's solid network (``[outputs] rigid_clusters``): each
     boundary group one rigid body, the clusters by the (2,3) pebble game, largest first.
@@ -1110,6 +1462,20 @@ class RigidClusters:
     undecided_contacts: int
     """Undecided contacts (an uncertified answer), counted as not solid."""
 
+    def __repr__(self) -> str:
+        """A line of counts: the arrays are left out.
+
+        Examples
+        --------
+        >>> Scene.hex(8, 8, lift=0.02, outputs={"rigid_clusters": True}).solve().rigid_clusters
+        RigidClusters(clusters=..., largest=... particles, rattlers=0, floppy_modes=..., percolates=None)
+        """
+        largest = len(self.clusters[0].particles) if self.clusters else 0
+        percolates = None if self.percolates is None else self.percolates.holds
+        return (f"RigidClusters(clusters={len(self.clusters)}, largest={largest} particles, "
+                f"rattlers={len(self.rattlers)}, floppy_modes={self.floppy_modes.generic}, "
+                f"percolates={percolates})")
+
     @classmethod
     def _from(cls, raw: Mapping[str, Any]) -> RigidClusters:
         percolates = raw.get("percolates")
@@ -1135,3 +1501,4 @@ class RigidClusters:
 
 from granet.plot import plot  # noqa: E402  (the function shadows the submodule's name)
 from granet.plot import save as plot_save  # noqa: E402
+from granet.sweeps import sweep  # noqa: E402  (imports neither dask nor pandas until called)

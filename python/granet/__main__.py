@@ -5,7 +5,8 @@ Every subcommand, flag, output and exit status is the binary's (``python -m gran
 live here because they need Python and Dask (``pip install granet[dask]``):
 ``python -m granet sweep GRID.toml --out results.parquet`` runs a parameter sweep
 (:mod:`granet.sweeps`), and ``python -m granet campaign fuzz|stress ...`` runs the
-``granet fuzz`` or ``granet stress`` campaign with its cases on Dask (:mod:`granet.campaigns`).
+``granet fuzz`` or ``granet stress`` campaign with its cases on Dask (:mod:`granet.campaigns`);
+``python -m granet --help`` lists them after the binary's commands.
 """
 
 from __future__ import annotations
@@ -27,6 +28,20 @@ class _SecondsFormatter(logging.Formatter):
 
 
 _STATUS_LINE: list[ExitStack] = []
+
+PYTHON_COMMANDS = (
+    ("sweep", "Solve every scene of a parameter grid on a Dask cluster into Parquet "
+              "(docs/sweeps.md; needs granet[dask])"),
+    ("campaign", "Run the granet fuzz or granet stress campaign with its cases on Dask "
+                 "(docs/campaigns.md; needs granet[dask])"),
+)
+"""The subcommands that only ``python -m granet`` has, as its help lists them."""
+
+
+def _python_commands() -> str:
+    width = max(len(name) for name, _ in PYTHON_COMMANDS)
+    lines = [f"  {name:<{width}}  {about}" for name, about in PYTHON_COMMANDS]
+    return "\nCommands of python -m granet:\n" + "\n".join(lines) + "\n"
 
 
 def _log_to_stderr(verbose: int, progress: bool) -> None:
@@ -61,6 +76,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     2
     """
     args = list(sys.argv[1:] if argv is None else argv)
+    if args[:1] == ["help"] and args[1:2] in (["sweep"], ["campaign"]):
+        args = [args[1], "--help"]
     if args[:1] == ["sweep"]:
         from granet.sweeps import main as sweep
 
@@ -78,9 +95,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
         signal.signal(signal.SIGINT, signal.SIG_DFL)
     try:
-        return int(
+        status = int(
             _core.cli_main(["granet", *args], [sys.executable, "-m", "granet"], _log_to_stderr)
         )
+        if args in ([], ["-h"], ["--help"], ["help"]):  # the top-level help
+            stream = sys.stdout if status == 0 else sys.stderr
+            stream.write(_python_commands())
+            stream.flush()
+        return status
     finally:
         while _STATUS_LINE:
             _STATUS_LINE.pop().close()

@@ -92,7 +92,7 @@ def plot(
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle
 
-    if clusters and result.solved and result.rigid_clusters is None:
+    if clusters and result.solved and not hasattr(result, "rigid_clusters"):
         raise ValueError("clusters: the result has no rigid clusters "
                          "(solve with outputs={'rigid_clusters': True})")
     names = result.group_names
@@ -122,7 +122,7 @@ def plot(
     segments, colours = picture["segments"], np.array(picture["colours"], dtype=object)
     widths, dashes, shades = picture["widths"], np.array(picture["dashes"]), picture["shades"]
     # Solid contacts not coloured by cluster take their colour from `cmap` and the reaction.
-    by_cluster = clusters and result.rigid_clusters is not None
+    by_cluster = clusters and hasattr(result, "rigid_clusters")
     by_reaction = ~np.isnan(shades) & (not by_cluster)
     chains = None
     for dash, style, zorder in (("dashed", "--", 2), ("dotted", ":", 2), ("solid", "-", 4)):

@@ -390,8 +390,8 @@ def _peak_rss() -> Optional[int]:
 
 
 def _outcome(result: granet.Result) -> dict[str, Any]:
-    counts = result.counts
-    theorem = result.theorem
+    counts: Optional[granet.Counts] = result._optional("counts")
+    theorem: Optional[granet.Theorem] = result._optional("theorem")
     certificate = result.solver.certificate
     return {
         "status": str(result.status),

@@ -61,7 +61,11 @@ def test_percolation_between_named_groups() -> None:
 
 
 def test_no_clusters_unless_asked() -> None:
-    assert granet.Scene.hex(4, 4, lift=0.01).solve().rigid_clusters is None
+    result = granet.Scene.hex(4, 4, lift=0.01).solve()
+    with pytest.raises(granet.NotComputedError, match=r"rigid_clusters: not computed; set "
+                       r"`\[outputs\] rigid_clusters = true`"):
+        result.rigid_clusters
+    assert not hasattr(result, "rigid_clusters")
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])

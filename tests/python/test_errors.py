@@ -126,8 +126,9 @@ CASES: dict[str, tuple[Callable[[], Any], type, str]] = {
     ),
     "particles_not_n_by_3": (
         arrays(particles=np.zeros((4, 2))),
-        granet.ParseError,
-        r"packing.particles: invalid length 2, expected an array of length 3",
+        granet.SceneError,
+        r"particles: expected an array_like of shape \(N, 3\) \(\[x, y, radius\] per row\), "
+        r"got shape \(4, 2\)",
     ),
     "empty_packing": (
         arrays(particles=np.zeros((0, 3)), groups=[]),
@@ -157,7 +158,7 @@ CASES: dict[str, tuple[Callable[[], Any], type, str]] = {
     "float_particle_id": (
         arrays(groups=[{"name": "base", "particles": [0.0, 1.0]}]),
         granet.ParseError,
-        r"groups.particles: invalid type: floating point `0.0`, expected usize",
+        r"groups.particles: invalid type: floating point `0.0`, expected i64",
     ),
     "not_scene_data": (
         arrays(groups=[{"name": "base", "particles": {0, 1}}]),

@@ -207,6 +207,10 @@ def test_infeasible_scene_reports_status(infeasible_scene: granet.Scene) -> None
         with pytest.raises(granet.GranetError, match=r"\w+: no solution, the solve ended 'infeasible'"):
             getattr(result, name)
     assert result.edges.shape == (4, 2)
-    assert result.energy is None and result.theorem is None
+    assert result.energy is None
+    for name in ("theorem", "counts", "rigid_clusters"):
+        with pytest.raises(granet.NotComputedError, match=f"{name}: no solution, the solve "
+                           "ended 'infeasible'"):
+            getattr(result, name)
     with pytest.raises(granet.GranetError, match="no contact states"):
         result.order_parameter(1)

@@ -110,8 +110,15 @@ def test_summary_is_the_command_lines(default_result: granet.Result) -> None:
 
 
 def test_repr() -> None:
-    assert repr(granet.Scene.default()) == "Scene(name='shear-box')"
-    assert repr(granet.Scene.hex(3, 3)) == "Scene()"
+    assert repr(granet.Scene.default()) == (
+        "Scene(name='shear-box', particles=256 (hex 16 x 16), groups=['bottom', 'top', 'left', "
+        "'right'], rule='delaunay', d=10000.0)"
+    )
+    scene = granet.Scene.from_arrays(
+        [[0, 0, 0.5], [1, 0, 0.5], [0.5, 0.9, 0.5]], [{"particles": [0, 1]}], d=10,
+        edges=[[0, 1], [0, 2], [1, 2]],
+    )
+    assert repr(scene) == "Scene(particles=3, groups=['groups[0]'], rule='explicit', d=10.0)"
     assert repr(granet.Scene.hex(3, 3).solve()).startswith("Result(status='optimal'")
 
 

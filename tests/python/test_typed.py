@@ -129,12 +129,13 @@ def assert_records(result: granet.Result) -> dict[str, Any]:
         assert all(m is None or type(m) is granet.Motion for m in motions)
         assert motions == [c.get("motion") for c in contacts]
     else:
-        assert result.counts is None and "states" not in report
+        assert not hasattr(result, "counts") and "states" not in report
     if "theorem" in report:
         assert type(result.theorem) is granet.Theorem
         assert plain(result.theorem) == report["theorem"]
     else:
-        assert result.theorem is None
+        with pytest.raises(granet.NotComputedError, match="theorem: "):
+            result.theorem
     if "hypotheses" in report:
         hypotheses = result.hypotheses
         assert type(hypotheses) is granet.Hypotheses
@@ -142,7 +143,12 @@ def assert_records(result: granet.Result) -> dict[str, Any]:
         assert sorted(hypotheses) == sorted(report["hypotheses"])
         assert plain(hypotheses) == report["hypotheses"]
     else:
-        assert result.hypotheses is None
+        with pytest.raises(granet.NotComputedError, match=r"hypotheses = true"):
+            result.hypotheses
+    if "rigid_clusters" in report:
+        assert type(result.rigid_clusters) is granet.RigidClusters
+    else:
+        assert not hasattr(result, "rigid_clusters")
     return report
 
 
