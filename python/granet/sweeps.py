@@ -94,6 +94,31 @@ _KINDS: dict[str, str] = {
 }
 """The value kind of each fixed column that is not a string."""
 
+EXTRA_COLUMNS: dict[str, str] = {
+    "rigid_clusters": "rigid clusters of the solid network (`rigid_clusters=True`)",
+    "largest_cluster": "particles of the largest rigid cluster",
+    "rattlers": "rattlers: interior disks held by no two non-collinear solid contacts",
+    "floppy_modes": "floppy modes of the solid network (the pebble game's count)",
+    "percolates": "whether one rigid cluster joins the two groups of `percolates=(a, b)`",
+    "order_parameter_K": "for each K of `order_parameter=[K, ...]`: the mean of the order "
+    "parameter rho(i, K) over the particles whose ball holds an edge",
+}
+"""The columns a sweep adds on request, after :data:`COLUMNS`, each with what it holds."""
+
+_KINDS.update(
+    rigid_clusters="int", largest_cluster="int", rattlers="int", floppy_modes="int",
+    percolates="bool",
+)
+
+ADDED = "added_columns"
+"""The Parquet column that lists, per row, the columns `add_columns` gave it (JSON)."""
+
+GUARD_MESSAGE = (
+    "this script starts a local Dask cluster when it is imported: its worker processes import "
+    "the script again and would start another. Put the sweep under "
+    '`if __name__ == "__main__":` (docs/sweeps.md), or pass client= or scheduler='
+)
+
 _GRID_KEYS = ("base", "vary")
 
 
@@ -275,7 +300,7 @@ def _grid_jobs(base: granet.Scene, vary: Mapping[str, Any]) -> tuple[list[str], 
     if not flat:
         raise GridError("vary: no key to vary")
     for key in flat:
-        if key in COLUMNS and key != "name":
+        if (key in COLUMNS and key != "name") or key in _KINDS or _order_k(key) is not None:
             raise GridError(f"vary.{key}: the name of a result column, not a scene key")
     keys = list(flat)
     template = base.to_dict()
@@ -411,6 +436,86 @@ def _outcome(result: granet.Result) -> dict[str, Any]:
     }
 
 
+@dataclasses.dataclass(frozen=True)
+class _Request:
+    """The columns a sweep asks for beyond :data:`COLUMNS`, sent to the workers."""
+
+    rigid_clusters: bool = False
+    percolates: Optional[tuple[str, str]] = None
+    order_parameter: tuple[int, ...] = ()
+    add_columns: Optional[Callable[[granet.Result], Mapping[str, Any]]] = None
+
+    @property
+    def clusters(self) -> bool:
+        return self.rigid_clusters or self.percolates is not None
+
+    def columns(self) -> list[str]:
+        """The fixed extra columns, in order."""
+        names = ["rigid_clusters", "largest_cluster", "rattlers", "floppy_modes"]
+        out = names if self.rigid_clusters else []
+        if self.percolates is not None:
+            out = out + ["percolates"]
+        return out + [f"order_parameter_{k}" for k in self.order_parameter]
+
+    def complete(self, row: Mapping[str, Any]) -> bool:
+        """Whether a row read back from `out` holds every column asked for."""
+        if row.get("status") == "optimal":
+            if any(row.get(c) is None for c in self.columns() if not c.startswith("order_")):
+                return False
+            if any(c not in row for c in self.columns()):
+                return False
+        return self.add_columns is None or row.get("status") == "error" or (
+            row.get(ADDED) is not None
+        )
+
+
+def _order_k(column: str) -> Optional[int]:
+    """K of a column ``order_parameter_K``, else None."""
+    prefix = "order_parameter_"
+    if column.startswith(prefix) and column[len(prefix):].isdigit():
+        return int(column[len(prefix):])
+    return None
+
+
+def _extras(result: granet.Result, request: _Request) -> dict[str, Any]:
+    """The fixed extra columns of one result; missing values without a solution."""
+    row: dict[str, Any] = {c: None for c in request.columns()}
+    if not result.solved:
+        return row
+    if request.clusters:
+        rc = result.rigid_clusters
+        if request.rigid_clusters:
+            row.update(
+                rigid_clusters=len(rc.clusters),
+                largest_cluster=len(rc.clusters[0].particles) if rc.clusters else 0,
+                rattlers=len(rc.rattlers),
+                floppy_modes=rc.floppy_modes.generic,
+            )
+        if request.percolates is not None and rc.percolates is not None:
+            row["percolates"] = rc.percolates.holds
+    for k in request.order_parameter:
+        rho = result.order_parameter(k)
+        finite = rho[rho == rho]
+        row[f"order_parameter_{k}"] = float(finite.mean()) if len(finite) else None
+    return row
+
+
+def _added(result: granet.Result, request: _Request, taken: Sequence[str]) -> dict[str, Any]:
+    """The columns `add_columns` gives `result`, with the names it gave under :data:`ADDED`."""
+    assert request.add_columns is not None
+    added = request.add_columns(result)
+    if not isinstance(added, Mapping):
+        raise TypeError(f"returned a {type(added).__name__}, not a mapping of column names")
+    row: dict[str, Any] = {}
+    for name, value in added.items():
+        if (not isinstance(name, str) or name in taken or name == ADDED or name in _KINDS
+                or _order_k(name) is not None):
+            raise ValueError(f"the column {name!r} is one of the sweep's own")
+        row[name] = _plain(value)
+    row[ADDED] = json.dumps(list(row))
+    return row
+
+
 def _quiet_core_log() -> None:
     """Keep the core's warnings in the worker off stderr when nothing handles them (Python's
     last-resort handler); each row has them in `warnings`."""
@@ -419,7 +524,20 @@ def _quiet_core_log() -> None:
         logger.addHandler(logging.NullHandler())
 
 
-def _solve_text(text: str) -> dict[str, Any]:
+def _scene_for(text: str, request: _Request) -> granet.Scene:
+    """The scene of `text` with the outputs `request` needs switched on."""
+    scene = granet.Scene.from_toml(text)
+    if not request.clusters:
+        return scene
+    data = scene.to_dict()
+    outputs = data.setdefault("outputs", {})
+    outputs["rigid_clusters"] = True
+    if request.percolates is not None:
+        outputs["percolates"] = list(request.percolates)
+    return granet.Scene.from_dict(data)
+
+
+def _solve_text(text: str, request: _Request = _Request()) -> dict[str, Any]:
     """Parse and solve one scene; any failure but running out of memory is the row's error."""
     _quiet_core_log()
     before = _peak_rss()
@@ -428,12 +546,22 @@ def _solve_text(text: str) -> dict[str, Any]:
         with warnings.catch_warnings():
             # the row says verified False, and the warning is in its warnings
             warnings.simplefilter("ignore", granet.UncertifiedWarning)
-            row = _outcome(granet.Scene.from_toml(text).solve())
+            result = _scene_for(text, request).solve()
+            row = _outcome(result)
+            row.update(_extras(result, request))
         row["error"] = None
     except MemoryError:
         raise  # the cluster's to handle: the task fails and is retried
     except Exception as e:
         row = {"status": "error", "error": _describe(e)}
+    else:
+        if request.add_columns is not None:
+            try:
+                row.update(_added(result, request, [*COLUMNS, *row]))
+            except MemoryError:
+                raise
+            except Exception as e:  # the solve stands; the next sweep into `out` adds again
+                row["error"] = f"add_columns: {_describe(e)}"
     row["seconds"] = time.perf_counter() - start
     after = _peak_rss()
     row["peak_rss_bytes"] = after
@@ -442,9 +570,9 @@ def _solve_text(text: str) -> dict[str, Any]:
     return row
 
 
-def _solve_texts(texts: list[str]) -> list[dict[str, Any]]:
+def _solve_texts(texts: list[str], request: _Request = _Request()) -> list[dict[str, Any]]:
     """The task a worker runs: one row per scene text, in order."""
-    return [_solve_text(text) for text in texts]
+    return [_solve_text(text, request) for text in texts]
 
 
 # -- rows, frames and the Parquet dataset ---------------------------------------------------
@@ -458,6 +586,48 @@ def _row(job: _Job, outcome: Mapping[str, Any]) -> dict[str, Any]:
     if "name" in job.params:
         row["name"] = job.params["name"]
     return row
+
+
+def _note_columns(columns: list[str], row: Mapping[str, Any]) -> None:
+    """Append the columns `add_columns` gave `row` that `columns` lacks, in their order."""
+    added = row.get(ADDED)
+    if added is not None:
+        for name in json.loads(added):
+            if name not in columns:
+                columns.append(name)
+
+
+def _stored_columns(columns: list[str], rows: Sequence[Mapping[str, Any]]) -> list[str]:
+    """The columns of a Parquet part: the frame's, and :data:`ADDED` when a row has it."""
+    return columns + [ADDED] if any(ADDED in r for r in rows) else columns
+
+
+def _request(
+    rigid_clusters: bool,
+    percolates: Optional[Sequence[str]],
+    order_parameter: Sequence[int],
+    add_columns: Optional[Callable[[granet.Result], Mapping[str, Any]]],
+) -> _Request:
+    """The sweep's extra columns, checked."""
+    if not isinstance(rigid_clusters, bool):
+        raise GridError(f"rigid_clusters: {rigid_clusters!r} is not True or False")
+    pair: Optional[tuple[str, str]] = None
+    if percolates is not None:
+        if isinstance(percolates, str) or len(percolates) != 2 or not all(
+            isinstance(g, str) for g in percolates
+        ):
+            raise GridError(f"percolates: {percolates!r} is not two group names")
+        pair = (percolates[0], percolates[1])
+    if isinstance(order_parameter, (str, int)):
+        raise GridError(f"order_parameter: {order_parameter!r} is not a list of hop radii")
+    ks = []
+    for k in order_parameter:
+        if isinstance(k, bool) or not isinstance(k, int) or k < 0:
+            raise GridError(f"order_parameter: {k!r} is not a non-negative integer")
+        ks.append(k)
+    if add_columns is not None and not callable(add_columns):
+        raise GridError(f"add_columns: {add_columns!r} is not callable")
+    return _Request(rigid_clusters, pair, tuple(dict.fromkeys(ks)), add_columns)
 
 
 def _error_row(job: _Job, status: str, error: str) -> dict[str, Any]:
@@ -481,8 +651,12 @@ def _column_kind(values: Sequence[Any]) -> str:
 
 
 def _kind(column: str, values: Sequence[Any]) -> str:
-    if column in COLUMNS:
-        return _KINDS.get(column, "str")
+    if column in _KINDS:
+        return _KINDS[column]
+    if column in COLUMNS or column == ADDED:
+        return "str"
+    if _order_k(column) is not None:
+        return "float"
     return _column_kind(values)
 
 
@@ -600,14 +774,20 @@ class _Dataset:
         pq.write_table(_arrow_table(rows, columns), temporary)
         os.replace(temporary, os.path.join(self.path, name))
 
-    def compact(self) -> None:
-        """Merge every part into one, a row per key, when there is more than one part (one
-        sweep writes to a dataset at a time)."""
+    def compact(self, order: Sequence[str], columns: Sequence[str]) -> None:
+        """Merge every part into one, a row per key: the keys of `order` first, in that order,
+        then the other scenes' rows as they were; `columns` first. Nothing is written when the
+        one part is so already (one sweep writes to a dataset at a time)."""
         stored, parts = self.load()
-        if len(parts) <= 1:
+        if not parts:
             return
-        columns = list(dict.fromkeys(c for row in stored.values() for c in row))
-        self.write(list(stored.values()), columns)
+        keys = [k for k in dict.fromkeys(order) if k in stored]
+        ordered = set(keys)
+        keys += [k for k in stored if k not in ordered]
+        if len(parts) == 1 and list(stored) == keys:
+            return
+        names = [*columns, *(c for row in stored.values() for c in row)]
+        self.write([stored[k] for k in keys], list(dict.fromkeys(names)))
         for part in parts:
             os.remove(part)
         for name in os.listdir(self.path):  # what an interrupted write left
@@ -670,14 +850,74 @@ def connect(
         except ValueError as e:  # not an address
             raise GridError(f"scheduler: {e}") from e
         return started, [started]
-    cluster = LocalCluster(  # type: ignore[no-untyped-call,unused-ignore]
-        n_workers=workers or os.cpu_count() or 1,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=":0",  # a free port: the dashboard, when bokeh is installed
-    )
+    _check_main_guard()
+    try:
+        cluster = LocalCluster(  # type: ignore[no-untyped-call,unused-ignore]
+            n_workers=workers or os.cpu_count() or 1,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",  # a free port: the dashboard, when bokeh is installed
+        )
+    except Exception as e:  # the workers' own failure to start, when the check above missed it
+        if "bootstrapping phase" in str(e) or (
+            "Nanny" in f"{type(e).__name__} {e}" and _unguarded_script() is not None
+        ):
+            raise GridError(GUARD_MESSAGE) from e
+        raise
     started = Client(cluster)  # type: ignore[no-untyped-call,unused-ignore]
     return started, [started, cluster]
+
+
+def _unguarded_script() -> Optional[str]:
+    """The script run as ``__main__`` when this call comes from its top level outside an
+    ``if __name__ == "__main__":`` block, else None (a notebook, ``-c``, a guarded call)."""
+    import ast
+    import inspect
+
+    frame = inspect.currentframe()
+    while frame is not None:
+        if frame.f_code.co_name == "<module>" and frame.f_globals.get("__name__") in (
+            "__main__", "__mp_main__"
+        ):
+            break
+        frame = frame.f_back
+    if frame is None:
+        return None
+    path = frame.f_code.co_filename
+    line = frame.f_lineno
+    main = getattr(sys.modules.get("__main__"), "__file__", None)
+    # only a script's processes import it again (a notebook's __main__ has no file)
+    if main is None or os.path.abspath(main) != os.path.abspath(path):
+        return None
+    try:
+        with open(path, encoding="utf-8") as f:
+            tree = ast.parse(f.read(), path)
+    except (OSError, SyntaxError, ValueError):
+        return None
+
+    def is_guard(node: ast.stmt) -> bool:
+        test = getattr(node, "test", None)
+        return isinstance(node, ast.If) and isinstance(test, ast.Compare) and "__main__" in (
+            ast.unparse(test)
+        ) and "__name__" in ast.unparse(test)
+
+    for node in tree.body:
+        end = getattr(node, "end_lineno", node.lineno)
+        if node.lineno <= line <= end:
+            return None if is_guard(node) else path
+    return None
+
+
+def _check_main_guard() -> None:
+    """Raise :data:`GUARD_MESSAGE` before a local cluster is started from a script's top level
+    without the ``__main__`` guard, or from the worker process that imports such a script."""
+    import multiprocessing
+
+    if getattr(multiprocessing.current_process(), "_inheriting", False):
+        raise GridError(GUARD_MESSAGE)  # a spawned process still importing the script
+    script = _unguarded_script()
+    if script is not None:
+        raise GridError(f"{script}: {GUARD_MESSAGE}")
 
 
 TASK_PARTICLES = 8192
@@ -731,6 +971,10 @@ def sweep(
     retries: int = 3,
     chunk: Optional[int] = None,
     flush_seconds: float = 5.0,
+    rigid_clusters: bool = False,
+    percolates: Optional[tuple[str, str]] = None,
+    order_parameter: Sequence[int] = (),
+    add_columns: Optional[Callable[[granet.Result], Mapping[str, Any]]] = None,
 ) -> pandas.DataFrame:
     """Solve many scenes on a Dask cluster; one row per scene.
 
@@ -766,11 +1010,26 @@ def sweep(
         for larger scenes. More scenes a task amortize the cluster's cost per task.
     flush_seconds : float
         The longest time rows wait in memory before they are written to `out`.
+    rigid_clusters : bool
+        Add the columns ``rigid_clusters``, ``largest_cluster``, ``rattlers`` and
+        ``floppy_modes`` (:data:`EXTRA_COLUMNS`; the workers compute the rigid clusters).
+    percolates : (str, str), optional
+        Add the column ``percolates``: whether one rigid cluster joins these two groups.
+    order_parameter : sequence of int
+        Add a column ``order_parameter_K`` for each hop radius K: the mean of
+        ``Result.order_parameter(K)`` over the particles whose ball holds an edge.
+    add_columns : callable, optional
+        ``add_columns(result)`` is called in the worker on each scene's
+        :class:`granet.Result` and returns a mapping of more columns (plain values: numbers,
+        strings, booleans, None). It is pickled to the workers, so a function of a script or a
+        lambda does. When it raises, the row keeps the solve and says why in ``error``.
 
     Returns
     -------
     pandas.DataFrame
-        One row per scene, in input order: one column per varied key, then :data:`COLUMNS`.
+        One row per scene, in input order: one column per varied key, then :data:`COLUMNS`,
+        then the columns asked for (:data:`EXTRA_COLUMNS`, then those of `add_columns` in
+        the order they first appear).
         ``frame.attrs`` has ``ran`` (scenes solved now), ``tasks`` (the tasks they took),
         ``skipped`` (rows read from `out`), ``task_seconds`` (the seconds of the scenes solved
         now) and ``out``.
@@ -805,8 +1064,9 @@ def sweep(
         isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1
     ):
         raise GridError(f"chunk: {chunk!r} is not a positive integer")
+    request = _request(rigid_clusters, percolates, order_parameter, add_columns)
     keys, jobs = _expand(scenes_or_grid, base)
-    columns = keys + [c for c in COLUMNS if c not in keys]
+    columns = keys + [c for c in COLUMNS if c not in keys] + request.columns()
     dataset = _Dataset(out) if out is not None else None
     stored = dataset.load()[0] if dataset is not None else {}
 
@@ -816,8 +1076,12 @@ def sweep(
     skipped = 0
     for i, job in enumerate(jobs):
         old = stored.get(job.key)
-        if old is not None and old.get("status") != "lost":
-            rows[i] = _row(job, {c: old.get(c) for c in COLUMNS})
+        if old is not None and old.get("status") != "lost" and request.complete(old):
+            names = [*COLUMNS, *request.columns()]
+            if request.add_columns is not None and old.get(ADDED) is not None:
+                names += [ADDED, *json.loads(old[ADDED])]
+            rows[i] = _row(job, {c: old.get(c) for c in names})
+            _note_columns(columns, rows[i])
             skipped += 1
         elif job.text is None:
             rows[i] = _error_row(job, "error", job.error or "")
@@ -831,15 +1095,15 @@ def sweep(
         if todo:
             tasks[0] = _run(
                 jobs, todo, rows, fresh, columns, dataset, client, scheduler, workers,
-                progress, retries, chunk, flush_seconds,
+                progress, retries, chunk, flush_seconds, request,
             )
         finished = True
     finally:
         if dataset is not None:
-            dataset.write(fresh, columns)
+            dataset.write(fresh, _stored_columns(columns, fresh))
             if finished:
-                dataset.compact()
-    frame = _frame([r for r in rows if r is not None], columns)
+                dataset.compact([job.key for job in jobs], columns)
+    frame = _frame([r for r in rows if r is not None], [c for c in columns if c != ADDED])
     busy = [(rows[i[0]] or {}).get("seconds") for i in todo.values()]
     frame.attrs.update(
         ran=len(todo),
@@ -865,6 +1129,7 @@ def _run(
     retries: int,
     chunk: Optional[int],
     flush_seconds: float,
+    request: _Request,
 ) -> int:
     """Submit the scenes of `todo` and fill `rows` as they finish, appending each new row to
     `fresh`; every `flush_seconds` `fresh` is written to `dataset` and emptied. Returns the
@@ -888,8 +1153,8 @@ def _run(
     def submit(c: int) -> Any:
         texts = [jobs[todo[key][0]].text for key in chunks[c]]
         future = client.submit(
-            _solve_texts, texts, key=f"granet-sweep-{token}-{c}-{attempts[c]}", pure=False,
-            retries=retries,
+            _solve_texts, texts, request, key=f"granet-sweep-{token}-{c}-{attempts[c]}",
+            pure=False, retries=retries,
         )
         chunk_of[future.key] = c
         return future
@@ -899,6 +1164,7 @@ def _run(
         for key, outcome in zip(chunks[c], outcomes):
             for i in todo[key]:
                 rows[i] = _row(jobs[i], outcome)
+                _note_columns(columns, rows[i])  # type: ignore[arg-type]
                 fresh.append(rows[i])  # type: ignore[arg-type]
             done += 1
             errors += outcome.get("error") is not None
@@ -927,7 +1193,7 @@ def _run(
                 running.add(submit(following))  # type: ignore[no-untyped-call,unused-ignore]
             shown.update(done, errors)
             if dataset is not None and time.monotonic() - flushed > flush_seconds:
-                dataset.write(fresh, columns)
+                dataset.write(fresh, _stored_columns(columns, fresh))
                 del fresh[:]
                 flushed = time.monotonic()
     finally:
