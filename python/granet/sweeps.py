@@ -1080,8 +1080,9 @@ def sweep(
             names = [*COLUMNS, *request.columns()]
             if request.add_columns is not None and old.get(ADDED) is not None:
                 names += [ADDED, *json.loads(old[ADDED])]
-            rows[i] = _row(job, {c: old.get(c) for c in names})
-            _note_columns(columns, rows[i])
+            row = _row(job, {c: old.get(c) for c in names})
+            _note_columns(columns, row)
+            rows[i] = row
             skipped += 1
         elif job.text is None:
             rows[i] = _error_row(job, "error", job.error or "")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 from typing import Any, Callable
 
@@ -283,3 +284,46 @@ def test_solver_choice_and_agreement() -> None:
     assert float(np.abs(a.displacements - b.displacements).max()) <= 1e-5 * scale
     with pytest.raises(ValueError, match="solve.solver"):
         scene.solve(solver="simplex")
+
+
+@pytest.mark.parametrize("k", [-1, -(2**70), 1.0, 1.5, True, "1", None])
+def test_a_bad_order_parameter_radius_is_a_plain_value_error(k: Any) -> None:
+    result = granet.Scene.hex(5, 5, lift=0.01).solve()
+    with pytest.raises(granet.SceneError, match=rf"order_parameter: k = {re.escape(repr(k))} "
+                       r"is not a non-negative integer \(a hop radius\)"):
+        result.order_parameter(k)
+
+
+def test_order_parameter_takes_numpy_and_huge_radii() -> None:
+    result = granet.Scene.hex(5, 5, lift=0.01).solve()
+    whole = result.order_parameter(25)
+    np.testing.assert_array_equal(result.order_parameter(np.int64(25)), whole)
+    np.testing.assert_array_equal(result.order_parameter(2**70), whole)
+    assert np.allclose(whole, result.solid.mean())
+
+
+NEGATIVE = "[packing]\nparticles = [[0, 0, 0.5], [1, 0, 0.5], [0.5, 0.9, 0.5]]\n"
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: granet.Scene.from_toml(
+            NEGATIVE + '[[groups]]\nname = "wall"\nparticles = [0, -1]\n'),
+        lambda: granet.Scene.from_json(
+            '{"packing": {"particles": [[0, 0, 0.5], [1, 0, 0.5]]},'
+            ' "groups": [{"name": "wall", "particles": [0, -1]}]}'),
+        lambda: granet.Scene.from_dict({
+            "packing": {"particles": [[0, 0, 0.5], [1, 0, 0.5]]},
+            "groups": [{"name": "wall", "particles": [0, -1]}],
+        }),
+        lambda: granet.Scene.from_arrays(RHOMBUS, [{"name": "wall", "particles": np.array([0, -1])}]),
+        lambda: granet.Scene.hex(4, 4, groups=[{"name": "wall", "particles": [-1]}]),
+    ],
+    ids=["toml", "json", "dict", "arrays", "hex"],
+)
+def test_a_negative_group_id_names_the_group_and_the_id(make: Callable[[], Any]) -> None:
+    with pytest.raises(granet.ParseError, match=r"groups\[0\]\.particles \(wall\): particle id "
+                       r"-1 is negative") as caught:
+        make()
+    assert "usize" not in str(caught.value) and isinstance(caught.value, ValueError)

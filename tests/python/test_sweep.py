@@ -11,6 +11,8 @@ import sys
 from pathlib import Path
 from typing import Any, Iterator
 
+import numpy as np
+
 import pytest
 
 import granet
@@ -312,3 +314,121 @@ def test_importing_the_module_imports_no_dask_or_pandas() -> None:
         "assert not {'dask', 'distributed', 'pandas', 'pyarrow'} & set(sys.modules), sys.modules"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def mean_reaction(result: granet.Result) -> dict[str, Any]:
+    """A column of the user's: defined at module level, pickled to the workers by reference."""
+    if not result.solved:
+        return {"mean_reaction": None, "tag": "none"}
+    return {"mean_reaction": float(result.reaction.mean()), "tag": f"n{len(result.radii)}"}
+
+
+def test_extra_columns_match_the_results(client: Any) -> None:
+    scenes = small_scenes(4)
+    frame = sweep(scenes, client=client, rigid_clusters=True, percolates=("bottom", "top"),
+                  order_parameter=[1, 2], add_columns=mean_reaction)
+    assert list(frame.columns[-9:]) == [
+        "rigid_clusters", "largest_cluster", "rattlers", "floppy_modes", "percolates",
+        "order_parameter_1", "order_parameter_2", "mean_reaction", "tag",
+    ]
+    assert "added_columns" not in frame.columns
+    for row, scene in zip(frame.itertuples(), scenes):
+        data = scene.to_dict()
+        data["outputs"].update(rigid_clusters=True, percolates=["bottom", "top"])
+        result = granet.Scene.from_dict(data).solve()
+        rc = result.rigid_clusters
+        assert row.error is None
+        assert row.rigid_clusters == len(rc.clusters)
+        assert row.largest_cluster == len(rc.clusters[0].particles)
+        assert row.rattlers == len(rc.rattlers)
+        assert row.floppy_modes == rc.floppy_modes.generic
+        assert rc.percolates is not None and bool(row.percolates) == rc.percolates.holds
+        for k in (1, 2):
+            rho = result.order_parameter(k)
+            assert getattr(row, f"order_parameter_{k}") == pytest.approx(np.nanmean(rho))
+        assert row.mean_reaction == pytest.approx(result.reaction.mean())
+        assert row.tag == "n25"
+    assert str(frame.rigid_clusters.dtype) == "Int64" and str(frame.percolates.dtype) == "boolean"
+
+
+def test_a_failing_user_function_keeps_the_solve(client: Any) -> None:
+    def broken(result: granet.Result) -> dict[str, Any]:
+        return {"status": 1}  # a column of the sweep's own
+
+    frame = sweep(small_scenes(2), client=client, add_columns=broken)
+    assert list(frame.status) == ["optimal", "optimal"]
+    assert all("add_columns: ValueError: the column 'status'" in e for e in frame.error)
+    with pytest.raises(GridError, match="add_columns: 3 is not callable"):
+        sweep(small_scenes(1), client=client, add_columns=3)  # type: ignore[arg-type]
+    with pytest.raises(GridError, match="percolates: 'bottom' is not two group names"):
+        sweep(small_scenes(1), client=client, percolates="bottom")  # type: ignore[arg-type]
+    with pytest.raises(GridError, match="order_parameter: -1 is not a non-negative integer"):
+        sweep(small_scenes(1), client=client, order_parameter=[-1])
+
+
+def test_the_parquet_is_in_input_order_also_after_a_resume(client: Any, tmp_path: Path) -> None:
+    out = tmp_path / "results.parquet"
+    # large scenes first, so that the small ones finish first
+    sides = [14, 12, 10, 4, 3, 5, 4]
+    scenes = [granet.Scene.hex(n, n, jitter=0.05, seed=k, lift=0.01)
+              for k, n in enumerate(sides)]
+    first = sweep(scenes[::2], client=client, out=out, chunk=1)
+    stored = pd.read_parquet(out)
+    assert list(stored.key) == list(first.key)
+    frame = sweep(scenes, client=client, out=out, chunk=1)
+    assert frame.attrs["skipped"] == len(scenes[::2])
+    assert list(frame.particles) == [n * n for n in sides]
+    stored = pd.read_parquet(out)
+    assert list(stored.key) == list(frame.key)
+    # asking for a column the stored rows lack solves them again, in order
+    again = sweep(scenes, client=client, out=out, rigid_clusters=True, add_columns=mean_reaction)
+    assert again.attrs["ran"] == len(scenes) and again.rigid_clusters.notna().all()
+    stored = pd.read_parquet(out)
+    assert list(stored.key) == list(frame.key) and stored.mean_reaction.notna().all()
+    resumed = sweep(scenes, client=client, out=out, rigid_clusters=True,
+                    add_columns=mean_reaction)
+    assert resumed.attrs["ran"] == 0
+    pd.testing.assert_frame_equal(
+        resumed[["key", "rigid_clusters", "mean_reaction", "tag"]],
+        again[["key", "rigid_clusters", "mean_reaction", "tag"]],
+    )
+
+
+def test_a_script_without_the_main_guard_is_told_what_to_add(tmp_path: Path) -> None:
+    script = tmp_path / "unguarded.py"
+    script.write_text(
+        "import granet\n"
+        "frame = granet.sweep([granet.Scene.hex(4, 4, lift=0.01)], workers=1)\n"
+    )
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode != 0
+    last = done.stderr.strip().splitlines()[-1]
+    assert last.startswith("granet.sweeps.GridError: ") and str(script) in last
+    assert 'if __name__ == "__main__":' in last
+    assert "bootstrapping" not in done.stderr
+
+
+def test_a_spawned_process_importing_an_unguarded_script_gets_the_same_error(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import multiprocessing
+
+    from granet import sweeps
+
+    monkeypatch.setattr(multiprocessing.current_process(), "_inheriting", True, raising=False)
+    with pytest.raises(GridError, match='if __name__ == "__main__":'):
+        sweeps._check_main_guard()
+
+
+def test_sweep_is_in_the_help_and_typed() -> None:
+    import inspect
+
+    done = subprocess.run([sys.executable, "-m", "granet", "--help"], capture_output=True,
+                          text=True, check=True)
+    commands = done.stdout.split("Commands of python -m granet:")[1]
+    assert "sweep" in commands and "campaign" in commands
+    assert granet.sweep is sweep
+    parameters = inspect.signature(granet.sweep).parameters
+    assert {"scenes_or_grid", "client", "out", "rigid_clusters", "add_columns"} <= set(parameters)
+    assert not any(p.kind is p.VAR_KEYWORD for p in parameters.values())
