@@ -43,7 +43,7 @@ import granet
 if TYPE_CHECKING:  # pragma: no cover
     import pandas  # type: ignore[import-untyped,unused-ignore]
 
-__all__ = ["COLUMNS", "GridError", "main", "read_grid", "summary", "sweep"]
+__all__ = ["COLUMNS", "EXTRA_COLUMNS", "GridError", "main", "read_grid", "summary", "sweep"]
 
 INSTALL_HINT = "pip install granet[dask]"
 
