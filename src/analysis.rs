@@ -36,6 +36,9 @@ pub enum State {
     Undecided,
     /// `θ_e < 0`: the disks interpenetrate (only without impenetrability).
     Overlap,
+    /// Both disks belong to one boundary group: they move as one rigid body, so the contact
+    /// is no constraint of the problem (no elongation, no reaction), neither solid nor broken.
+    InGroup,
 }
 
 impl std::fmt::Display for State {
@@ -52,6 +55,7 @@ impl State {
             State::Broken => "broken",
             State::Undecided => "undecided",
             State::Overlap => "overlap",
+            State::InGroup => "in_group",
         }
     }
 }
@@ -151,6 +155,7 @@ pub const ROUNDING: f64 = 1e-12;
 pub fn contact_states(
     problem: &Problem,
     graph: &ContactGraph,
+    group_of: &[Option<usize>],
     solution: &Solution,
     displacements: &[Vector2<f64>],
     thresholds: &Thresholds,
@@ -171,6 +176,9 @@ pub fn contact_states(
                     false,
                     thresholds,
                 ),
+                (None, _) if group_of[i].is_some() && group_of[i] == group_of[j] => {
+                    (State::InGroup, 0.0)
+                }
                 // Data fixed by the walls: zero within the boundary-feasibility tolerance, the
                 // same one that accepted the input.
                 (None, _) => decide_data(problem.a[e], problem.a_tolerance[e]),
@@ -253,6 +261,13 @@ pub struct Theorem {
     pub undecided: Vec<usize>,
     /// `|q × q'|` below this counts as collinear.
     pub collinearity_tolerance: f64,
+    /// Whether the paper's hypotheses were checked in the same run (`[outputs] hypotheses`):
+    /// without them the verdict says nothing about whether the theorem applies.
+    #[serde(default)]
+    pub hypotheses_checked: bool,
+    /// The hypotheses that fail (checked ones only), by name.
+    #[serde(default)]
+    pub failed_hypotheses: Vec<String>,
 }
 
 /// Whether two contacts among `dirs` are non-collinear.
@@ -287,7 +302,7 @@ pub fn theorem(
             match states[e].state {
                 State::Solid => sure.push(problem.directions[e]),
                 State::Undecided => maybe.push(problem.directions[e]),
-                State::Broken | State::Overlap => {}
+                State::Broken | State::Overlap | State::InGroup => {}
             }
         }
         if spans_plane(&sure, tolerance) {
@@ -312,6 +327,8 @@ pub fn theorem(
         violations,
         undecided,
         collinearity_tolerance: tolerance,
+        hypotheses_checked: false,
+        failed_hypotheses: Vec::new(),
     }
 }
 
@@ -355,7 +372,7 @@ pub fn order_parameter(
             let (mut all, mut solid) = (0usize, 0usize);
             for &v in &ball {
                 for &(w, e) in graph.incident(v) {
-                    if w > v && stamp[w] == i {
+                    if w > v && stamp[w] == i && states[e].state != State::InGroup {
                         all += 1;
                         if states[e].state == State::Solid {
                             solid += 1;

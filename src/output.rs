@@ -119,6 +119,10 @@ pub struct StateCounts {
     /// Interpenetrating contacts (only without impenetrability).
     #[serde(default)]
     pub overlap: usize,
+    /// Contacts between two disks of one boundary group (no constraint: neither solid nor
+    /// broken, outside the solid fraction and the order parameter).
+    #[serde(default)]
+    pub in_group: usize,
 }
 
 /// One hypothesis check: a verdict with its evidence.
@@ -246,6 +250,16 @@ impl Report {
             if s.overlap > 0 {
                 out += &format!(", {} overlapping", s.overlap);
             }
+            if s.in_group > 0 {
+                out += &format!("; {} within one wall group (not counted)", s.in_group);
+            }
+            if self
+                .solver
+                .as_ref()
+                .is_some_and(|v| v.certificate.method.is_some() && !v.certificate.verified)
+            {
+                out += "; not certified: decided from the uncertified answer";
+            }
             out += "\n";
         }
         if let Some(solver) = &self.solver {
@@ -273,7 +287,17 @@ impl Report {
                 ),
                 None => format!("undecided at {} interior particle(s)", t.undecided.len()),
             };
-            out += &format!("theorem    {verdict}\n");
+            let premise = if !t.hypotheses_checked {
+                " (the paper's hypotheses were not checked: [outputs] hypotheses = true)".to_string()
+            } else if t.failed_hypotheses.is_empty() {
+                " (every hypothesis of the paper holds)".to_string()
+            } else {
+                format!(
+                    " (hypotheses that fail, so the theorem does not apply: {})",
+                    t.failed_hypotheses.join(", ")
+                )
+            };
+            out += &format!("theorem    {verdict}{premise}\n");
         }
         if let Some(h) = &self.hypotheses {
             let fmt = |v: Option<bool>| match v {

@@ -214,6 +214,7 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
         let states = analysis::contact_states(
             &problem,
             &built.graph,
+            &built.boundary.group_of,
             &solution,
             &displacements,
             &thresholds,
@@ -281,6 +282,12 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     {
         log::warn!("{warning}");
         report.warnings.push(warning);
+    }
+    if solved {
+        for warning in model_warnings(scene, &built, &problem, &displacements) {
+            log::warn!("{warning}");
+            report.warnings.push(warning);
+        }
     }
     let elongations = problem.elongations(&solution.theta);
     if solved {
@@ -351,7 +358,17 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
             );
         }
     }
-    report.theorem = theorem;
+    report.theorem = theorem.map(|mut t| {
+        if let Some(h) = &report.hypotheses {
+            t.hypotheses_checked = true;
+            t.failed_hypotheses = h
+                .iter()
+                .filter(|(_, c)| c.holds == Some(false))
+                .map(|(k, _)| k.clone())
+                .collect();
+        }
+        t
+    });
     report.order_parameter = order;
     report.rigid_clusters = clusters;
     if !outputs.plot.is_empty() {
@@ -462,6 +479,82 @@ fn solve_in_steps(
     (last.expect("steps >= 1"), totals, records)
 }
 
+/// Interior displacements beyond this many times the largest wall displacement mean that the
+/// walls do not confine the packing.
+const UNCONFINED: f64 = 100.0;
+
+/// Warnings about a scene outside what the model assumes, each naming its cause: a packing the
+/// walls do not confine (the pre-stress pushes it apart), disks that overlap in the reference
+/// configuration beyond the touching tolerance, and particles with free directions.
+fn model_warnings(
+    scene: &Scene,
+    built: &Built,
+    problem: &Problem,
+    displacements: &[Vector2<f64>],
+) -> Vec<String> {
+    let mut warnings = Vec::new();
+    let packing = &built.packing;
+    let furthest = built
+        .boundary
+        .interior
+        .iter()
+        .map(|&i| (i, displacements[i].norm()))
+        .fold(None, |best: Option<(usize, f64)>, (i, u)| match best {
+            Some((_, b)) if b >= u => best,
+            _ => Some((i, u)),
+        });
+    if let Some((i, u)) = furthest.filter(|&(_, u)| u > UNCONFINED * problem.scale) {
+        warnings.push(format!(
+            "unconfined packing: interior particle {i} moves by {:.1e}, {:.1e} times the largest              wall displacement; the walls do not hold the packing and the pre-stress pushes it              apart (the model assumes walls that confine it: add walls or lower d)",
+            u,
+            u / problem.scale
+        ));
+    }
+    let tolerance = scene.contacts.tolerance;
+    let overlaps: Vec<(usize, usize, f64)> = built
+        .graph
+        .edges()
+        .iter()
+        .filter_map(|&[i, j]| {
+            let reach = packing.radii[i] + packing.radii[j];
+            let distance = (packing.centres[j] - packing.centres[i]).norm();
+            (distance < reach * (1.0 - tolerance)).then_some((i, j, 1.0 - distance / reach))
+        })
+        .collect();
+    if !overlaps.is_empty() {
+        let worst = overlaps.iter().fold(0.0f64, |m, o| m.max(o.2));
+        let listed: Vec<String> = overlaps
+            .iter()
+            .take(5)
+            .map(|(i, j, o)| format!("({i}, {j}) by {:.1} %", 100.0 * o))
+            .collect();
+        warnings.push(format!(
+            "overlapping disks: {} contact(s) overlap in the reference configuration beyond the              touching tolerance {tolerance:e}, up to {:.1} % of the sum of radii: {}{}; the model              assumes disks that touch without overlap",
+            overlaps.len(),
+            100.0 * worst,
+            listed.join(", "),
+            if overlaps.len() > 5 { ", ..." } else { "" }
+        ));
+    }
+    let free = problem.free_directions();
+    if !free.is_empty() {
+        let mut particles: Vec<usize> = free
+            .iter()
+            .map(|f| built.boundary.interior[f.unknown])
+            .collect();
+        particles.dedup();
+        let listed: Vec<String> = particles.iter().take(10).map(|p| p.to_string()).collect();
+        warnings.push(format!(
+            "free directions: {} direction(s) in which {} interior particle(s) move without              changing any contact (no contact, one, or only collinear ones): {}{}; their              displacements along them are set to zero, the minimum-norm answer",
+            free.len(),
+            particles.len(),
+            listed.join(", "),
+            if particles.len() > 10 { ", ..." } else { "" }
+        ));
+    }
+    warnings
+}
+
 /// Runs `f`, recording its seconds under `name`.
 fn timed<T>(parts: &mut Vec<(&'static str, f64)>, name: &'static str, f: impl FnOnce() -> T) -> T {
     log::info!("{name}: started");
@@ -487,6 +580,7 @@ fn count_states(states: &[ContactState]) -> StateCounts {
             State::Broken => c.broken += 1,
             State::Undecided => c.undecided += 1,
             State::Overlap => c.overlap += 1,
+            State::InGroup => c.in_group += 1,
         }
     }
     c

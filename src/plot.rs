@@ -268,6 +268,7 @@ pub fn drawing(
                 State::Broken => (BROKEN_COLOUR.into(), 0.6, Dash::Dashed, None, None),
                 State::Undecided => (ALERT_COLOUR.into(), 0.8, Dash::Dotted, None, None),
                 State::Overlap => (ALERT_COLOUR.into(), 1.6, Dash::Solid, None, None),
+                State::InGroup => (BROKEN_COLOUR.into(), 0.4, Dash::Solid, None, None),
             };
             Segment {
                 ends: ends(e),

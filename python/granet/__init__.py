@@ -1015,7 +1015,7 @@ class Result:
     @property
     def states(self) -> NDArray[np.str_]:
         """The :class:`State` word of each contact (``"solid"``, ``"broken"``, ``"undecided"``,
-        ``"overlap"``), shape (E,)."""
+        ``"overlap"``, ``"in_group"``), shape (E,)."""
 
         def make() -> Optional[NDArray[np.str_]]:
             states = self._core.states

@@ -81,6 +81,8 @@ class State(_Word):
     """An uncertified answer cannot tell."""
     OVERLAP = "overlap"
     """``t_e < 0``: the disks interpenetrate (only without impenetrability)."""
+    IN_GROUP = "in_group"
+    """Both disks belong to one boundary group: no constraint, neither solid nor broken."""
 
 
 class Motion(_Word):
@@ -220,6 +222,8 @@ class Counts:
     """Contacts an uncertified answer cannot decide."""
     overlap: int
     """Interpenetrating contacts (only without impenetrability)."""
+    in_group: int
+    """Contacts within one boundary group (not counted as solid or broken)."""
 
     @classmethod
     def _from(cls, raw: Mapping[str, Any]) -> Counts:
@@ -230,6 +234,7 @@ class Counts:
             broken=int(raw["broken"]),
             undecided=int(raw["undecided"]),
             overlap=int(raw.get("overlap", 0)),
+            in_group=int(raw.get("in_group", 0)),
         )
 
 
@@ -387,6 +392,10 @@ class Theorem:
     """Interior ids whose verdict depends on undecided contacts."""
     collinearity_tolerance: float
     """``|q x q'|`` below this counts as collinear."""
+    hypotheses_checked: bool
+    """Whether the paper's hypotheses were checked in the same solve (``hypotheses=True``)."""
+    failed_hypotheses: tuple[str, ...]
+    """The checked hypotheses that fail, by name."""
 
     @classmethod
     def _from(cls, raw: Mapping[str, Any]) -> Theorem:
@@ -396,6 +405,8 @@ class Theorem:
             violations=_ints(raw["violations"]),
             undecided=_ints(raw["undecided"]),
             collinearity_tolerance=float(raw["collinearity_tolerance"]),
+            hypotheses_checked=bool(raw.get("hypotheses_checked", False)),
+            failed_hypotheses=tuple(str(h) for h in raw.get("failed_hypotheses", ())),
         )
 
 

@@ -47,8 +47,8 @@ def test_arrays_scene_file_scene(tmp_path: Path, suffix: str) -> None:
     np.testing.assert_array_equal(again.solve().centres, particles[:, :2])
 
 
-# Particle 1 is held by two collinear contacts only, a case the certificate misses by a hair
-# (docs/certificate.md, "When it is not verified"); the round trip is what is tested here.
+# Particle 1 is held by two collinear contacts only: a free direction (docs/certificate.md,
+# "Free directions"); the round trip is what is tested here.
 @pytest.mark.filterwarnings("ignore::granet.UncertifiedWarning")
 def test_explicit_edges_and_delta_list_round_trip(tmp_path: Path) -> None:
     particles = np.array([[0, 0, 0.5], [1, 0, 0.5], [0.5, 0.9, 0.5], [0.5, -0.9, 0.5],

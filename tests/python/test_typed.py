@@ -20,7 +20,7 @@ DATA = os.path.join(os.path.dirname(__file__), "data")
 # The closed sets of words of docs/reference.md.
 WORDS: dict[type[enum.Enum], set[str]] = {
     granet.Status: {"optimal", "infeasible", "solver_failed", "not_solved"},
-    granet.State: {"solid", "broken", "undecided", "overlap"},
+    granet.State: {"solid", "broken", "undecided", "overlap", "in_group"},
     granet.Motion: {"stuck", "sheared"},
     granet.Method: {"exact", "ipm", "clarabel", "cholesky"},
     granet.Form: {"lifted", "reduced"},
