@@ -48,7 +48,7 @@
 //! The public surface is what a user of the results needs: [`run`], [`check`] and
 //! [`run_detailed`] on a [`Scene`] (its schema in [`scene`], the [`ShearBox`] builder), the
 //! [`Report`] they return (its types in [`output`], [`solver`] for the status, settings and
-//! certificate, [`clusters`] for rigid clusters), [`plot`] for pictures, [`stress`] for
+//! certificate, [`clusters`] for rigid clusters), [`plot`] for pictures, [`viewers`] for ParaView and OVITO files, [`stress`] for
 //! campaigns over random scenes, and with the `proptest` feature [`strategies`] and [`fuzz`].
 //! The pipeline's stages, in the order data flows (scene → packing, graph, boundary → checks →
 //! problem → solver → analysis → output), are under [`unstable`] for benchmarks, tests and
@@ -94,6 +94,7 @@ pub mod solver;
 #[cfg(feature = "proptest")]
 pub mod strategies;
 pub mod stress;
+pub mod viewers;
 
 pub use analysis::{Motion, State};
 pub use build::Built;

@@ -691,6 +691,15 @@ impl PyOutcome {
         Ok(out)
     }
 
+    /// Writes the answer for a viewer into `path`, the format by its extension (as
+    /// `granet run --write`); returns the files written. A failure is a `GranetError` (a
+    /// `ValueError`) naming the file.
+    fn write(&self, path: PathBuf) -> PyResult<Vec<String>> {
+        crate::viewers::write_outcome(&self.inner, &path)
+            .map(|files| files.iter().map(|f| f.display().to_string()).collect())
+            .map_err(|e| GranetError::new_err(e.to_string()))
+    }
+
     /// The order parameter ``ρ(i, k)`` of every particle, NaN where the ball holds no edge.
     fn order_parameter<'py>(
         &self,

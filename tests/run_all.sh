@@ -5,6 +5,13 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# OVITO's Python module (the viewer files' tests) loads OpenGL, EGL, fontconfig and xkbcommon
+# even headless; Debian packages them apart.
+ovito_libs=(libgl1 libegl1 libopengl0 libfontconfig1 libxkbcommon0)
+if command -v dpkg > /dev/null && ! dpkg -s "${ovito_libs[@]}" > /dev/null 2>&1; then
+    apt-get update -qq && apt-get install -y -qq "${ovito_libs[@]}"
+fi
+
 cargo fmt --check
 cargo clippy --all-targets --all-features -- -D warnings
 cargo test --all-features

@@ -932,6 +932,36 @@ class Result:
         """The result JSON (the schema of the command line's ``--out``)."""
         return self._core.to_json()
 
+    def write(self, path: Union[str, os.PathLike[str]]) -> list[str]:
+        """Write the answer for a particle viewer, the format by the extension (as
+        ``granet run --write``): ``.vtu``/``.vtp`` (ParaView), ``.dump`` (with a ``.bonds.dump``
+        of the contacts beside it), ``.data`` or ``.xyz`` (OVITO); docs/reference.md.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write.
+
+        Returns
+        -------
+        list of str
+            The files written, `path` first.
+
+        Raises
+        ------
+        GranetError
+            (a ValueError) for an unknown extension, a path that cannot be written or a result
+            without a solution; the message names the file.
+
+        Examples
+        --------
+        >>> import pathlib, tempfile
+        >>> out = pathlib.Path(tempfile.mkdtemp()) / "box.dump"
+        >>> [pathlib.Path(f).name for f in Scene.hex(4, 4, lift=0.01).solve().write(out)]
+        ['box.dump', 'box.bonds.dump']
+        """
+        return self._core.write(os.fspath(path))
+
     def to_networkx(self) -> networkx.Graph:
         """The contact network as a :class:`networkx.Graph` (networkx is imported here).
 

@@ -1,6 +1,7 @@
 """The compiled core of granet (Rust, pyo3). Use the wrappers in :mod:`granet`."""
 
-from typing import Any, Callable, Optional, final
+import os
+from typing import Any, Callable, Optional, Union, final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -137,6 +138,7 @@ class Outcome:
     @property
     def motions(self) -> Optional[list[Optional[str]]]: ...
     def order_parameter(self, k: int) -> NDArray[np.float64]: ...
+    def write(self, path: Union[str, os.PathLike[str]]) -> list[str]: ...
     def drawing(
         self,
         clusters: bool,

@@ -15,6 +15,7 @@ mod clusters_bench;
 mod export;
 mod ordering_bench;
 mod progress;
+mod viewers;
 
 /// What the command line needs from the program that hosts it.
 pub struct Host<'a> {
@@ -72,6 +73,11 @@ enum Command {
         /// Draw the network into this .svg file.
         #[arg(long)]
         plot: Option<PathBuf>,
+        /// Write the answer for a viewer into this file, the format by its extension: .vtu or
+        /// .vtp (ParaView), .dump (with a .bonds.dump beside it), .data or .xyz (OVITO).
+        /// Repeatable.
+        #[arg(long, value_name = "FILE")]
+        write: Vec<PathBuf>,
     },
     /// Check the paper's hypotheses only; the scene's QP is not solved (A1 decides feasibility).
     Check {
@@ -448,13 +454,18 @@ fn dispatch(command: &Command, host: &Host<'_>) -> Result<bool, Error> {
             out,
             json,
             plot,
+            write,
         } => load(scene.as_ref()).and_then(|mut scene| {
             if let Some(p) = plot {
                 scene.outputs.plot = p.display().to_string();
                 scene.validate()?;
             }
-            let report = crate::run(&scene)?;
-            emit(&report, *json, out.as_ref())?;
+            viewers::check_paths(write)?;
+            scene.outputs.contacts |= !write.is_empty();
+            let outcome = crate::run_detailed(&scene)?;
+            let report = &outcome.report;
+            emit(report, *json, out.as_ref())?;
+            viewers::write_all(&outcome, write)?;
             // An answer left uncertified says so on stderr too, whatever the output.
             let warning = report
                 .solver
