@@ -417,6 +417,12 @@ pub fn face_solve(
             let mut lambda: Vec<f64> = (0..m)
                 .map(|r| if solid[r] { mu[r].max(0.0) } else { 0.0 })
                 .collect();
+            // As in the projection, every row within a share of the tolerance of zero is solid.
+            for r in 0..m {
+                if !solid[r] && theta[r] <= cut {
+                    solid[r] = true;
+                }
+            }
             for _ in 0..2 {
                 let residual = rt_mul_dd(problem, |r, v| {
                     if !solid[r] {
