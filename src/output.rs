@@ -288,7 +288,8 @@ impl Report {
                 None => format!("undecided at {} interior particle(s)", t.undecided.len()),
             };
             let premise = if !t.hypotheses_checked {
-                " (the paper's hypotheses were not checked: [outputs] hypotheses = true)".to_string()
+                " (the paper's hypotheses were not checked: [outputs] hypotheses = true)"
+                    .to_string()
             } else if t.failed_hypotheses.is_empty() {
                 " (every hypothesis of the paper holds)".to_string()
             } else {

@@ -483,6 +483,11 @@ fn solve_in_steps(
 /// walls do not confine the packing.
 const UNCONFINED: f64 = 100.0;
 
+/// Outside the `touching` rule, disks that overlap by more than this share of the sum of their
+/// radii are reported (the generators' jitter alone overlaps neighbours by up to twice the
+/// jitter).
+const OVERLAP: f64 = 0.25;
+
 /// Warnings about a scene outside what the model assumes, each naming its cause: a packing the
 /// walls do not confine (the pre-stress pushes it apart), disks that overlap in the reference
 /// configuration beyond the touching tolerance, and particles with free directions.
@@ -505,12 +510,17 @@ fn model_warnings(
         });
     if let Some((i, u)) = furthest.filter(|&(_, u)| u > UNCONFINED * problem.scale) {
         warnings.push(format!(
-            "unconfined packing: interior particle {i} moves by {:.1e}, {:.1e} times the largest              wall displacement; the walls do not hold the packing and the pre-stress pushes it              apart (the model assumes walls that confine it: add walls or lower d)",
+            "unconfined packing: interior particle {i} moves by {:.1e}, {:.1e} times the largest \
+             wall displacement; the walls do not hold the packing and the pre-stress pushes it \
+             apart (the model assumes walls that confine it: add walls or lower d)",
             u,
             u / problem.scale
         ));
     }
-    let tolerance = scene.contacts.tolerance;
+    let tolerance = match scene.contacts.rule {
+        crate::scene::ContactRule::Touching => scene.contacts.tolerance,
+        _ => OVERLAP,
+    };
     let overlaps: Vec<(usize, usize, f64)> = built
         .graph
         .edges()
@@ -529,8 +539,11 @@ fn model_warnings(
             .map(|(i, j, o)| format!("({i}, {j}) by {:.1} %", 100.0 * o))
             .collect();
         warnings.push(format!(
-            "overlapping disks: {} contact(s) overlap in the reference configuration beyond the              touching tolerance {tolerance:e}, up to {:.1} % of the sum of radii: {}{}; the model              assumes disks that touch without overlap",
+            "overlapping disks: {} contact(s) overlap in the reference configuration beyond {:.1e} of \
+             the sum of radii, up to {:.1} % of the sum of radii: {}{}; the model \
+             assumes disks that touch without overlap",
             overlaps.len(),
+            tolerance,
             100.0 * worst,
             listed.join(", "),
             if overlaps.len() > 5 { ", ..." } else { "" }
@@ -545,7 +558,9 @@ fn model_warnings(
         particles.dedup();
         let listed: Vec<String> = particles.iter().take(10).map(|p| p.to_string()).collect();
         warnings.push(format!(
-            "free directions: {} direction(s) in which {} interior particle(s) move without              changing any contact (no contact, one, or only collinear ones): {}{}; their              displacements along them are set to zero, the minimum-norm answer",
+            "free directions: {} direction(s) in which {} interior particle(s) move without \
+             changing any contact (no contact, one, or only collinear ones): {}{}; their \
+             displacements along them are set to zero, the minimum-norm answer",
             free.len(),
             particles.len(),
             listed.join(", "),
