@@ -6,7 +6,8 @@
 //! 0 in VTK) at their reference centres, with radius and displacement, and, where the format has
 //! room for them, the contacts in canonical edge order with their state, reaction and
 //! elongation. A state is written as a number, the same in every format: its position in
-//! [`state_names`] plus one (1 solid, 2 broken, 3 undecided, 4 overlap). `docs/reference.md`
+//! [`state_names`] plus one (1 solid, 2 broken, 3 undecided, 4 overlap, 5
+//! in_group). `docs/reference.md`
 //! says what each viewer shows and how to open the files.
 
 use std::fmt::Write as _;
@@ -19,11 +20,12 @@ use crate::pipeline::Outcome;
 
 /// The states every file declares, in the order of their numbers (from 1); a state outside
 /// this list is numbered after them.
-const KNOWN_STATES: [State; 4] = [
+const KNOWN_STATES: [State; 5] = [
     State::Solid,
     State::Broken,
     State::Undecided,
     State::Overlap,
+    State::InGroup,
 ];
 
 /// A viewer format, chosen by the file's extension.

@@ -26,7 +26,9 @@ fn every_particle_on_the_boundary() {
         assert_eq!(u, [0.1, 0.0]);
     }
     assert_eq!(report.unique, Some(true));
-    assert_eq!(report.states.unwrap().solid, 3);
+    // All three disks belong to one group: their contacts are no constraints.
+    let states = report.states.unwrap();
+    assert_eq!((states.solid, states.in_group), (0, 3));
 }
 
 /// Without any wall the interior can drift rigidly: the report says the answer is not unique.

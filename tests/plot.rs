@@ -57,7 +57,7 @@ fn every_contact_is_one_line_styled_by_its_state() {
             }
             State::Broken => assert_eq!(seg.dash, Dash::Dashed),
             State::Undecided => assert_eq!(seg.dash, Dash::Dotted),
-            State::Overlap => assert_eq!(seg.dash, Dash::Solid),
+            State::Overlap | State::InGroup => assert_eq!(seg.dash, Dash::Solid),
         }
     }
     let (arrows, scale) = d.arrows.as_ref().expect("arrows by default");

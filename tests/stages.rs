@@ -385,7 +385,9 @@ fn result_json_has_the_contract_fields() {
         for key in ["i", "j", "elongation", "reaction", "state"] {
             assert!(c.get(key).is_some(), "contact without {key}: {c}");
         }
-        assert!(["solid", "broken", "undecided"].contains(&c["state"].as_str().unwrap()));
+        assert!(
+            ["solid", "broken", "undecided", "in_group"].contains(&c["state"].as_str().unwrap())
+        );
     }
     assert!(json["energy"].is_f64());
     let solver = &json["solver"];

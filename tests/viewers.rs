@@ -224,7 +224,10 @@ fn the_lammps_dump_and_its_bonds_hold_every_particle_and_contact() {
 }
 
 /// The sections of a LAMMPS data file: header counts, and each section's rows.
-fn read_data(text: &str) -> (HashMap<String, usize>, HashMap<String, Vec<Vec<String>>>) {
+/// The header counts and the sections of a LAMMPS data file.
+type DataFile = (HashMap<String, usize>, HashMap<String, Vec<Vec<String>>>);
+
+fn read_data(text: &str) -> DataFile {
     let mut counts = HashMap::new();
     let mut sections: HashMap<String, Vec<Vec<String>>> = HashMap::new();
     let mut current: Option<String> = None;
@@ -288,7 +291,10 @@ fn the_lammps_data_file_holds_the_particles_and_the_contacts_as_bonds() {
         .iter()
         .map(|r| r[1].as_str())
         .collect();
-    assert_eq!(labels, ["solid", "broken", "undecided", "overlap"]);
+    assert_eq!(
+        labels,
+        ["solid", "broken", "undecided", "overlap", "in_group"]
+    );
     let groups: Vec<&str> = sections["Atom Type Labels"]
         .iter()
         .map(|r| r[1].as_str())

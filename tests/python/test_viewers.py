@@ -19,7 +19,7 @@ from ovito.modifiers import LoadTrajectoryModifier
 
 import granet
 
-STATES = ["solid", "broken", "undecided", "overlap"]
+STATES = ["solid", "broken", "undecided", "overlap", "in_group"]
 """The number each file gives a state, from 1."""
 
 BOND_COLUMNS = ["Particle Identifiers.1", "Particle Identifiers.2", "Bond Type", "Reaction",
