@@ -41,9 +41,12 @@ fn stages(c: &mut Criterion) {
             b.iter(|| built.assemble(s))
         });
         let problem = built.assemble(&scene);
-        for (name, exact) in [("solve.exact", true), ("solve.ipm", false)] {
+        for (name, method) in [
+            ("solve.exact", granet::solver::SolveMethod::Certified),
+            ("solve.ipm", granet::solver::SolveMethod::Auto),
+        ] {
             let mut settings = granet::solver::Settings::from_scene(&scene.solve);
-            settings.solve.exact = exact;
+            settings.method = method;
             group.bench_with_input(BenchmarkId::new(name, n), &settings, |b, s| {
                 b.iter(|| {
                     let mut factorizer =
@@ -68,7 +71,7 @@ fn forms(c: &mut Criterion) {
         let built = Built::new(&scene).unwrap();
         let problem = built.assemble(&scene);
         for (name, form) in [("lifted", QpForm::Lifted), ("reduced", QpForm::Reduced)] {
-            let mut settings = scene.solve.clone();
+            let mut settings = granet::solver::Settings::from_scene(&scene.solve);
             settings.form = form;
             group.bench_with_input(BenchmarkId::new(name, n), &settings, |b, s| {
                 b.iter(|| granet::unstable::solver::clarabel::solve(&problem, s))

@@ -100,7 +100,7 @@ pub use analysis::{Motion, State};
 pub use build::Built;
 pub use error::{Error, Result};
 pub use output::Report;
-pub use pipeline::{check, run, run_detailed, Outcome};
+pub use pipeline::{check, run, run_detailed, run_detailed_until, Outcome};
 pub use scene::{Scene, ShearBox};
 pub use solver::{Certificate, Settings, Status};
 

@@ -14,6 +14,7 @@ use crate::output::{Contact, Report, SolverReport, Stage, StateCounts};
 use crate::problem::Problem;
 use crate::scene::Scene;
 use crate::solver::normal::Factorizer;
+use crate::solver::settings::SolveMethod;
 use crate::solver::types::Certificate;
 use crate::solver::{self, Settings, Solution, Status};
 
@@ -150,6 +151,15 @@ pub fn run(scene: &Scene) -> Result<Report> {
 
 /// Like [`run`], keeping every intermediate result.
 pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
+    run_detailed_until(scene, None)
+}
+
+/// Like [`run_detailed`], the solve stopping early (status `interrupted`, the best answer so
+/// far) once `interrupt` is set: what Ctrl-C sets on the command line and in Python.
+pub fn run_detailed_until(
+    scene: &Scene,
+    interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+) -> Result<Outcome> {
     scene.validate()?;
     let mut timer = Timer::new();
     let built = built(scene)?;
@@ -169,7 +179,10 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     );
     timer.lap("assemble");
     let mut load_steps = None;
-    let settings = Settings::from_scene(&scene.solve);
+    let settings = Settings {
+        stop: solver::settings::Stop::after(scene.solve.time_limit, interrupt),
+        ..Settings::from_scene(&scene.solve)
+    };
     let (solution, parts) = if scene.effects.impenetrability && scene.effects.steps > 1 {
         let (solution, parts, steps) = solve_in_steps(&problem, &settings, scene.effects.steps);
         load_steps = Some(steps);
@@ -194,7 +207,8 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     }
     let displacements = problem.displacements(&built.boundary, &solution.z);
     let outputs = &scene.outputs;
-    let solved = solution.status == Status::Optimal;
+    // A solution, or the best point of a solve stopped early (reported as such).
+    let solved = solution.status.has_answer();
     let wants_clusters = outputs.rigid_clusters || outputs.percolates.is_some();
     let wants_states = outputs.contacts
         || outputs.theorem
@@ -207,7 +221,7 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
     let states = if solved && wants_states {
         let verified = solution.solid.is_some();
         let thresholds = if scene.effects.impenetrability && !verified {
-            Thresholds::for_tolerance(scene.solve.tolerance)
+            Thresholds::for_tolerance(solution.tolerance)
         } else {
             Thresholds::exact()
         };
@@ -268,6 +282,15 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
         }
         h
     });
+    if let Some(stopped) = match solution.status {
+        Status::TimeLimit => Some("stopped at [solve] time_limit"),
+        Status::Interrupted => Some("interrupted"),
+        _ => None,
+    } {
+        report.message = Some(format!(
+            "{stopped}: the answer is the best point so far, not certified"
+        ));
+    }
     if !solved {
         report.message = Some(match solution.status {
             Status::Infeasible => "no interior motion keeps every contact from shortening: the constraint set is empty".to_string(),
@@ -311,7 +334,7 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
         form: solution.form,
         status: solution.detail.clone(),
         iterations: solution.iterations,
-        tolerance: scene.solve.tolerance,
+        tolerance: solution.tolerance,
         kkt: solution.kkt,
         length_scale: problem.scale,
         certificate: solution.certificate.clone().unwrap_or_else(|| {
@@ -407,10 +430,10 @@ pub fn run_detailed(scene: &Scene) -> Result<Outcome> {
 
 /// The sub-stage a solve is timed under: `solve.exact`, `solve.ipm` or `solve.clarabel`.
 fn stage_name(settings: &Settings) -> &'static str {
-    match (settings.solve.exact, settings.solve.solver) {
-        (true, _) => "solve.exact",
-        (false, crate::scene::Solver::Clarabel) => "solve.clarabel",
-        (false, _) => "solve.ipm",
+    match settings.method {
+        SolveMethod::Certified => "solve.exact",
+        SolveMethod::Clarabel => "solve.clarabel",
+        SolveMethod::Auto | SolveMethod::InteriorPoint => "solve.ipm",
     }
 }
 
@@ -443,7 +466,7 @@ fn solve_in_steps(
         // the previous z is extrapolated (λ ≈ δ does not scale).
         let extrapolated = last
             .as_ref()
-            .filter(|s| s.status == Status::Optimal && settings.solve.exact)
+            .filter(|s| s.status == Status::Optimal && settings.certified())
             .map(|previous| {
                 let ratio = k as f64 / (k - 1) as f64;
                 let z: Vec<f64> = previous.z.iter().map(|v| v * ratio).collect();

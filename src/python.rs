@@ -302,7 +302,7 @@ impl PyScene {
     /// Runs every stage the scene calls for (as the command line does), the given settings
     /// overriding ``[solve]`` and ``outputs.contacts`` (a `solver` without `exact` runs that
     /// interior point alone); the GIL is released.
-    #[pyo3(signature = (tolerance=None, exact=None, contacts=None, solver=None))]
+    #[pyo3(signature = (tolerance=None, exact=None, contacts=None, solver=None, time_limit=None))]
     fn solve(
         &self,
         py: Python<'_>,
@@ -310,11 +310,12 @@ impl PyScene {
         exact: Option<bool>,
         contacts: Option<bool>,
         solver: Option<&str>,
+        time_limit: Option<f64>,
     ) -> PyResult<PyOutcome> {
         let mut scene = self.inner.clone();
-        if let Some(name) = solver {
+        let solver = match solver {
             // The names of `[solve] solver`, from the one serde definition of `Solver`.
-            scene.solve.solver =
+            Some(name) => Some(
                 serde_json::from_value(serde_json::Value::from(name)).map_err(|_| {
                     to_py_err(Error::Field {
                         field: "solve.solver".into(),
@@ -322,20 +323,22 @@ impl PyScene {
                             "unknown solver {name:?}: use \"auto\", \"clarabel\" or \"ipm\""
                         ),
                     })
-                })?;
-        }
+                })?,
+            ),
+            None => None,
+        };
         if let Some(t) = tolerance {
             scene.solve.tolerance = t;
         }
-        // Naming an interior point asks for it alone, unless a certificate is asked too.
-        scene.solve.exact = exact.unwrap_or(scene.solve.exact && solver.is_none());
+        if let Some(t) = time_limit {
+            scene.solve.time_limit = t;
+        }
+        scene.solve.choose(exact, solver);
         if let Some(c) = contacts {
             scene.outputs.contacts = c;
         }
         refresh_log_levels();
-        py.detach(|| crate::run_detailed(&scene))
-            .map(|inner| PyOutcome { inner })
-            .map_err(to_py_err)
+        solve_interruptibly(py, &scene).map(|inner| PyOutcome { inner })
     }
 
     fn __repr__(&self) -> String {
@@ -731,6 +734,43 @@ impl PyOutcome {
 /// call holds.
 static LOG_LEVELS: std::sync::OnceLock<pyo3_log::ResetHandle> = std::sync::OnceLock::new();
 
+/// Runs the scene on a worker thread while this one, holding the GIL for a moment every 50 ms,
+/// looks for a pending signal: Ctrl-C sets the solve's interrupt flag, the worker ends within
+/// an iteration, and the signal's exception (KeyboardInterrupt) is raised here.
+fn solve_interruptibly(py: Python<'_>, scene: &crate::Scene) -> PyResult<crate::Outcome> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    let flag = Arc::new(AtomicBool::new(false));
+    std::thread::scope(|scope| {
+        let worker = {
+            let flag = flag.clone();
+            scope.spawn(move || crate::run_detailed_until(scene, Some(flag)))
+        };
+        let mut signal = None;
+        while !worker.is_finished() {
+            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(50)));
+            if signal.is_none() {
+                if let Err(e) = py.check_signals() {
+                    flag.store(true, Ordering::Relaxed);
+                    signal = Some(e);
+                }
+            }
+        }
+        let outcome = match worker.join() {
+            Ok(outcome) => outcome,
+            Err(_) => {
+                return Err(GranetError::new_err(
+                    "granet's solve panicked; please report the scene",
+                ))
+            }
+        };
+        match signal {
+            Some(e) => Err(e),
+            None => outcome.map_err(to_py_err),
+        }
+    })
+}
+
 /// Empties [`LOG_LEVELS`] (called with the GIL held, before the work releases it).
 fn refresh_log_levels() {
     if let Some(handle) = LOG_LEVELS.get() {
@@ -751,11 +791,23 @@ fn cli_main(py: Python<'_>, argv: Vec<String>, program: Vec<String>, logging: Py
             refresh_log_levels();
         });
     };
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let host = crate::cli::Host {
         program: program.into_iter().map(Into::into).collect(),
         logging: &set_level,
+        interrupt: Some(flag.clone()),
     };
-    py.detach(|| crate::cli::main(argv, &host))
+    // As in `Scene.solve`: the command line on a worker, Ctrl-C noticed here.
+    std::thread::scope(|scope| {
+        let worker = scope.spawn(|| crate::cli::main(argv, &host));
+        while !worker.is_finished() {
+            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(50)));
+            if py.check_signals().is_err() {
+                flag.store(true, std::sync::atomic::Ordering::Relaxed);
+            }
+        }
+        worker.join().unwrap_or(1)
+    })
 }
 
 /// The `[packing]` and `[[groups]]` of a hex packing in a dilatant shear box, as JSON text: the

@@ -433,6 +433,9 @@ pub struct SolveSettings {
     pub max_iter: u32,
     /// The interior point of a solve with `exact = false`.
     pub solver: Solver,
+    /// Seconds the solve may take (0: no limit); past it the solve ends with the status
+    /// `time_limit` and the best answer so far, uncertified.
+    pub time_limit: f64,
 }
 
 /// `[solve]` as a scene file gives it: a `solver` named without `exact` asks for that interior
@@ -450,17 +453,32 @@ struct SolveSpec {
     max_iter: u32,
     #[serde(default)]
     solver: Option<Solver>,
+    #[serde(default)]
+    time_limit: f64,
 }
 
 impl From<SolveSpec> for SolveSettings {
     fn from(spec: SolveSpec) -> Self {
-        SolveSettings {
+        let mut settings = SolveSettings {
             tolerance: spec.tolerance,
-            exact: spec.exact.unwrap_or(spec.solver.is_none()),
             form: spec.form,
             max_iter: spec.max_iter,
-            solver: spec.solver.unwrap_or_default(),
+            time_limit: spec.time_limit,
+            ..SolveSettings::default()
+        };
+        settings.choose(spec.exact, spec.solver);
+        settings
+    }
+}
+
+impl SolveSettings {
+    /// Applies a choice of `exact` and `solver` (each when given): a solver named without
+    /// `exact` asks for that solver alone, uncertified.
+    pub fn choose(&mut self, exact: Option<bool>, solver: Option<Solver>) {
+        if let Some(solver) = solver {
+            self.solver = solver;
         }
+        self.exact = exact.unwrap_or(self.exact && solver.is_none());
     }
 }
 
@@ -484,6 +502,7 @@ impl Default for SolveSettings {
             form: QpForm::default(),
             max_iter: default_max_iter(),
             solver: Solver::default(),
+            time_limit: 0.0,
         }
     }
 }
@@ -496,6 +515,13 @@ impl SolveSettings {
             return Err(Error::field(
                 "solve.tolerance",
                 format!("{t} is outside [1e-14, 0.1]"),
+            ));
+        }
+        let limit = finite(|| "solve.time_limit".into(), self.time_limit)?;
+        if limit < 0.0 {
+            return Err(Error::field(
+                "solve.time_limit",
+                "must be at least 0 (seconds; 0: no limit)",
             ));
         }
         if self.max_iter == 0 {

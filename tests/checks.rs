@@ -1075,7 +1075,10 @@ fn a1_feasible_agrees_with_clarabel() {
             let problem = built.assemble(&scene);
             let feasibility = problem.without_objective();
             let check = granet::unstable::checks::a1::a1_feasible(&problem, &scene);
-            let clarabel = granet::unstable::solver::clarabel::solve(&feasibility, &scene.solve);
+            let clarabel = granet::unstable::solver::clarabel::solve(
+                &feasibility,
+                &granet::Settings::from_scene(&scene.solve),
+            );
             let expected = match clarabel.status {
                 Status::Optimal => Some(true),
                 Status::Infeasible => Some(false),

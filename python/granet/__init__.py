@@ -659,8 +659,10 @@ class Scene:
         exact: Optional[bool] = None,
         solver: Optional[str] = None,
         progress: bool = False,
+        time_limit: Optional[float] = None,
     ) -> Result:
-        """Solve the scene; the GIL is released while the Rust core runs.
+        """Solve the scene; the GIL is released while the Rust core runs, and Ctrl-C stops it
+        within about a second (KeyboardInterrupt).
 
         Parameters
         ----------
@@ -681,12 +683,22 @@ class Scene:
             Show a status line on stderr while the core runs: the stage and the latest solver
             message, such as the interior point's iteration and gap (tqdm when installed;
             :mod:`granet.progress`).
+        time_limit : float, optional
+            Seconds the solve may take (0: no limit); past it the result has the status
+            ``"time_limit"`` and the best answer so far, uncertified (with
+            ``UncertifiedWarning``); default: the scene's ``[solve] time_limit``.
 
         Returns
         -------
         Result
-            With status ``"optimal"``, or ``"infeasible"`` / ``"solver_failed"`` and a
-            message (then it holds no solution arrays).
+            With status ``"optimal"`` (or ``"time_limit"``: the best answer so far), or
+            ``"infeasible"`` / ``"solver_failed"`` and a message (then it holds no solution
+            arrays).
+
+        Raises
+        ------
+        KeyboardInterrupt
+            On Ctrl-C during the solve.
 
         Examples
         --------
@@ -706,9 +718,9 @@ class Scene:
             from granet.progress import progress as status_line
 
             with status_line():
-                core = self._core.solve(tolerance, exact, True, solver)
+                core = self._core.solve(tolerance, exact, True, solver, time_limit)
         else:
-            core = self._core.solve(tolerance, exact, True, solver)
+            core = self._core.solve(tolerance, exact, True, solver, time_limit)
         result = Result(core, self)
         uncertified = core.uncertified
         if uncertified is not None:

@@ -68,6 +68,10 @@ class Status(_Word):
     """The solver stopped without a solution."""
     NOT_SOLVED = "not_solved"
     """Nothing was solved (``granet check``)."""
+    TIME_LIMIT = "time_limit"
+    """``time_limit`` passed first: the best answer so far, uncertified."""
+    INTERRUPTED = "interrupted"
+    """The run was interrupted (Ctrl-C): the best answer so far, uncertified."""
 
 
 class State(_Word):
@@ -136,6 +140,8 @@ class Reason(_Word):
     """The interior point did not converge."""
     FACTORIZATION_FAILED = "factorization_failed"
     """A matrix of the projection did not factor."""
+    STOPPED = "stopped"
+    """The solve was stopped (time limit, interrupt) before a projection verified."""
 
 
 class PhaseKind(_Word):
@@ -176,6 +182,8 @@ class PhaseEnd(_Word):
     """clarabel ended with reduced accuracy."""
     FAILED = "failed"
     """clarabel or the Cholesky solve failed."""
+    STOPPED = "stopped"
+    """Stopped by the time limit or an interrupt."""
 
 
 def _number(value: Any) -> float:

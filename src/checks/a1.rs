@@ -116,7 +116,10 @@ pub(crate) fn a1_feasible_with(
     };
     // Clarabel's factorization needs the memory.
     factorizer.release_numeric();
-    let solution = clarabel::solve(&feasibility, &settings);
+    let solution = clarabel::solve(
+        &feasibility,
+        &crate::solver::Settings::from_scene(&settings),
+    );
     match solution.status {
         Status::Optimal => Check {
             holds: Some(true),

@@ -4,6 +4,8 @@
 use std::ffi::OsString;
 use std::io::Write;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use clap::{Parser, Subcommand};
 
@@ -25,6 +27,9 @@ pub struct Host<'a> {
     /// Installs the `-v` messages at the level asked for (0: none, 1: info, 2: debug), and
     /// whether a progress line may be drawn on stderr.
     pub logging: &'a (dyn Fn(u8, bool) + Sync),
+    /// Set when the user interrupts (Ctrl-C): `granet run` then stops its solve, writes what
+    /// it has, and exits with status 130.
+    pub interrupt: Option<Arc<AtomicBool>>,
 }
 
 impl Host<'static> {
@@ -35,8 +40,24 @@ impl Host<'static> {
                 .map(|p| vec![p.into_os_string()])
                 .unwrap_or_else(|_| vec!["granet".into()]),
             logging: &progress::install,
+            interrupt: on_ctrl_c(),
         }
     }
+}
+
+/// A flag that Ctrl-C sets; a second Ctrl-C ends the process at once (status 130). `None` when
+/// the handler cannot be installed.
+fn on_ctrl_c() -> Option<Arc<AtomicBool>> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let set = flag.clone();
+    ctrlc::set_handler(move || {
+        if set.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+        eprintln!("granet: interrupted; stopping the solve (Ctrl-C again to quit at once)");
+    })
+    .ok()
+    .map(|()| flag)
 }
 
 #[derive(Parser)]
@@ -433,6 +454,16 @@ where
     (host.logging)(cli.verbose, progress);
     let result = dispatch(&cli.command, host);
     progress::finish();
+    if host
+        .interrupt
+        .as_ref()
+        .is_some_and(|flag| flag.load(Ordering::Relaxed))
+    {
+        if let Err(e) = &result {
+            eprintln!("granet: error: {e}");
+        }
+        return 130;
+    }
     match result {
         Ok(true) => 0,
         Ok(false) => 1,
@@ -462,7 +493,7 @@ fn dispatch(command: &Command, host: &Host<'_>) -> Result<bool, Error> {
             }
             viewers::check_paths(write)?;
             scene.outputs.contacts |= !write.is_empty();
-            let outcome = crate::run_detailed(&scene)?;
+            let outcome = crate::run_detailed_until(&scene, host.interrupt.clone())?;
             let report = &outcome.report;
             emit(report, *json, out.as_ref())?;
             viewers::write_all(&outcome, write)?;

@@ -5,9 +5,10 @@
 //! KKT matrix as sparse as `R` itself. The lifted form is the default; the reduced one is tried
 //! when the lifted one ends with reduced accuracy. `docs/performance.md` has their times.
 
+use super::settings::Settings;
 use super::types::{kkt_residuals, Kkt, Method, Phase, PhaseEnd, PhaseKind, Solution, Status};
 use crate::problem::{csc_from_triplets, Problem};
-use crate::scene::{QpForm, SolveSettings};
+use crate::scene::QpForm;
 
 /// Solves the QP with clarabel in the form of `settings`; when clarabel ends with reduced
 /// accuracy (`AlmostSolved`) or fails, the other form is tried and the better answer kept (seen:
@@ -16,7 +17,7 @@ use crate::scene::{QpForm, SolveSettings};
 ///
 /// # Runtime
 /// One sparse LDLᵀ factorization per interior-point iteration (typically 20–90 here).
-pub fn solve(problem: &Problem, settings: &SolveSettings) -> Solution {
+pub fn solve(problem: &Problem, settings: &Settings) -> Solution {
     if problem.rows.is_empty() {
         return super::direct::nothing_to_solve(problem, Method::Clarabel);
     }
@@ -88,7 +89,7 @@ impl Drop for LogLines {
     }
 }
 
-fn solve_form(problem: &Problem, settings: &SolveSettings, form: QpForm) -> Solution {
+fn solve_form(problem: &Problem, settings: &Settings, form: QpForm) -> Solution {
     use clarabel::solver::{
         DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
     };
@@ -100,7 +101,7 @@ fn solve_form(problem: &Problem, settings: &SolveSettings, form: QpForm) -> Solu
     let verbose = log::log_enabled!(log::Level::Debug);
     let clarabel_settings = DefaultSettingsBuilder::default()
         .verbose(verbose)
-        .max_iter(settings.max_iter)
+        .max_iter(settings.ipm.max_iter)
         .tol_gap_abs(tol)
         .tol_gap_rel(tol)
         .tol_feas(tol)
@@ -180,6 +181,7 @@ fn solve_form(problem: &Problem, settings: &SolveSettings, form: QpForm) -> Solu
         kkt: Kkt::default(),
         certificate: None,
         solid: None,
+        tolerance: settings.tolerance,
         phases: vec![phase(PhaseEnd::Failed, 0)],
     };
     let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, clarabel_settings) {
@@ -219,6 +221,7 @@ fn solve_form(problem: &Problem, settings: &SolveSettings, form: QpForm) -> Solu
         kkt,
         certificate: None,
         solid: None,
+        tolerance: settings.tolerance,
         phases: vec![phase(end, sol.iterations)],
     }
 }

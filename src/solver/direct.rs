@@ -61,6 +61,7 @@ pub fn solve_with(problem: &Problem, factorizer: &mut Factorizer) -> Solution {
         kkt,
         certificate: None,
         solid: None,
+        tolerance: 0.0,
         phases: vec![Phase {
             kind: PhaseKind::Cholesky,
             end,
@@ -88,6 +89,7 @@ pub(crate) fn nothing_to_solve(problem: &Problem, method: Method) -> Solution {
         kkt: Kkt::default(),
         certificate: None,
         solid: Some(Vec::new()),
+        tolerance: 0.0,
         phases: Vec::new(),
     }
 }

@@ -32,7 +32,7 @@
 //! residuals.
 
 use super::normal::Factorizer;
-use super::settings::IpmSettings;
+use super::settings::{IpmSettings, Stop, StopReason};
 use super::types::{inf_norm as inf, stationarity_scale};
 use crate::problem::Problem;
 
@@ -109,6 +109,8 @@ pub enum IpmEnd {
     Diverged,
     /// A factorization failed or the step length fell to zero.
     Breakdown,
+    /// Stopped from outside (time limit, interrupt).
+    Stopped(StopReason),
 }
 
 impl std::fmt::Display for IpmEnd {
@@ -120,6 +122,8 @@ impl std::fmt::Display for IpmEnd {
             IpmEnd::Capped => "stopped at the iteration cap",
             IpmEnd::Diverged => "diverged",
             IpmEnd::Breakdown => "broke down",
+            IpmEnd::Stopped(StopReason::TimeLimit) => "stopped at the time limit",
+            IpmEnd::Stopped(StopReason::Interrupted) => "interrupted",
         })
     }
 }
@@ -207,6 +211,7 @@ pub fn run(
     reference: Option<&[f64]>,
     settings: &IpmSettings,
     targets: Targets,
+    stop: &Stop,
     factorizer: &mut Factorizer,
 ) -> IpmRun {
     let m = problem.rows.len();
@@ -307,6 +312,10 @@ pub fn run(
         }
         if !(inf(lambda) < settings.diverged && inf(s) < settings.diverged) {
             end = IpmEnd::Diverged;
+            break;
+        }
+        if let Some(reason) = stop.reached() {
+            end = IpmEnd::Stopped(reason);
             break;
         }
         iterations += 1;
@@ -504,6 +513,14 @@ pub fn feasible_point(
         feasible: Some(tolerance),
         ..Targets::to(tolerance)
     };
-    let out = run(problem, &mut point, None, &settings, targets, factorizer);
+    let out = run(
+        problem,
+        &mut point,
+        None,
+        &settings,
+        targets,
+        &Stop::default(),
+        factorizer,
+    );
     (violation(&problem.theta(&point.z)) <= tolerance).then_some((point.z, out.iterations))
 }

@@ -18,5 +18,6 @@ pub mod settings;
 pub mod types;
 
 pub use driver::{solve, Warm};
-pub use settings::Settings;
+
+pub use settings::{Settings, SolveMethod, Stop, StopReason};
 pub use types::{Certificate, Kkt, Method, Phase, PhaseEnd, PhaseKind, Solution, Status};

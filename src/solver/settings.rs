@@ -1,31 +1,146 @@
-//! The solver's settings: one plain struct per algorithm, each with its defaults.
+//! The solver's settings: which method runs, the tolerances, when to stop early, and one plain
+//! struct per algorithm, each with its defaults.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 
-use crate::scene::SolveSettings;
+use crate::scene::{QpForm, SolveSettings, Solver};
 
-/// Everything a solve needs: the scene's `[solve]` and each algorithm's own settings.
-#[derive(Debug, Clone, PartialEq, Default)]
+/// Which algorithm answers a solve: the one place where the scene's `exact` and `solver` are
+/// read.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolveMethod {
+    /// granet's interior point, then projections onto the optimal face until one is certified
+    /// (`exact = true`, the default).
+    #[default]
+    Certified,
+    /// granet's interior point alone, resumed once when it reaches the cap still progressing,
+    /// clarabel when it does not converge (`exact = false`, `solver = "auto"`).
+    Auto,
+    /// granet's interior point alone (`solver = "ipm"`).
+    InteriorPoint,
+    /// clarabel alone (`solver = "clarabel"`).
+    Clarabel,
+}
+
+impl SolveMethod {
+    /// The method the scene's `[solve]` asks for.
+    pub fn of(solve: &SolveSettings) -> Self {
+        match (solve.exact, solve.solver) {
+            (true, _) => SolveMethod::Certified,
+            (false, Solver::Auto) => SolveMethod::Auto,
+            (false, Solver::Ipm) => SolveMethod::InteriorPoint,
+            (false, Solver::Clarabel) => SolveMethod::Clarabel,
+        }
+    }
+}
+
+/// Why a solve stopped before its end.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// `[solve] time_limit` passed.
+    TimeLimit,
+    /// The run was interrupted (Ctrl-C).
+    Interrupted,
+}
+
+/// When a solve stops early: a deadline and a flag that another thread or a signal handler
+/// sets. The solver looks at it between iterations and phases.
+#[derive(Debug, Clone, Default)]
+pub struct Stop {
+    /// The solve stops once this instant has passed.
+    pub deadline: Option<Instant>,
+    /// The solve stops once this is set.
+    pub interrupt: Option<Arc<AtomicBool>>,
+}
+
+impl PartialEq for Stop {
+    fn eq(&self, other: &Self) -> bool {
+        self.deadline == other.deadline
+            && match (&self.interrupt, &other.interrupt) {
+                (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+                (None, None) => true,
+                _ => false,
+            }
+    }
+}
+
+impl Stop {
+    /// A stop after `seconds` from now (none for 0) and on `interrupt`.
+    pub fn after(seconds: f64, interrupt: Option<Arc<AtomicBool>>) -> Self {
+        Stop {
+            deadline: (seconds > 0.0 && seconds.is_finite())
+                .then(|| Instant::now() + Duration::from_secs_f64(seconds)),
+            interrupt,
+        }
+    }
+
+    /// Whether the solve must stop now, and why (an interrupt before the deadline).
+    pub fn reached(&self) -> Option<StopReason> {
+        if self
+            .interrupt
+            .as_ref()
+            .is_some_and(|flag| flag.load(Ordering::Relaxed))
+        {
+            Some(StopReason::Interrupted)
+        } else if self.deadline.is_some_and(|d| Instant::now() >= d) {
+            Some(StopReason::TimeLimit)
+        } else {
+            None
+        }
+    }
+}
+
+/// Everything a solve needs: the method, its tolerances, when to stop, and each algorithm's
+/// own settings.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
-    /// The scene's `[solve]`.
-    pub solve: SolveSettings,
-    /// The interior point.
+    /// Which algorithm runs.
+    pub method: SolveMethod,
+    /// The gap and feasibility tolerances (relative) of the interior point; the certified
+    /// route runs its interior point at least this far.
+    pub tolerance: f64,
+    /// The form of the QP handed to clarabel.
+    pub form: QpForm,
+    /// When to stop early.
+    pub stop: Stop,
+    /// The interior point (its `max_iter` is the iteration cap of every method).
     pub ipm: IpmSettings,
     /// The certification.
     pub certify: CertifySettings,
 }
 
+impl Default for Settings {
+    fn default() -> Self {
+        Settings::from_scene(&SolveSettings::default())
+    }
+}
+
 impl Settings {
-    /// The defaults with the scene's `[solve]` (whose `max_iter` caps the interior point).
+    /// The defaults with the scene's `[solve]`: its method, tolerance, form and iteration cap;
+    /// `stop` as given.
     pub fn from_scene(solve: &SolveSettings) -> Self {
         Settings {
-            solve: solve.clone(),
+            method: SolveMethod::of(solve),
+            tolerance: solve.tolerance,
+            form: solve.form,
+            stop: Stop::default(),
             ipm: IpmSettings {
                 max_iter: solve.max_iter,
                 ..IpmSettings::default()
             },
             certify: CertifySettings::default(),
         }
+    }
+
+    /// Whether the answer is certified.
+    pub fn certified(&self) -> bool {
+        self.method == SolveMethod::Certified
     }
 }
 

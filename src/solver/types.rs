@@ -19,6 +19,10 @@ pub enum Status {
     SolverFailed,
     /// Nothing was solved.
     NotSolved,
+    /// `[solve] time_limit` passed first: the best answer so far, uncertified.
+    TimeLimit,
+    /// The run was interrupted (Ctrl-C): the best answer so far, uncertified.
+    Interrupted,
 }
 
 impl std::fmt::Display for Status {
@@ -35,7 +39,18 @@ impl Status {
             Status::Infeasible => "infeasible",
             Status::SolverFailed => "solver_failed",
             Status::NotSolved => "not_solved",
+            Status::TimeLimit => "time_limit",
+            Status::Interrupted => "interrupted",
         }
+    }
+
+    /// Whether the solve returned an answer (displacements, elongations and multipliers): a
+    /// solution, or the best point so far of one stopped early.
+    pub fn has_answer(self) -> bool {
+        matches!(
+            self,
+            Status::Optimal | Status::TimeLimit | Status::Interrupted
+        )
     }
 }
 
@@ -105,6 +120,8 @@ pub enum Unverified {
     InteriorPointFailed,
     /// A matrix of the projection did not factor.
     FactorizationFailed,
+    /// The solve was stopped (time limit, interrupt) before a projection verified.
+    Stopped,
 }
 
 impl Unverified {
@@ -115,6 +132,7 @@ impl Unverified {
             Unverified::ToleranceNotReached => "no projection reached the tolerance",
             Unverified::InteriorPointFailed => "the interior point did not converge",
             Unverified::FactorizationFailed => "a matrix of the projection did not factor",
+            Unverified::Stopped => "the solve was stopped before a projection verified",
         }
     }
 }
@@ -247,6 +265,8 @@ pub enum PhaseEnd {
     Inaccurate,
     /// clarabel (or the Cholesky solve) failed.
     Failed,
+    /// Stopped by the time limit or an interrupt.
+    Stopped,
 }
 
 /// One phase of a solve, as it ran.
@@ -295,6 +315,8 @@ pub struct Solution {
     pub certificate: Option<Certificate>,
     /// The certified active set, when the certificate is verified.
     pub solid: Option<Vec<bool>>,
+    /// The interior point's gap and feasibility tolerance that this answer was solved to.
+    pub tolerance: f64,
     /// What ran, in order.
     pub phases: Vec<Phase>,
 }

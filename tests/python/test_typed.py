@@ -19,7 +19,9 @@ DATA = os.path.join(os.path.dirname(__file__), "data")
 
 # The closed sets of words of docs/reference.md.
 WORDS: dict[type[enum.Enum], set[str]] = {
-    granet.Status: {"optimal", "infeasible", "solver_failed", "not_solved"},
+    granet.Status: {
+        "optimal", "infeasible", "solver_failed", "not_solved", "time_limit", "interrupted",
+    },
     granet.State: {"solid", "broken", "undecided", "overlap", "in_group"},
     granet.Motion: {"stuck", "sheared"},
     granet.Method: {"exact", "ipm", "clarabel", "cholesky"},
@@ -27,13 +29,14 @@ WORDS: dict[type[enum.Enum], set[str]] = {
     granet.Route: {"projection", "warm_projection"},
     granet.Reason: {
         "tolerance_not_reached", "interior_point_failed", "factorization_failed", "not_asked",
+        "stopped",
     },
     granet.PhaseKind: {
         "interior_point", "rescaled_interior_point", "projection", "clarabel", "cholesky",
     },
     granet.PhaseEnd: {
         "done", "capped", "stalled", "jammed", "diverged", "breakdown", "not_verified",
-        "infeasible", "inaccurate", "failed",
+        "infeasible", "inaccurate", "failed", "stopped",
     },
 }
 
