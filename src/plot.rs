@@ -1,7 +1,9 @@
 //! The picture of a network, defined once: [`drawing`] decides what is drawn and how (disks in
-//! their group's colour, solid contacts as lines whose width and colour follow the reaction or
-//! the rigid cluster, broken contacts dashed, undecided dotted, rattlers ringed, displacement
-//! arrows), and two renderers draw it: [`svg`] here, and matplotlib in Python's `granet.plot`.
+//! their group's colour, solid contacts as lines whose width and colour follow the reaction,
+//! on a linear or logarithmic scale, or the rigid cluster, broken contacts dashed, undecided
+//! dotted, contacts inside one wall plain grey, rattlers ringed, displacement arrows when
+//! asked, a legend, a colour bar and a title with the counts), and two renderers draw it:
+//! [`svg`] here, and matplotlib in Python's `granet.plot`.
 
 use std::fmt::Write as _;
 
@@ -41,6 +43,12 @@ pub const INTERIOR_COLOUR: &str = "#d9d9d9";
 pub const BROKEN_COLOUR: &str = "#595959";
 /// Undecided and overlapping contacts, rattler rings and displacement arrows.
 pub const ALERT_COLOUR: &str = "#d62728";
+/// Contacts whose two ends are in the same boundary group (they move rigidly together).
+pub const WALL_COLOUR: &str = "#a6a6a6";
+
+/// How many decades below the largest reaction a logarithmic colour scale reaches at most, so
+/// that one tiny reaction cannot stretch it.
+pub const LOG_DECADES: f64 = 4.0;
 
 /// What to draw, shared by both renderers.
 #[derive(Debug, Clone, PartialEq)]
@@ -54,15 +62,19 @@ pub struct PlotOptions {
     pub arrow_scale: Option<f64>,
     /// Line widths of the weakest and the strongest solid contact.
     pub linewidths: (f64, f64),
+    /// Colour and widen solid contacts by the logarithm of the reaction (down to
+    /// [`LOG_DECADES`] below the largest) instead of the reaction itself.
+    pub log_force: bool,
 }
 
 impl Default for PlotOptions {
     fn default() -> Self {
         PlotOptions {
             clusters: true,
-            arrows: true,
+            arrows: false,
             arrow_scale: None,
             linewidths: (0.6, 5.0),
+            log_force: false,
         }
     }
 }
@@ -103,9 +115,11 @@ pub struct Segment {
     pub width: f64,
     /// Its dash pattern.
     pub dash: Dash,
-    /// For solid contacts, the reaction over the largest one, in `[0, 1]` (the colour map's
-    /// argument when not coloured by cluster).
+    /// For solid contacts, the reaction's place on the colour scale, in `[0, 1]` (the colour
+    /// map's argument when not coloured by cluster); `None` for the others and wall contacts.
     pub shade: Option<f64>,
+    /// Whether both ends are in the same boundary group.
+    pub wall: bool,
     /// For solid contacts in a rigid cluster, the cluster.
     pub cluster: Option<usize>,
 }
@@ -134,10 +148,93 @@ pub enum Mark {
     Arrow,
 }
 
+/// The colour bar of the reaction scale.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColourBar {
+    /// The reaction at the bottom (shade 0).
+    pub low: f64,
+    /// The reaction at the top (shade 1): the largest solid one.
+    pub high: f64,
+    /// Whether the scale is logarithmic.
+    pub log: bool,
+    /// Ticks: the shade where each sits and its label.
+    pub ticks: Vec<(f64, String)>,
+    /// The bar's label.
+    pub label: String,
+}
+
+impl ColourBar {
+    /// The place of reaction `r` on the scale, in `[0, 1]`.
+    pub fn shade(&self, r: f64) -> f64 {
+        let t = if self.log {
+            if self.high <= self.low {
+                f64::from(u8::from(r >= self.high))
+            } else if r <= self.low {
+                0.0
+            } else {
+                (r / self.low).ln() / (self.high / self.low).ln()
+            }
+        } else if self.high > self.low {
+            (r - self.low) / (self.high - self.low)
+        } else {
+            0.0
+        };
+        if t.is_finite() {
+            t.clamp(0.0, 1.0)
+        } else {
+            0.0
+        }
+    }
+
+    /// The scale of `reactions` (positive, finite), linear from 0 or logarithmic.
+    fn of(reactions: &[f64], log: bool) -> ColourBar {
+        let high = reactions.iter().copied().fold(0.0, f64::max);
+        if log && high > 0.0 {
+            let smallest = reactions
+                .iter()
+                .copied()
+                .filter(|&r| r > 0.0)
+                .fold(high, f64::min);
+            let low = smallest.max(high * 10f64.powf(-LOG_DECADES));
+            let mut ticks: Vec<(f64, String)> = Vec::new();
+            let (a, b) = (low.log10().ceil() as i32, high.log10().floor() as i32);
+            let bar = ColourBar {
+                low,
+                high,
+                log: true,
+                ticks: Vec::new(),
+                label: "reaction μ (log)".into(),
+            };
+            for k in a..=b {
+                let r = 10f64.powi(k);
+                ticks.push((bar.shade(r), three_digits(r)));
+            }
+            if ticks.len() < 2 {
+                ticks = vec![(0.0, three_digits(low)), (1.0, three_digits(high))];
+            }
+            return ColourBar { ticks, ..bar };
+        }
+        let ticks = (0..=4)
+            .map(|k| {
+                let t = f64::from(k) / 4.0;
+                (t, three_digits(t * high))
+            })
+            .collect();
+        ColourBar {
+            low: 0.0,
+            high,
+            log: false,
+            ticks,
+            label: "reaction μ".into(),
+        }
+    }
+}
+
 /// The picture: every primitive both renderers draw, in drawing order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Drawing {
-    /// `[xmin, xmax, ymin, ymax]`: the centres padded by the largest radius.
+    /// `[xmin, xmax, ymin, ymax]`: the centres padded by the largest radius, and the arrows'
+    /// tips.
     pub bounds: [f64; 4],
     /// Disks: centre, radius, fill colour.
     pub disks: Vec<([f64; 2], f64, String)>,
@@ -147,11 +244,13 @@ pub struct Drawing {
     pub rattlers: Vec<usize>,
     /// Arrows from each centre, already scaled, and the scale.
     pub arrows: Option<(Vec<[f64; 2]>, f64)>,
-    /// The largest reaction (the colour map's top).
+    /// The largest reaction of a solid contact outside the walls (the colour map's top).
     pub reaction_max: f64,
+    /// The colour bar, when solid contacts are coloured by reaction.
+    pub colour_bar: Option<ColourBar>,
     /// The legend.
     pub legend: Vec<Legend>,
-    /// The title: the scene's name and its status.
+    /// The title: the scene's name, its status and the counts.
     pub title: String,
 }
 
@@ -174,7 +273,8 @@ pub fn viridis(t: f64) -> String {
     format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
 }
 
-/// Decides the picture of `built` with `answer` (none: the network only).
+/// Decides the picture of `built` with `answer` (none: the network only). `title` opens the
+/// title (the report's [`Report::title`](crate::Report::title)); the counts follow it.
 pub fn drawing(
     built: &Built,
     answer: Option<&Answer<'_>>,
@@ -183,17 +283,12 @@ pub fn drawing(
 ) -> Drawing {
     let p = &built.packing;
     let centres: Vec<[f64; 2]> = p.centres.iter().map(|c| [c.x, c.y]).collect();
-    let pad = p.radii.iter().copied().fold(0.0, f64::max);
-    let (mut xmin, mut xmax, mut ymin, mut ymax) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for c in &centres {
-        (xmin, xmax) = (xmin.min(c[0]), xmax.max(c[0]));
-        (ymin, ymax) = (ymin.min(c[1]), ymax.max(c[1]));
-    }
+    let group_of = &built.boundary.group_of;
     let group_colour = |g: usize| GROUP_PALETTE[g % GROUP_PALETTE.len()].to_string();
-    let disks = centres
+    let disks: Vec<([f64; 2], f64, String)> = centres
         .iter()
         .zip(&p.radii)
-        .zip(&built.boundary.group_of)
+        .zip(group_of)
         .map(|((&c, &r), g)| {
             let fill = g.map_or_else(|| INTERIOR_COLOUR.to_string(), group_colour);
             (c, r, fill)
@@ -212,6 +307,11 @@ pub fn drawing(
         .collect();
     let edges = built.graph.edges();
     let ends = |e: usize| [centres[edges[e][0]], centres[edges[e][1]]];
+    let wall = |e: usize| {
+        let [i, j] = edges[e];
+        group_of[i].is_some() && group_of[i] == group_of[j]
+    };
+    let counts = format!("{} particles, {} contacts", p.len(), edges.len());
     let Some(answer) = answer else {
         let segments = (0..edges.len())
             .map(|e| Segment {
@@ -221,6 +321,7 @@ pub fn drawing(
                 width: 0.5,
                 dash: Dash::Solid,
                 shade: None,
+                wall: wall(e),
                 cluster: None,
             })
             .collect();
@@ -230,32 +331,33 @@ pub fn drawing(
             mark: Mark::Line(Dash::Solid),
         });
         return Drawing {
-            bounds: [xmin - pad, xmax + pad, ymin - pad, ymax + pad],
+            bounds: bounds(&disks, None),
             disks,
             segments,
             rattlers: Vec::new(),
             arrows: None,
             reaction_max: 0.0,
+            colour_bar: None,
             legend,
-            title: title.to_string(),
+            title: format!("{title} · {counts}"),
         };
     };
     let clusters = answer.clusters.filter(|_| options.clusters);
-    let reaction_max = (0..edges.len())
-        .filter(|&e| answer.states[e] == State::Solid)
+    let scaled: Vec<f64> = (0..edges.len())
+        .filter(|&e| answer.states[e] == State::Solid && !wall(e))
         .map(|e| answer.reaction[e])
-        .fold(0.0, f64::max);
+        .filter(|r| r.is_finite() && *r >= 0.0)
+        .collect();
+    let bar = ColourBar::of(&scaled, options.log_force);
+    let reaction_max = bar.high;
     let (thin, thick) = options.linewidths;
     let segments: Vec<Segment> = (0..edges.len())
         .map(|e| {
             let state = answer.states[e];
             let (colour, width, dash, shade, cluster) = match state {
+                _ if wall(e) => (WALL_COLOUR.into(), 1.0, Dash::Solid, None, None),
                 State::Solid => {
-                    let shade = if reaction_max > 0.0 {
-                        answer.reaction[e] / reaction_max
-                    } else {
-                        0.0
-                    };
+                    let shade = bar.shade(answer.reaction[e]);
                     let cluster = clusters.and_then(|c| c.contact_cluster[e]);
                     let colour = match (clusters, cluster) {
                         (Some(_), Some(k)) => CLUSTER_PALETTE[k % CLUSTER_PALETTE.len()].into(),
@@ -267,7 +369,7 @@ pub fn drawing(
                 }
                 State::Broken => (BROKEN_COLOUR.into(), 0.6, Dash::Dashed, None, None),
                 State::Undecided => (ALERT_COLOUR.into(), 0.8, Dash::Dotted, None, None),
-                State::Overlap => (ALERT_COLOUR.into(), 1.6, Dash::Solid, None, None),
+                _ => (ALERT_COLOUR.into(), 1.6, Dash::Solid, None, None),
             };
             Segment {
                 ends: ends(e),
@@ -276,22 +378,12 @@ pub fn drawing(
                 width,
                 dash,
                 shade,
+                wall: wall(e),
                 cluster,
             }
         })
         .collect();
-    legend.push(Legend {
-        label: "broken".into(),
-        colour: BROKEN_COLOUR.into(),
-        mark: Mark::Line(Dash::Dashed),
-    });
-    if answer.states.contains(&State::Undecided) {
-        legend.push(Legend {
-            label: "undecided".into(),
-            colour: ALERT_COLOUR.into(),
-            mark: Mark::Line(Dash::Dotted),
-        });
-    }
+    let count = |s: State| answer.states.iter().filter(|&&t| t == s).count();
     legend.push(match clusters {
         Some(c) => Legend {
             label: format!("solid, {} rigid clusters", c.clusters.len()),
@@ -304,6 +396,32 @@ pub fn drawing(
             mark: Mark::Line(Dash::Solid),
         },
     });
+    legend.push(Legend {
+        label: "broken".into(),
+        colour: BROKEN_COLOUR.into(),
+        mark: Mark::Line(Dash::Dashed),
+    });
+    if count(State::Undecided) > 0 {
+        legend.push(Legend {
+            label: "undecided".into(),
+            colour: ALERT_COLOUR.into(),
+            mark: Mark::Line(Dash::Dotted),
+        });
+    }
+    if count(State::Overlap) > 0 {
+        legend.push(Legend {
+            label: "overlap".into(),
+            colour: ALERT_COLOUR.into(),
+            mark: Mark::Line(Dash::Solid),
+        });
+    }
+    if (0..edges.len()).any(wall) {
+        legend.push(Legend {
+            label: "wall contact".into(),
+            colour: WALL_COLOUR.into(),
+            mark: Mark::Line(Dash::Solid),
+        });
+    }
     let rattlers = clusters.map_or_else(Vec::new, |c| c.rattlers.clone());
     if !rattlers.is_empty() {
         legend.push(Legend {
@@ -314,32 +432,75 @@ pub fn drawing(
     }
     let arrows = options.arrows.then(|| {
         let u = answer.displacements;
-        let largest = u.iter().map(|v| v[0].hypot(v[1])).fold(0.0, f64::max);
-        let scale = options.arrow_scale.unwrap_or(if largest > 0.0 {
-            2.0 * p.mean_radius() / largest
-        } else {
-            1.0
-        });
+        let largest = u
+            .iter()
+            .map(|v| v[0].hypot(v[1]))
+            .filter(|l| l.is_finite())
+            .fold(0.0, f64::max);
+        let scale = options
+            .arrow_scale
+            .filter(|s| s.is_finite())
+            .unwrap_or(if largest > 0.0 {
+                2.0 * p.mean_radius() / largest
+            } else {
+                1.0
+            });
         legend.push(Legend {
             label: format!("displacement × {}", three_digits(scale)),
             colour: ALERT_COLOUR.into(),
             mark: Mark::Arrow,
         });
+        let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
         (
-            u.iter().map(|v| [scale * v[0], scale * v[1]]).collect(),
+            u.iter()
+                .map(|v| [finite(scale * v[0]), finite(scale * v[1])])
+                .collect::<Vec<_>>(),
             scale,
         )
     });
+    let mut states = format!(
+        "{} solid, {} broken",
+        count(State::Solid),
+        count(State::Broken)
+    );
+    for (n, word) in [
+        (count(State::Undecided), "undecided"),
+        (count(State::Overlap), "overlapping"),
+    ] {
+        if n > 0 {
+            states += &format!(", {n} {word}");
+        }
+    }
     Drawing {
-        bounds: [xmin - pad, xmax + pad, ymin - pad, ymax + pad],
+        bounds: bounds(&disks, arrows.as_ref().map(|(a, _)| a.as_slice())),
         disks,
         segments,
         rattlers,
         arrows,
         reaction_max,
+        colour_bar: (clusters.is_none() && reaction_max > 0.0).then_some(bar),
         legend,
-        title: title.to_string(),
+        title: format!("{title} · {counts}: {states}"),
     }
+}
+
+/// `[xmin, xmax, ymin, ymax]` of the disks and the arrows' tips.
+fn bounds(disks: &[([f64; 2], f64, String)], arrows: Option<&[[f64; 2]]>) -> [f64; 4] {
+    let mut b = [f64::MAX, f64::MIN, f64::MAX, f64::MIN];
+    let mut take = |x: f64, y: f64| {
+        b = [b[0].min(x), b[1].max(x), b[2].min(y), b[3].max(y)];
+    };
+    for (k, (c, r, _)) in disks.iter().enumerate() {
+        take(c[0] - r, c[1] - r);
+        take(c[0] + r, c[1] + r);
+        if let Some(a) = arrows.and_then(|a| a.get(k)) {
+            take(c[0] + a[0], c[1] + a[1]);
+        }
+    }
+    if disks.is_empty() {
+        return [0.0, 1.0, 0.0, 1.0];
+    }
+    b
 }
 
 /// `x` to three significant digits, as Python's `{:.3g}`.
@@ -361,23 +522,78 @@ fn three_digits(x: f64) -> String {
     }
 }
 
-/// Renders `drawing` as SVG text, 800 units wide.
+/// The SVG canvas: margins around the network, the title's band above, the legend's below,
+/// the colour bar's on the right.
+mod layout {
+    /// The network's width on the canvas.
+    pub const PLOT_WIDTH: f64 = 800.0;
+    /// The margin around everything.
+    pub const MARGIN: f64 = 10.0;
+    /// The title's band.
+    pub const TITLE_BAND: f64 = 30.0;
+    /// The colour bar's band.
+    pub const BAR_BAND: f64 = 100.0;
+    /// One legend entry's cell.
+    pub const LEGEND_CELL: (f64, f64) = (200.0, 20.0);
+    /// A character's width over the font size (an upper bound for sans-serif text).
+    pub const CHAR_WIDTH: f64 = 0.62;
+}
+
+/// `text` cut to at most `width` units at `size` (ending in "…" when cut).
+fn fit(text: &str, width: f64, size: f64) -> String {
+    let most = (width / (layout::CHAR_WIDTH * size)).floor().max(1.0) as usize;
+    if text.chars().count() <= most {
+        return text.to_string();
+    }
+    let mut cut: String = text.chars().take(most.saturating_sub(1)).collect();
+    cut.push('…');
+    cut
+}
+
+/// Renders `drawing` as SVG text: the network 800 units wide, the title above, the legend
+/// below and the colour bar on the right, every primitive inside the canvas.
 pub fn svg(drawing: &Drawing) -> String {
+    use layout::*;
     let [xmin, xmax, ymin, ymax] = drawing.bounds;
-    let width = 800.0;
-    let k = width
+    let k = PLOT_WIDTH
         / (xmax - xmin)
             .max((ymax - ymin) * 1e-9)
             .max(f64::MIN_POSITIVE);
-    let height = (ymax - ymin) * k;
-    let map = |v: [f64; 2]| ((v[0] - xmin) * k, (ymax - v[1]) * k);
+    let plot_height = ((ymax - ymin) * k).max(1.0);
+    let bar_width = if drawing.colour_bar.is_some() {
+        BAR_BAND
+    } else {
+        0.0
+    };
+    let width = 2.0 * MARGIN + PLOT_WIDTH + bar_width;
+    let per_row = ((width - 2.0 * MARGIN) / LEGEND_CELL.0).floor().max(1.0) as usize;
+    let rows = drawing.legend.len().div_ceil(per_row);
+    let bar_height = plot_height.clamp(120.0, 320.0);
+    let body = plot_height.max(if drawing.colour_bar.is_some() {
+        bar_height + 36.0
+    } else {
+        0.0
+    });
+    let top = MARGIN + TITLE_BAND;
+    let legend_top = top + body + MARGIN;
+    let height = legend_top + rows as f64 * LEGEND_CELL.1 + MARGIN;
+    let map = |v: [f64; 2]| (MARGIN + (v[0] - xmin) * k, top + (ymax - v[1]) * k);
     let mut s = String::new();
     let _ = writeln!(
         s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.1} {height:.1}">"#
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.1} {height:.1}" font-family="sans-serif">"#
     );
     let _ = writeln!(s, "<title>{}</title>", escape(&drawing.title));
     let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let title_chars = drawing.title.chars().count().max(1) as f64;
+    let title_size = ((width - 2.0 * MARGIN) / (CHAR_WIDTH * title_chars)).clamp(9.0, 15.0);
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.1}" y="{:.1}" font-size="{title_size:.1}" text-anchor="middle">{}</text>"#,
+        width / 2.0,
+        MARGIN + 0.7 * TITLE_BAND,
+        escape(&fit(&drawing.title, width - 2.0 * MARGIN, title_size))
+    );
     for (c, r, fill) in &drawing.disks {
         let (x, y) = map(*c);
         let _ = writeln!(
@@ -389,15 +605,12 @@ pub fn svg(drawing: &Drawing) -> String {
     for seg in &drawing.segments {
         let (x1, y1) = map(seg.ends[0]);
         let (x2, y2) = map(seg.ends[1]);
-        let dash = match seg.dash {
-            Dash::Solid => "",
-            Dash::Dashed => r#" stroke-dasharray="3,3""#,
-            Dash::Dotted => r#" stroke-dasharray="1,2""#,
-        };
         let _ = writeln!(
             s,
-            r#"<line x1="{x1:.2}" y1="{y1:.2}" x2="{x2:.2}" y2="{y2:.2}" stroke="{}" stroke-width="{:.2}" stroke-linecap="round"{dash}/>"#,
-            seg.colour, seg.width
+            r#"<line x1="{x1:.2}" y1="{y1:.2}" x2="{x2:.2}" y2="{y2:.2}" stroke="{}" stroke-width="{:.2}" stroke-linecap="round"{}/>"#,
+            seg.colour,
+            seg.width,
+            dash_attribute(seg.dash)
         );
     }
     for &i in &drawing.rattlers {
@@ -416,10 +629,125 @@ pub fn svg(drawing: &Drawing) -> String {
                 s,
                 r#"<line x1="{x1:.2}" y1="{y1:.2}" x2="{x2:.2}" y2="{y2:.2}" stroke="{ALERT_COLOUR}" stroke-width="1"/>"#
             );
+            let (dx, dy) = (x2 - x1, y2 - y1);
+            let length = dx.hypot(dy);
+            if length > 3.0 {
+                // A head of 3 units, its back corners inside the arrow's own span.
+                let (ux, uy) = (dx / length, dy / length);
+                let (bx, by) = (x2 - 3.0 * ux, y2 - 3.0 * uy);
+                let _ = writeln!(
+                    s,
+                    r#"<path d="M {x2:.2} {y2:.2} L {:.2} {:.2} L {:.2} {:.2} Z" fill="{ALERT_COLOUR}"/>"#,
+                    bx - 1.5 * uy,
+                    by + 1.5 * ux,
+                    bx + 1.5 * uy,
+                    by - 1.5 * ux
+                );
+            }
         }
+    }
+    if let Some(bar) = &drawing.colour_bar {
+        let x0 = MARGIN + PLOT_WIDTH + 20.0;
+        let (y0, w) = (top, 14.0);
+        let _ = writeln!(
+            s,
+            r#"<defs><linearGradient id="reaction" x1="0" y1="1" x2="0" y2="0">"#
+        );
+        for stop in 0..=16 {
+            let t = f64::from(stop) / 16.0;
+            let _ = writeln!(s, r#"<stop offset="{t:.4}" stop-color="{}"/>"#, viridis(t));
+        }
+        let _ = writeln!(s, "</linearGradient></defs>");
+        let _ = writeln!(
+            s,
+            r##"<rect x="{x0:.1}" y="{y0:.1}" width="{w:.1}" height="{bar_height:.1}" fill="url(#reaction)" stroke="#595959" stroke-width="0.5"/>"##
+        );
+        for (t, label) in &bar.ticks {
+            let y = y0 + (1.0 - t) * bar_height;
+            let _ = writeln!(
+                s,
+                r##"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#595959" stroke-width="0.8"/>"##,
+                x0 + w,
+                x0 + w + 4.0
+            );
+            let _ = writeln!(
+                s,
+                r#"<text x="{:.1}" y="{:.1}" font-size="10">{}</text>"#,
+                x0 + w + 6.0,
+                y + 3.5,
+                escape(&fit(label, BAR_BAND - w - 30.0, 10.0))
+            );
+        }
+        // The label under the bar, its parenthesis on a second line.
+        let (name, note) = match bar.label.split_once(" (") {
+            Some((name, note)) => (name.to_string(), format!("({note}")),
+            None => (bar.label.clone(), String::new()),
+        };
+        for (line, text) in [name, note].iter().enumerate() {
+            if text.is_empty() {
+                continue;
+            }
+            let _ = writeln!(
+                s,
+                r#"<text x="{:.1}" y="{:.1}" font-size="10">{}</text>"#,
+                x0 - 10.0,
+                y0 + bar_height + 16.0 + 12.0 * line as f64,
+                escape(&fit(text, BAR_BAND - 10.0, 10.0))
+            );
+        }
+    }
+    for (n, entry) in drawing.legend.iter().enumerate() {
+        let x = MARGIN + (n % per_row) as f64 * LEGEND_CELL.0;
+        let y = legend_top + (n / per_row) as f64 * LEGEND_CELL.1 + LEGEND_CELL.1 / 2.0;
+        let colour = &entry.colour;
+        let _ = match entry.mark {
+            Mark::Disk => writeln!(
+                s,
+                r#"<circle cx="{:.1}" cy="{y:.1}" r="5" fill="{colour}" fill-opacity="0.7"/>"#,
+                x + 12.0
+            ),
+            Mark::Ring => writeln!(
+                s,
+                r#"<circle cx="{:.1}" cy="{y:.1}" r="5" fill="none" stroke="{colour}" stroke-width="1.5"/>"#,
+                x + 12.0
+            ),
+            Mark::Arrow => writeln!(
+                s,
+                r#"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="{colour}" stroke-width="1"/><path d="M {:.1} {y:.1} L {:.1} {:.1} L {:.1} {:.1} Z" fill="{colour}"/>"#,
+                x + 2.0,
+                x + 22.0,
+                x + 22.0,
+                x + 18.0,
+                y - 2.5,
+                x + 18.0,
+                y + 2.5
+            ),
+            Mark::Line(dash) => writeln!(
+                s,
+                r#"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="{colour}" stroke-width="2.5"{}/>"#,
+                x + 2.0,
+                x + 22.0,
+                dash_attribute(dash)
+            ),
+        };
+        let _ = writeln!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" font-size="12">{}</text>"#,
+            x + 28.0,
+            y + 4.0,
+            escape(&fit(&entry.label, LEGEND_CELL.0 - 34.0, 12.0))
+        );
     }
     s.push_str("</svg>\n");
     s
+}
+
+fn dash_attribute(dash: Dash) -> &'static str {
+    match dash {
+        Dash::Solid => "",
+        Dash::Dashed => r#" stroke-dasharray="3,3""#,
+        Dash::Dotted => r#" stroke-dasharray="1,2""#,
+    }
 }
 
 fn escape(text: &str) -> String {
@@ -434,4 +762,27 @@ pub fn write_svg(path: &str, drawing: &Drawing) -> Result<()> {
         path: path.to_string(),
         message: e.to_string(),
     })
+}
+
+/// The picture of a run's answer as its report has it (contact rows, displacements, rigid
+/// clusters), titled by the report; the network alone when the run has no solution.
+pub fn drawing_of(outcome: &crate::Outcome, options: &PlotOptions) -> Drawing {
+    let report = &outcome.report;
+    let (states, reaction): (Vec<State>, Vec<f64>) = report
+        .contacts
+        .iter()
+        .flatten()
+        .map(|c| (c.state, c.reaction))
+        .unzip();
+    let answer = report
+        .displacements
+        .as_ref()
+        .filter(|_| report.contacts.is_some())
+        .map(|u| Answer {
+            displacements: u,
+            states: &states,
+            reaction: &reaction,
+            clusters: report.rigid_clusters.as_ref(),
+        });
+    drawing(&outcome.built, answer.as_ref(), &report.title(), options)
 }

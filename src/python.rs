@@ -553,7 +553,7 @@ impl PyOutcome {
 
     /// The picture of the result (see `granet::plot`): a dict of its primitives, which
     /// `granet.plot` renders with matplotlib.
-    #[pyo3(signature = (clusters, arrows, arrow_scale, linewidths))]
+    #[pyo3(signature = (clusters, arrows, arrow_scale, linewidths, log_force=false))]
     fn drawing<'py>(
         &self,
         py: Python<'py>,
@@ -561,36 +561,16 @@ impl PyOutcome {
         arrows: bool,
         arrow_scale: Option<f64>,
         linewidths: (f64, f64),
+        log_force: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let report = &self.inner.report;
-        let (states, reaction): (Vec<analysis::State>, Vec<f64>) = report
-            .contacts
-            .iter()
-            .flatten()
-            .map(|c| (c.state, c.reaction))
-            .unzip();
-        let answer = report
-            .displacements
-            .as_ref()
-            .filter(|_| report.contacts.is_some())
-            .map(|u| crate::plot::Answer {
-                displacements: u,
-                states: &states,
-                reaction: &reaction,
-                clusters: report.rigid_clusters.as_ref(),
-            });
         let options = crate::plot::PlotOptions {
             clusters,
             arrows,
             arrow_scale,
             linewidths,
+            log_force,
         };
-        let d = crate::plot::drawing(
-            &self.inner.built,
-            answer.as_ref(),
-            &report.title(),
-            &options,
-        );
+        let d = crate::plot::drawing_of(&self.inner, &options);
         let out = PyDict::new(py);
         out.set_item("bounds", d.bounds.to_vec())?;
         let centres: Vec<[f64; 2]> = d.disks.iter().map(|(c, _, _)| *c).collect();
@@ -674,6 +654,29 @@ impl PyOutcome {
             }
         }
         out.set_item("reaction_max", d.reaction_max)?;
+        match &d.colour_bar {
+            Some(bar) => {
+                let entry = PyDict::new(py);
+                entry.set_item("low", bar.low)?;
+                entry.set_item("high", bar.high)?;
+                entry.set_item("log", bar.log)?;
+                entry.set_item("label", bar.label.clone())?;
+                let (positions, labels): (Vec<f64>, Vec<String>) =
+                    bar.ticks.iter().cloned().unzip();
+                entry.set_item("positions", positions)?;
+                entry.set_item("labels", labels)?;
+                out.set_item("colour_bar", entry)?;
+            }
+            None => out.set_item("colour_bar", py.None())?,
+        }
+        out.set_item(
+            "walls",
+            d.segments
+                .iter()
+                .map(|g| g.wall)
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+        )?;
         let legend = PyList::empty(py);
         for entry in &d.legend {
             let mark = match entry.mark {

@@ -232,7 +232,7 @@ pub fn write(path: &Path, geometry: &Geometry, frames: &[Frame]) -> Result<Vec<P
     Ok(written)
 }
 
-/// Writes the final answer of `outcome` to `path` ([`frames_of`], [`write`]).
+/// Writes the final answer of `outcome` to `path` ([`frames_of`], [`write()`]).
 pub fn write_outcome(outcome: &Outcome, path: &Path) -> Result<Vec<PathBuf>> {
     Format::of_path(path)?;
     let frames = frames_of(outcome).map_err(|e| match e {

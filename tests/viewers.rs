@@ -129,9 +129,12 @@ fn vtu_and_vtp_hold_every_particle_and_contact() {
     }
 }
 
+/// One snapshot of a dump: its timestep, the columns and the rows.
+type Snapshot = (usize, Vec<String>, Vec<Vec<f64>>);
+
 /// The blocks of a LAMMPS dump (`ITEM:` headers): per snapshot, the timestep and the rows under
 /// the last item, with that item's column names.
-fn read_dump(text: &str) -> Vec<(usize, Vec<String>, Vec<Vec<f64>>)> {
+fn read_dump(text: &str) -> Vec<Snapshot> {
     let mut frames = Vec::new();
     let mut lines = text.lines().peekable();
     while let Some(line) = lines.next() {
@@ -223,10 +226,13 @@ fn the_lammps_dump_and_its_bonds_hold_every_particle_and_contact() {
     }
 }
 
+/// The words of each line of a section.
+type Rows = Vec<Vec<String>>;
+
 /// The sections of a LAMMPS data file: header counts, and each section's rows.
-fn read_data(text: &str) -> (HashMap<String, usize>, HashMap<String, Vec<Vec<String>>>) {
+fn read_data(text: &str) -> (HashMap<String, usize>, HashMap<String, Rows>) {
     let mut counts = HashMap::new();
-    let mut sections: HashMap<String, Vec<Vec<String>>> = HashMap::new();
+    let mut sections: HashMap<String, Rows> = HashMap::new();
     let mut current: Option<String> = None;
     for line in text.lines().skip(1) {
         let line = line.split('#').next().unwrap().trim();
@@ -297,7 +303,7 @@ fn the_lammps_data_file_holds_the_particles_and_the_contacts_as_bonds() {
 }
 
 /// Extended XYZ blocks: the comment line and the rows.
-fn read_xyz(text: &str) -> Vec<(String, Vec<Vec<String>>)> {
+fn read_xyz(text: &str) -> Vec<(String, Rows)> {
     let mut lines = text.lines();
     let mut frames = Vec::new();
     while let Some(count) = lines.next() {

@@ -145,4 +145,5 @@ class Outcome:
         arrows: bool,
         arrow_scale: Optional[float],
         linewidths: tuple[float, float],
+        log_force: bool = False,
     ) -> dict[str, Any]: ...

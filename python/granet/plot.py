@@ -35,12 +35,16 @@ def plot(
     legend: bool = True,
     title: Optional[str] = None,
     clusters: bool = False,
+    log: bool = False,
 ) -> Axes:
     """Draw the contact network of a result: the force chains.
 
-    Solid contacts are solid lines whose width and colour follow the reaction ``mu_e``; broken
-    contacts are thin dashed lines; undecided contacts dotted. Disks of each boundary group
-    have their own colour, interior disks are grey.
+    Solid contacts are solid lines whose width and colour follow the reaction ``mu_e`` (on a
+    logarithmic scale with `log`); broken contacts are thin dashed lines; undecided contacts
+    dotted; contacts inside one wall plain grey. Disks of each boundary group have their own
+    colour, interior disks are grey. The title gives the scene's name, status and counts. The
+    core decides all of it (``granet::plot::drawing``): the command line's SVG is the same
+    picture.
 
     Parameters
     ----------
@@ -52,14 +56,14 @@ def plot(
     disks : bool
         Draw the disks.
     arrows : bool
-        Draw the displacements as arrows.
+        Draw the displacements as arrows (off by default); the axes reach every arrow's tip.
     arrow_scale : float, optional
         The factor from displacement to arrow length; default: the largest arrow is two mean
         radii long.
     cmap : str
         The colour map of the reactions.
     colorbar : bool
-        Add a colour bar of the reactions.
+        Add a colour bar of the reactions, with the core's ticks.
     linewidths : (float, float)
         Line widths of the weakest and the strongest solid contact.
     group_colors : sequence of colours, optional
@@ -71,6 +75,9 @@ def plot(
     clusters : bool
         Colour each solid contact by its rigid cluster (``tab20``, cycled) instead of its
         reaction, and ring the rattlers in red; needs ``outputs={"rigid_clusters": True}``.
+    log : bool
+        Colour and widen solid contacts by the logarithm of the reaction, down to four decades
+        below the largest, so that a few tiny reactions cannot stretch the scale.
 
     Returns
     -------
@@ -82,9 +89,11 @@ def plot(
     >>> matplotlib.use("Agg")
     >>> import granet
     >>> result = granet.Scene.hex(6, 6, jitter=0.05, lift=0.02).solve()
-    >>> ax = granet.plot(result, arrows=True)
+    >>> ax = granet.plot(result, arrows=True, log=True)
     >>> ax.get_aspect()
     1.0
+    >>> "36 particles" in ax.get_title()
+    True
     """
     import matplotlib.pyplot as plt
     from matplotlib.collections import LineCollection, PatchCollection
@@ -100,7 +109,7 @@ def plot(
         raise ValueError(f"group_colors: {len(group_colors)} colours for {len(names)} groups")
     # What is drawn is decided by the core (granet::plot), the same picture as the SVG.
     picture = result._core.drawing(
-        clusters, arrows, arrow_scale, (float(linewidths[0]), float(linewidths[1]))
+        clusters, arrows, arrow_scale, (float(linewidths[0]), float(linewidths[1])), log
     )
     if ax is None:
         _, ax = plt.subplots(figsize=(8, 8))
@@ -134,11 +143,11 @@ def plot(
                 linestyles=style, capstyle="round", zorder=zorder,
             ))
         if dash == "solid" and (chosen & by_reaction).any():
-            top = picture["reaction_max"]
+            # The shades are the core's places on its (linear or log) scale, in [0, 1].
             shaded = chosen & by_reaction
             chains = LineCollection(
-                list(segments[shaded]), array=shades[shaded] * top, cmap=cmap,
-                norm=Normalize(vmin=0.0, vmax=top if top > 0 else 1.0),
+                list(segments[shaded]), array=shades[shaded], cmap=cmap,
+                norm=Normalize(vmin=0.0, vmax=1.0),
                 linewidths=widths[shaded], capstyle="round", zorder=zorder,
             )
             ax.add_collection(chains)
@@ -150,8 +159,10 @@ def plot(
         a = picture["arrows"]
         ax.quiver(centres[:, 0], centres[:, 1], a[:, 0], a[:, 1], angles="xy",
                   scale_units="xy", scale=1.0, width=0.003, color="tab:red", zorder=5)
-    if colorbar and chains is not None:
-        ax.figure.colorbar(chains, ax=ax, shrink=0.75, label=r"reaction $\mu_e$ (energy units)")
+    bar = picture["colour_bar"]
+    if colorbar and chains is not None and bar is not None:
+        cb = ax.figure.colorbar(chains, ax=ax, shrink=0.75, label=bar["label"])
+        cb.set_ticks(list(bar["positions"]), labels=list(bar["labels"]))
 
     handles: list[Any] = []
     marks = {"line": "-", "dashed": "--", "dotted": ":"}

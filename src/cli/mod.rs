@@ -73,6 +73,12 @@ enum Command {
         /// Draw the network into this .svg file.
         #[arg(long)]
         plot: Option<PathBuf>,
+        /// Draw the displacements as arrows in the --plot picture.
+        #[arg(long, requires = "plot")]
+        arrows: bool,
+        /// Colour the --plot picture's solid contacts by the logarithm of the reaction.
+        #[arg(long, requires = "plot")]
+        log_force: bool,
         /// Write the answer for a viewer into this file, the format by its extension: .vtu or
         /// .vtp (ParaView), .dump (with a .bonds.dump beside it), .data or .xyz (OVITO).
         /// Repeatable.
@@ -454,18 +460,32 @@ fn dispatch(command: &Command, host: &Host<'_>) -> Result<bool, Error> {
             out,
             json,
             plot,
+            arrows,
+            log_force,
             write,
         } => load(scene.as_ref()).and_then(|mut scene| {
             if let Some(p) = plot {
+                // Validated as the scene's own plot path, then drawn here with the flags.
                 scene.outputs.plot = p.display().to_string();
                 scene.validate()?;
+                scene.outputs.plot.clear();
             }
             viewers::check_paths(write)?;
-            scene.outputs.contacts |= !write.is_empty();
+            scene.outputs.contacts |= !write.is_empty() || plot.is_some();
             let outcome = crate::run_detailed(&scene)?;
             let report = &outcome.report;
             emit(report, *json, out.as_ref())?;
+            let drawn = plot.as_ref().map_or(Ok(()), |p| {
+                let options = crate::plot::PlotOptions {
+                    arrows: *arrows,
+                    log_force: *log_force,
+                    ..crate::plot::PlotOptions::default()
+                };
+                let drawing = crate::plot::drawing_of(&outcome, &options);
+                crate::plot::write_svg(&p.display().to_string(), &drawing)
+            });
             viewers::write_all(&outcome, write)?;
+            drawn?;
             // An answer left uncertified says so on stderr too, whatever the output.
             let warning = report
                 .solver

@@ -10,7 +10,7 @@ import subprocess
 import sys
 from typing import Any
 
-import meshio
+import meshio  # type: ignore[import-untyped]
 import numpy as np
 import pytest
 import pyvista
