@@ -206,8 +206,7 @@ impl ColourBar {
                 label: "reaction μ (log)".into(),
             };
             for k in a..=b {
-                let r = 10f64.powi(k);
-                ticks.push((bar.shade(r), three_digits(r)));
+                ticks.push((bar.shade(10f64.powi(k)), format!("1e{k}")));
             }
             if ticks.len() < 2 {
                 ticks = vec![(0.0, three_digits(low)), (1.0, three_digits(high))];
@@ -500,7 +499,9 @@ fn bounds(disks: &[([f64; 2], f64, String)], arrows: Option<&[[f64; 2]]>) -> [f6
     if disks.is_empty() {
         return [0.0, 1.0, 0.0, 1.0];
     }
-    b
+    // A margin of 1% of the larger side, so that no line cap or arrow head touches the edge.
+    let margin = 0.01 * (b[1] - b[0]).max(b[3] - b[2]);
+    [b[0] - margin, b[1] + margin, b[2] - margin, b[3] + margin]
 }
 
 /// `x` to three significant digits, as Python's `{:.3g}`.

@@ -437,6 +437,47 @@ fn bad_paths_and_mismatched_frames_are_errors_naming_the_file() {
     assert!(err.to_string().contains("no frame"), "{err}");
 }
 
+#[test]
+fn a_run_without_a_solution_has_nothing_to_write() {
+    let scene = Scene::from_toml_str(INFEASIBLE).expect("the scene parses");
+    let outcome = granet::run_detailed(&scene).expect("the run ends");
+    assert_eq!(outcome.report.status, granet::Status::Infeasible);
+    let path = scratch("infeasible").join("net.vtu");
+    let err = viewers::write_outcome(&outcome, &path).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("net.vtu: the run ended infeasible"),
+        "{err}"
+    );
+    assert!(!path.exists());
+}
+
+/// Disk 0 between a left and a right wall that move towards each other by 0.1 each.
+const INFEASIBLE: &str = r#"
+[packing]
+particles = [[0, 0, 0.5], [-1, 0, 0.5], [1, 0, 0.5], [0, 1, 0.5], [0, -1, 0.5]]
+[contacts]
+rule = "explicit"
+edges = [[0, 1], [0, 2], [0, 3], [0, 4]]
+[[groups]]
+name = "left"
+particles = [1]
+translate = [0.1, 0.0]
+[[groups]]
+name = "right"
+particles = [2]
+translate = [-0.1, 0.0]
+[[groups]]
+name = "top"
+particles = [3]
+[[groups]]
+name = "bottom"
+particles = [4]
+[model]
+d = 1.0
+delta = 0.75
+"#;
+
 #[cfg(feature = "cli")]
 mod command_line {
     use std::process::Command;
@@ -499,5 +540,23 @@ mod command_line {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains("taken.data"), "{err}");
         assert!(dir.join("kept.json").is_file() && dir.join("b.vtp").is_file());
+    }
+
+    #[test]
+    fn an_infeasible_run_writes_no_file_and_keeps_its_exit_status() {
+        let dir = super::scratch("cli-infeasible");
+        let scene = dir.join("squeeze.toml");
+        std::fs::write(&scene, super::INFEASIBLE).unwrap();
+        let vtu = dir.join("squeeze.vtu");
+        let out = granet(&[
+            "run",
+            &scene.display().to_string(),
+            "--write",
+            &vtu.display().to_string(),
+        ]);
+        assert_eq!(out.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("squeeze.vtu: not written"), "{err}");
+        assert!(!vtu.exists());
     }
 }

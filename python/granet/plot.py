@@ -186,7 +186,9 @@ def plot(
     ax.set_xlim(xmin, xmax)
     ax.set_ylim(ymin, ymax)
     ax.set_aspect("equal")
-    ax.set_title(picture["title"] if title is None else title)
+    # The core's title is "name: status · counts"; the counts go on a line of their own.
+    ax.set_title(picture["title"].replace(" · ", "\n", 1) if title is None else title,
+                 fontsize=10)
     if legend:
         ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.06), fontsize=8,
                   ncol=min(len(handles), 4), frameon=False)

@@ -53,7 +53,7 @@ def test_plot_options(tmp_path: Path, default_result: granet.Result, options: di
 def test_plot_without_a_solution(tmp_path: Path, infeasible_scene: granet.Scene) -> None:
     result = infeasible_scene.solve()
     ax = granet.plot(result)
-    assert ax.get_title().startswith("infeasible · ")
+    assert ax.get_title().startswith("infeasible\n")
     path = tmp_path / "infeasible.png"
     ax.figure.savefig(path)
     plt.close(ax.figure)
@@ -99,7 +99,7 @@ def test_legend_title_and_colour_bar_come_from_the_core(default_result: granet.R
     c = default_result.counts
     assert c is not None
     assert ax.get_title() == (
-        f"shear-box: optimal · {len(default_result.radii)} particles, "
+        f"shear-box: optimal\n{len(default_result.radii)} particles, "
         f"{len(default_result.edges)} contacts: {c.solid} solid, {c.broken} broken"
     )
     picture = default_result._core.drawing(True, False, None, (0.6, 5.0), True)
