@@ -129,9 +129,12 @@ fn vtu_and_vtp_hold_every_particle_and_contact() {
     }
 }
 
+/// One snapshot of a dump: its timestep, the columns and the rows.
+type Snapshot = (usize, Vec<String>, Vec<Vec<f64>>);
+
 /// The blocks of a LAMMPS dump (`ITEM:` headers): per snapshot, the timestep and the rows under
 /// the last item, with that item's column names.
-fn read_dump(text: &str) -> Vec<(usize, Vec<String>, Vec<Vec<f64>>)> {
+fn read_dump(text: &str) -> Vec<Snapshot> {
     let mut frames = Vec::new();
     let mut lines = text.lines().peekable();
     while let Some(line) = lines.next() {
@@ -223,13 +226,13 @@ fn the_lammps_dump_and_its_bonds_hold_every_particle_and_contact() {
     }
 }
 
-/// The sections of a LAMMPS data file: header counts, and each section's rows.
-/// The header counts and the sections of a LAMMPS data file.
-type DataFile = (HashMap<String, usize>, HashMap<String, Vec<Vec<String>>>);
+/// The words of each line of a section.
+type Rows = Vec<Vec<String>>;
 
-fn read_data(text: &str) -> DataFile {
+/// The sections of a LAMMPS data file: header counts, and each section's rows.
+fn read_data(text: &str) -> (HashMap<String, usize>, HashMap<String, Rows>) {
     let mut counts = HashMap::new();
-    let mut sections: HashMap<String, Vec<Vec<String>>> = HashMap::new();
+    let mut sections: HashMap<String, Rows> = HashMap::new();
     let mut current: Option<String> = None;
     for line in text.lines().skip(1) {
         let line = line.split('#').next().unwrap().trim();
@@ -303,7 +306,7 @@ fn the_lammps_data_file_holds_the_particles_and_the_contacts_as_bonds() {
 }
 
 /// Extended XYZ blocks: the comment line and the rows.
-fn read_xyz(text: &str) -> Vec<(String, Vec<Vec<String>>)> {
+fn read_xyz(text: &str) -> Vec<(String, Rows)> {
     let mut lines = text.lines();
     let mut frames = Vec::new();
     while let Some(count) = lines.next() {
@@ -437,6 +440,47 @@ fn bad_paths_and_mismatched_frames_are_errors_naming_the_file() {
     assert!(err.to_string().contains("no frame"), "{err}");
 }
 
+#[test]
+fn a_run_without_a_solution_has_nothing_to_write() {
+    let scene = Scene::from_toml_str(INFEASIBLE).expect("the scene parses");
+    let outcome = granet::run_detailed(&scene).expect("the run ends");
+    assert_eq!(outcome.report.status, granet::Status::Infeasible);
+    let path = scratch("infeasible").join("net.vtu");
+    let err = viewers::write_outcome(&outcome, &path).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("net.vtu: the run ended infeasible"),
+        "{err}"
+    );
+    assert!(!path.exists());
+}
+
+/// Disk 0 between a left and a right wall that move towards each other by 0.1 each.
+const INFEASIBLE: &str = r#"
+[packing]
+particles = [[0, 0, 0.5], [-1, 0, 0.5], [1, 0, 0.5], [0, 1, 0.5], [0, -1, 0.5]]
+[contacts]
+rule = "explicit"
+edges = [[0, 1], [0, 2], [0, 3], [0, 4]]
+[[groups]]
+name = "left"
+particles = [1]
+translate = [0.1, 0.0]
+[[groups]]
+name = "right"
+particles = [2]
+translate = [-0.1, 0.0]
+[[groups]]
+name = "top"
+particles = [3]
+[[groups]]
+name = "bottom"
+particles = [4]
+[model]
+d = 1.0
+delta = 0.75
+"#;
+
 #[cfg(feature = "cli")]
 mod command_line {
     use std::process::Command;
@@ -499,5 +543,23 @@ mod command_line {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains("taken.data"), "{err}");
         assert!(dir.join("kept.json").is_file() && dir.join("b.vtp").is_file());
+    }
+
+    #[test]
+    fn an_infeasible_run_writes_no_file_and_keeps_its_exit_status() {
+        let dir = super::scratch("cli-infeasible");
+        let scene = dir.join("squeeze.toml");
+        std::fs::write(&scene, super::INFEASIBLE).unwrap();
+        let vtu = dir.join("squeeze.vtu");
+        let out = granet(&[
+            "run",
+            &scene.display().to_string(),
+            "--write",
+            &vtu.display().to_string(),
+        ]);
+        assert_eq!(out.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("squeeze.vtu: not written"), "{err}");
+        assert!(!vtu.exists());
     }
 }
