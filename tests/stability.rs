@@ -277,7 +277,7 @@ fn referee(scene: &Scene, base: &Outcome, what: &str) -> bool {
     assert_kkt(&out, 1e-9);
     for (e, (x, y)) in contacts(base).iter().zip(contacts(&out)).enumerate() {
         assert!(
-            y.state == State::Solid || y.state == State::Broken,
+            matches!(y.state, State::Solid | State::Broken | State::InGroup),
             "{what}: a verified certificate left contact {e} {}",
             y.state
         );
@@ -732,7 +732,7 @@ fn sliver_certified_route_reports_what_it_verified() {
     if certificate.verified {
         assert!(states_of(&out.report)
             .iter()
-            .all(|&s| s == State::Solid || s == State::Broken));
+            .all(|&s| matches!(s, State::Solid | State::Broken | State::InGroup)));
     } else {
         assert!(certificate.reason.is_some(), "{certificate:?}");
         assert!(

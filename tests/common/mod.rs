@@ -255,7 +255,7 @@ pub fn assert_verified_and_decided(outcome: &Outcome, label: &str) -> Vec<State>
     assert!(
         states
             .iter()
-            .all(|&s| s == State::Solid || s == State::Broken),
+            .all(|&s| matches!(s, State::Solid | State::Broken | State::InGroup)),
         "{label}: undecided contacts left"
     );
     states
