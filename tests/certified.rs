@@ -37,8 +37,9 @@ fn reference_scenes_are_certified_and_fully_decided() {
             .enumerate()
         {
             let b = state(c["state"].as_str().unwrap());
+            // The reference calls a contact within one wall group solid.
             assert!(
-                b == State::Undecided || a == b,
+                b == State::Undecided || a == b || (a == State::InGroup && b == State::Solid),
                 "{name}: contact {e} ours {a}, reference {b}"
             );
         }

@@ -125,7 +125,7 @@ fn ring_translated_as_one_group() {
     delta[0] = 1.0;
     let scene = explicit_scene(p, hex_ring_edges(), groups, 10.0, Delta::List(delta));
     let mut states = spoke_states(6, "active");
-    states.extend(spoke_states(6, "solid"));
+    states.extend(spoke_states(6, "in_group"));
     let exp = Expected {
         u: vec![c; 7],
         theta: vec![0.0; 12],
@@ -171,7 +171,7 @@ fn ring_rotated_as_one_group() {
         ]);
     }
     let mut states = spoke_states(6, "active");
-    states.extend(spoke_states(6, "solid"));
+    states.extend(spoke_states(6, "in_group"));
     let exp = Expected {
         u,
         theta: vec![0.0; 12],
@@ -418,7 +418,7 @@ fn triangle_moved_as_one_group() {
     let exp = Expected {
         u,
         theta: vec![0.0; 6],
-        states: vec!["active", "active", "active", "solid", "solid", "solid"],
+        states: vec!["active", "active", "active", "in_group", "in_group", "in_group"],
         reactions: vec![],
     };
     check(&scene, &exp, 1e-8);

@@ -66,8 +66,11 @@ fn check_reference(wanted: &str) {
             let state = common::state(w["state"].as_str().unwrap());
             if state != State::Undecided {
                 theirs += 1;
+                // The reference calls a contact within one wall group solid.
+                let alike =
+                    g.state == state || (g.state == State::InGroup && state == State::Solid);
                 assert!(
-                    g.state == state || g.state == State::Undecided,
+                    alike || g.state == State::Undecided,
                     "{name}: contact {e} ({}, {}) is {} here, {state} in the reference \
                      (θ = {:e}, margin {})",
                     g.i,

@@ -62,7 +62,7 @@ def test_ring_translated_as_one_group() -> None:
     )
     result = scene.solve()
     np.testing.assert_allclose(result.displacements, np.tile(c, (7, 1)), atol=1e-10)
-    assert_states(result, ["active"] * 6 + ["solid"] * 6)
+    assert_states(result, ["active"] * 6 + ["in_group"] * 6)
     assert result.motions is not None
     for e in range(6):
         if result.states[e] == "solid":
@@ -187,7 +187,7 @@ def test_triangle_moved_as_one_group() -> None:
     result = scene.solve()
     np.testing.assert_allclose(result.displacements[0], [-0.015, 0.005], atol=1e-9)
     np.testing.assert_allclose(result.elongation, 0.0, atol=1e-9)
-    assert_states(result, ["active"] * 3 + ["solid"] * 3)
+    assert_states(result, ["active"] * 3 + ["in_group"] * 3)
 
 
 def test_fixed_boundary_hex_does_not_move() -> None:
