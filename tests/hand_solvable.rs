@@ -418,7 +418,9 @@ fn triangle_moved_as_one_group() {
     let exp = Expected {
         u,
         theta: vec![0.0; 6],
-        states: vec!["active", "active", "active", "in_group", "in_group", "in_group"],
+        states: vec![
+            "active", "active", "active", "in_group", "in_group", "in_group",
+        ],
         reactions: vec![],
     };
     check(&scene, &exp, 1e-8);

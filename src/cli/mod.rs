@@ -15,6 +15,7 @@ mod bench;
 mod certify_bench;
 mod clusters_bench;
 mod export;
+mod finish_bench;
 mod ordering_bench;
 mod progress;
 mod viewers;
@@ -275,6 +276,19 @@ enum BenchCommand {
         /// Load steps of the stepped solve (1: none).
         #[arg(long, default_value_t = 4)]
         steps: usize,
+    },
+    /// How far the certificate's finish gets from the interior point stopped at a given gap,
+    /// and how many more iterations a verified finish needs (docs/performance.md).
+    Finish {
+        /// Print the rows as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Particle counts (comma-separated).
+        #[arg(long, value_delimiter = ',', default_value = "1000,4000,16000")]
+        sizes: Vec<usize>,
+        /// The duality gap of the first finish.
+        #[arg(long, default_value_t = 1e-8)]
+        gap: f64,
     },
     /// The rigid-cluster decomposition of the solid network against the solve it follows.
     Clusters {
@@ -580,6 +594,19 @@ fn dispatch(command: &Command, host: &Host<'_>) -> Result<bool, Error> {
                 certify_bench::certify(sizes, seeds, *steps)
             })
             .map(|rows| print_rows(&rows, *json, certify_bench::format_rows)),
+        Command::Bench {
+            which: BenchCommand::Finish { json, sizes, gap },
+        } => check_sizes(sizes)
+            .and_then(|()| {
+                if !(gap.is_finite() && (1e-16..=1e-2).contains(gap)) {
+                    return Err(Error::Field {
+                        field: "--gap".into(),
+                        message: format!("{gap} is outside [1e-16, 1e-2]"),
+                    });
+                }
+                finish_bench::finish(sizes, *gap)
+            })
+            .map(|rows| print_rows(&rows, *json, finish_bench::format_rows)),
         Command::Bench {
             which:
                 BenchCommand::Clusters {
