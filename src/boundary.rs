@@ -312,7 +312,7 @@ impl Boundary {
         }
         bad.sort_by(|x, y| x.2.total_cmp(&y.2));
         bad.truncate(20);
-        Err(Error::Interpenetration { edges: bad })
+        Err(self.interpenetration(bad))
     }
 
     /// The notes for the result when [`Boundary::check_feasibility`] accepts shortened edges as
@@ -344,6 +344,24 @@ impl Boundary {
         )]
     }
 
+    /// The error for edges `(i, j, a_e)` the walls shorten, with the walls named.
+    fn interpenetration(&self, edges: Vec<(usize, usize, f64)>) -> Error {
+        let mut walls: Vec<String> = Vec::new();
+        for &(i, j, _) in &edges {
+            let name = |k: usize| self.group_of[k].map_or("?", |g| self.groups[g].name.as_str());
+            let (a, b) = (name(i), name(j));
+            let words = if a == b {
+                format!("{a} deforms")
+            } else {
+                format!("{a} meets {b}")
+            };
+            if !walls.contains(&words) {
+                walls.push(words);
+            }
+        }
+        Error::Interpenetration { edges, walls }
+    }
+
     /// Fails with [`Error::Interpenetration`] when the walls shorten a boundary-boundary edge by
     /// more than `tolerance` (absolute, a length). [`Boundary::check_feasibility`] is the
     /// check the pipeline applies, with a tolerance per edge.
@@ -364,7 +382,7 @@ impl Boundary {
         }
         bad.sort_by(|x, y| x.2.total_cmp(&y.2));
         bad.truncate(20);
-        Err(Error::Interpenetration { edges: bad })
+        Err(self.interpenetration(bad))
     }
 
     /// Checks the invariants: every member id in range and in one group only.

@@ -125,10 +125,13 @@ pub enum Error {
     },
     /// The prescribed wall motions shorten edges between two boundary particles: no interior
     /// motion can repair that.
-    #[error("the wall motions make boundary particles interpenetrate on {} edge(s): {}", .edges.len(), format_edges(.edges))]
+    #[error("the wall motions make boundary particles interpenetrate on {} edge(s): {} (where {})", .edges.len(), format_edges(.edges), .walls.join(", "))]
     Interpenetration {
         /// The edges `(i, j, a_e)` with `a_e < 0` (most shortened first, at most 20 listed).
         edges: Vec<(usize, usize, f64)>,
+        /// The walls that close in, in words: `"top meets left"` for two groups, `"top
+        /// deforms"` for one.
+        walls: Vec<String>,
     },
     /// A feature was asked for that this build does not have.
     #[error("{field}: {message}")]

@@ -293,7 +293,11 @@ pub fn run_detailed_until(
     }
     if !solved {
         report.message = Some(match solution.status {
-            Status::Infeasible => "no interior motion keeps every contact from shortening: the constraint set is empty".to_string(),
+            Status::Infeasible => format!(
+                "no interior motion keeps every contact from shortening: the constraint set is \
+                 empty{}",
+                infeasible_cause(&built, &problem, &solution.lambda)
+            ),
             _ => format!("the solver stopped without a solution: {}", solution.detail),
         });
     }
@@ -500,6 +504,43 @@ fn solve_in_steps(
         last = Some(solution);
     }
     (last.expect("steps >= 1"), totals, records)
+}
+
+/// The contacts and walls that make the constraint set empty: the support of the Farkas
+/// certificate `y` (largest first), with the boundary groups they touch.
+fn infeasible_cause(built: &Built, problem: &Problem, y: &[f64]) -> String {
+    if !checks::a1::farkas_holds(problem, y) {
+        return String::new();
+    }
+    let edges = checks::a1::farkas_support(problem, y);
+    let graph = built.graph.edges();
+    let mut groups: Vec<&str> = Vec::new();
+    for &e in &edges {
+        for end in graph[e] {
+            if let Some(g) = built.boundary.group_of[end] {
+                let name = built.boundary.groups[g].name.as_str();
+                if !groups.contains(&name) {
+                    groups.push(name);
+                }
+            }
+        }
+    }
+    let listed: Vec<String> = edges
+        .iter()
+        .take(8)
+        .map(|&e| format!("({}, {})", graph[e][0], graph[e][1]))
+        .collect();
+    format!(
+        " (the walls {} close in on the contacts {}{}: no interior motion keeps them all from \
+         shortening, as the Farkas certificate proves)",
+        if groups.is_empty() {
+            "-".to_string()
+        } else {
+            groups.join(", ")
+        },
+        listed.join(", "),
+        if edges.len() > 8 { ", ..." } else { "" }
+    )
 }
 
 /// Interior displacements beyond this many times the largest wall displacement mean that the

@@ -829,7 +829,7 @@ fn jitter_up_to_a_fifth_of_a_spacing() {
         // With this much jitter the rigid walls of the default box can shorten a corner
         // contact between two walls: the right answer is then the error naming it.
         if let Err(e) = granet::Built::new(&generated) {
-            let Error::Interpenetration { edges } = &e else {
+            let Error::Interpenetration { edges, .. } = &e else {
                 panic!("jitter {jitter}, seed {seed}: {e}");
             };
             for &(i, j, a) in edges {

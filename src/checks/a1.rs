@@ -151,7 +151,9 @@ pub(crate) fn a1_feasible_with(
 /// fraction of the largest (the rest is interior-point residue).
 pub const FARKAS_SUPPORT: f64 = 1e-6;
 
-fn farkas_support(problem: &Problem, y: &[f64]) -> Vec<usize> {
+/// The edges of the rows that carry a Farkas certificate `y`, largest multiplier first (20 at
+/// most): the contacts that prove the constraint set empty.
+pub fn farkas_support(problem: &Problem, y: &[f64]) -> Vec<usize> {
     let max = y.iter().copied().fold(0.0, f64::max);
     let mut rows: Vec<usize> = (0..y.len())
         .filter(|&r| y[r] > FARKAS_SUPPORT * max)
