@@ -37,11 +37,12 @@
 //! let report = granet::run(&scene)?;
 //! assert_eq!(report.status, granet::solver::Status::Optimal);
 //! // The answer is certified: the exact KKT point of the scene with its data moved by at most
-//! // ε (relative), and every contact solid or broken.
+//! // ε (relative), and every contact solid or broken (or, between two disks of one wall,
+//! // no constraint at all).
 //! let certificate = &report.solver.as_ref().unwrap().certificate;
 //! assert!(certificate.verified && certificate.epsilon <= 1e-10);
 //! let states = report.states.unwrap();
-//! assert_eq!(states.solid + states.broken, report.edges);
+//! assert_eq!(states.solid + states.broken + states.in_group, report.edges);
 //! # Ok::<(), granet::Error>(())
 //! ```
 //!

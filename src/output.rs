@@ -125,6 +125,15 @@ pub struct StateCounts {
     pub in_group: usize,
 }
 
+/// A particle's free direction in the report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FreeDirection {
+    /// The particle id.
+    pub particle: usize,
+    /// The unit direction.
+    pub direction: [f64; 2],
+}
+
 /// One hypothesis check: a verdict with its evidence.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Check {
@@ -188,6 +197,11 @@ pub struct Report {
     /// was solved.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unique: Option<bool>,
+    /// The free directions of single particles: each particle that moves without changing any
+    /// contact, with the direction; its displacement along it is zero (the minimum-norm
+    /// answer).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub free_directions: Vec<FreeDirection>,
     /// The process's peak resident memory at the end of the run, in bytes (Linux: `VmHWM`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub peak_memory_bytes: Option<u64>,

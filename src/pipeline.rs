@@ -101,6 +101,7 @@ fn base_report(scene: &Scene, built: &Built, status: Status) -> Report {
         order_parameter: None,
         rigid_clusters: None,
         unique: None,
+        free_directions: Vec::new(),
         peak_memory_bytes: None,
         steps: None,
         warnings: built
@@ -310,6 +311,14 @@ pub fn run_detailed_until(
         log::warn!("{warning}");
         report.warnings.push(warning);
     }
+    report.free_directions = problem
+        .free_directions()
+        .iter()
+        .map(|f| crate::output::FreeDirection {
+            particle: built.boundary.interior[f.unknown],
+            direction: [f.direction.x, f.direction.y],
+        })
+        .collect();
     if solved {
         for warning in model_warnings(scene, &built, &problem, &displacements) {
             log::warn!("{warning}");

@@ -537,7 +537,7 @@ impl PyOutcome {
         report
             .solver
             .as_ref()
-            .filter(|_| report.status == crate::solver::Status::Optimal)
+            .filter(|_| report.status.has_answer())
             .and_then(|s| s.certificate.warning())
     }
 

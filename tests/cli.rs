@@ -429,3 +429,82 @@ fn verbose_checks_and_exact_runs() {
         "{told}"
     );
 }
+
+/// `[solve] time_limit` ends the solve with the status `time_limit`, the best answer so far
+/// (displacements written), uncertified, exit status 1.
+#[test]
+fn a_time_limit_ends_the_solve_with_the_best_answer_so_far() {
+    let dir = scratch("time_limit");
+    let scene = granet::Scene::shear_box(60, 3, 0.05, 0.0);
+    let mut text = scene.to_toml_string();
+    text = text.replace("time_limit = 0.0", "time_limit = 1e-6");
+    assert!(text.contains("time_limit = 1e-6"), "{text}");
+    let path = dir.join("limited.toml");
+    std::fs::write(&path, text).unwrap();
+    let out_json = dir.join("limited.json");
+    let run = granet(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out_json.to_str().unwrap(),
+    ]);
+    assert_eq!(run.status.code(), Some(1), "{}", stderr(&run));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out_json).unwrap()).unwrap();
+    assert_eq!(report["status"], "time_limit");
+    assert_eq!(report["solver"]["certificate"]["verified"], false);
+    assert_eq!(report["solver"]["certificate"]["reason"], "stopped");
+    assert!(report["displacements"]
+        .as_array()
+        .is_some_and(|d| d.len() == 3600));
+    assert!(report["message"].as_str().unwrap().contains("time_limit"));
+}
+
+/// Ctrl-C (SIGINT) stops `granet run`: the result JSON is still written, with the status
+/// `interrupted`, and the exit status is 130.
+#[test]
+fn ctrl_c_stops_a_run_and_keeps_its_output() {
+    let dir = scratch("ctrl_c");
+    let scene = granet::Scene::shear_box(150, 3, 0.05, 0.0);
+    let path = dir.join("large.toml");
+    std::fs::write(&path, scene.to_toml_string()).unwrap();
+    let out_json = dir.join("large.json");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_granet"))
+        .args([
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            out_json.to_str().unwrap(),
+            "-v",
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the granet binary runs");
+    // Wait until the solve has started, then interrupt.
+    let mut err = child.stderr.take().unwrap();
+    let mut seen = Vec::new();
+    let mut buffer = [0u8; 4096];
+    use std::io::Read;
+    while !String::from_utf8_lossy(&seen).contains("solve.exact: started") {
+        let n = err.read(&mut buffer).unwrap();
+        assert!(
+            n > 0,
+            "the run ended before its solve: {}",
+            String::from_utf8_lossy(&seen)
+        );
+        seen.extend_from_slice(&buffer[..n]);
+    }
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(killed.success());
+    let mut rest = String::new();
+    err.read_to_string(&mut rest).unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "{rest}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out_json).unwrap()).unwrap();
+    assert_eq!(report["status"], "interrupted");
+    assert_eq!(report["solver"]["certificate"]["verified"], false);
+}

@@ -532,14 +532,15 @@ fn zero_wall_motion() {
             "particle {i}: u = {u:?}"
         );
     }
-    for c in contacts(&out) {
+    for c in contacts(&out).iter().filter(|c| c.state != State::InGroup) {
         assert_eq!(c.state, State::Solid, "contact ({}, {})", c.i, c.j);
         assert_eq!(c.motion, Some(granet::unstable::analysis::Motion::Stuck));
     }
     assert_eq!(out.report.solver.as_ref().unwrap().length_scale, r);
 }
 
-/// Every group translated by the same c: u = c everywhere, every contact solid and stuck.
+/// Every group translated by the same c: u = c everywhere, every contact between two groups or
+/// with an interior end solid and stuck.
 #[test]
 fn every_group_translated_by_the_same_c() {
     let mut scene = explicit_box(8, 8);
@@ -554,7 +555,7 @@ fn every_group_translated_by_the_same_c() {
         let err = (u[0] - c[0]).abs().max((u[1] - c[1]).abs());
         assert!(err <= 1e-8 * norm, "particle {i}: u = {u:?}, c = {c:?}");
     }
-    for cnt in contacts(&out) {
+    for cnt in contacts(&out).iter().filter(|c| c.state != State::InGroup) {
         assert_eq!(cnt.state, State::Solid, "contact ({}, {})", cnt.i, cnt.j);
         assert_eq!(cnt.motion, Some(granet::unstable::analysis::Motion::Stuck));
     }
@@ -574,7 +575,7 @@ fn every_group_rotated_alike() {
         }
         let what = format!("rigid rotation {alpha:e} about {about:?}");
         let out = check_case(&what, &scene, Expect::default());
-        for c in contacts(&out) {
+        for c in contacts(&out).iter().filter(|c| c.state != State::InGroup) {
             assert_eq!(c.state, State::Solid, "{what}: contact ({}, {})", c.i, c.j);
         }
         let centres = &out.built.packing.centres;

@@ -266,7 +266,7 @@ fn the_lammps_data_file_holds_the_particles_and_the_contacts_as_bonds() {
     assert_eq!(counts["atoms"], geometry.centres.len());
     assert_eq!(counts["bonds"], contacts.len());
     assert_eq!(counts["atom types"], 1 + geometry.group_names.len());
-    assert_eq!(counts["bond types"], 4);
+    assert_eq!(counts["bond types"], 5);
     let atoms = &sections["Atoms"];
     assert_eq!(atoms.len(), geometry.centres.len());
     for (i, row) in atoms.iter().enumerate() {

@@ -535,7 +535,7 @@ fn dispatch(command: &Command, host: &Host<'_>) -> Result<bool, Error> {
             let warning = report
                 .solver
                 .as_ref()
-                .filter(|_| report.status == crate::solver::Status::Optimal)
+                .filter(|_| report.status.has_answer())
                 .and_then(|s| s.certificate.warning());
             if let Some(warning) = warning {
                 eprintln!("granet: warning: {warning}");
