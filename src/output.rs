@@ -125,6 +125,19 @@ pub struct StateCounts {
     pub in_group: usize,
 }
 
+/// The answer of one load step, for files with one frame a step (not in the result JSON).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepAnswer {
+    /// The load step (from 1).
+    pub step: usize,
+    /// The fraction of the wall motion applied.
+    pub fraction: f64,
+    /// Displacement of every particle.
+    pub displacements: Vec<[f64; 2]>,
+    /// Every contact in canonical edge order.
+    pub contacts: Vec<Contact>,
+}
+
 /// A particle's free direction in the report.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FreeDirection {

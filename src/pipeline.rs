@@ -37,6 +37,8 @@ pub struct Outcome {
     pub states: Option<Vec<ContactState>>,
     /// Displacements of every particle (absent for `check`).
     pub displacements: Option<Vec<Vector2<f64>>>,
+    /// With load steps and contact rows asked for: every step's answer, the last included.
+    pub step_answers: Vec<crate::output::StepAnswer>,
     /// The report.
     pub report: Report,
 }
@@ -184,9 +186,13 @@ pub fn run_detailed_until(
         stop: solver::settings::Stop::after(scene.solve.time_limit, interrupt),
         ..Settings::from_scene(&scene.solve)
     };
+    let mut stepped = Vec::new();
     let (solution, parts) = if scene.effects.impenetrability && scene.effects.steps > 1 {
-        let (solution, parts, steps) = solve_in_steps(&problem, &settings, scene.effects.steps);
+        let keep = scene.outputs.contacts;
+        let (solution, parts, steps, earlier) =
+            solve_in_steps(&problem, &settings, scene.effects.steps, keep);
         load_steps = Some(steps);
+        stepped = earlier;
         (solution, parts)
     } else if scene.effects.impenetrability {
         let mut parts = Vec::new();
@@ -374,24 +380,54 @@ pub fn run_detailed_until(
     if let Some(states) = &states {
         report.states = Some(count_states(states));
         if outputs.contacts {
-            report.contacts = Some(
-                built
-                    .graph
-                    .edges()
-                    .iter()
-                    .enumerate()
-                    .map(|(e, &[i, j])| Contact {
-                        i,
-                        j,
-                        elongation: elongations[e],
-                        reaction: reactions[e],
-                        state: states[e].state,
-                        motion: states[e].motion,
-                        tangential: states[e].tangential,
-                        margin: states[e].margin,
-                    })
-                    .collect(),
+            report.contacts = Some(contact_rows(&built, &elongations, &reactions, states));
+        }
+    }
+    // Every load step's answer, for the viewer files' frames: the earlier steps analysed as the
+    // last one is, the last one as reported.
+    let mut step_answers = Vec::new();
+    if let (Some(last), true) = (&report.contacts, outputs.contacts) {
+        let thresholds = if solution.solid.is_some() {
+            Thresholds::exact()
+        } else {
+            Thresholds::for_tolerance(solution.tolerance)
+        };
+        for (k, (fraction, s)) in stepped.iter().enumerate() {
+            let step_problem = problem.with_motion_fraction(*fraction);
+            let u = step_problem.displacements(&built.boundary, &s.z);
+            let states = analysis::contact_states(
+                &step_problem,
+                &built.graph,
+                &built.boundary.group_of,
+                s,
+                &u,
+                &thresholds,
             );
+            let factor = step_problem.reaction_factor();
+            let reactions: Vec<f64> = step_problem
+                .row_of_edge
+                .iter()
+                .map(|row| {
+                    row.map(|r| s.lambda[r])
+                        .filter(|&l| l > 0.0)
+                        .map_or(0.0, |l| l * factor)
+                })
+                .collect();
+            let elongations = step_problem.elongations(&s.theta);
+            step_answers.push(crate::output::StepAnswer {
+                step: k + 1,
+                fraction: *fraction,
+                displacements: u.iter().map(|v| [v.x, v.y]).collect(),
+                contacts: contact_rows(&built, &elongations, &reactions, &states),
+            });
+        }
+        if !stepped.is_empty() {
+            step_answers.push(crate::output::StepAnswer {
+                step: stepped.len() + 1,
+                fraction: 1.0,
+                displacements: displacements.iter().map(|v| [v.x, v.y]).collect(),
+                contacts: last.clone(),
+            });
         }
     }
     report.theorem = theorem.map(|mut t| {
@@ -437,6 +473,7 @@ pub fn run_detailed_until(
         solution: Some(solution),
         states,
         displacements: Some(displacements),
+        step_answers,
         report,
     })
 }
@@ -455,15 +492,19 @@ fn stage_name(settings: &Settings) -> &'static str {
 /// extrapolated to the new fraction of the motion ([`solver::Warm`]); the interior point alone
 /// and clarabel solve each step cold. Returns the last step's solution, the sub-stage seconds
 /// summed over the steps, and one record per step.
+#[allow(clippy::type_complexity)]
 fn solve_in_steps(
     problem: &Problem,
     settings: &Settings,
     steps: usize,
+    keep: bool,
 ) -> (
     Solution,
     Vec<(&'static str, f64)>,
     Vec<crate::output::LoadStep>,
+    Vec<(f64, Solution)>,
 ) {
+    let mut earlier = Vec::new();
     let mut totals: Vec<(&'static str, f64)> = Vec::new();
     let mut records = Vec::with_capacity(steps);
     let mut factorizer = Factorizer::new(problem);
@@ -510,9 +551,38 @@ fn solve_in_steps(
             active: certificate.map(|c| c.active),
             status: solution.status,
         });
-        last = Some(solution);
+        if let Some(previous) = last.replace(solution) {
+            if keep {
+                earlier.push(((k - 1) as f64 / steps as f64, previous));
+            }
+        }
     }
-    (last.expect("steps >= 1"), totals, records)
+    (last.expect("steps >= 1"), totals, records, earlier)
+}
+
+/// The contact rows of the report: one per edge, canonical order.
+fn contact_rows(
+    built: &Built,
+    elongations: &[f64],
+    reactions: &[f64],
+    states: &[ContactState],
+) -> Vec<Contact> {
+    built
+        .graph
+        .edges()
+        .iter()
+        .enumerate()
+        .map(|(e, &[i, j])| Contact {
+            i,
+            j,
+            elongation: elongations[e],
+            reaction: reactions[e],
+            state: states[e].state,
+            motion: states[e].motion,
+            tangential: states[e].tangential,
+            margin: states[e].margin,
+        })
+        .collect()
 }
 
 /// The contacts and walls that make the constraint set empty: the support of the Farkas

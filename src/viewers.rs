@@ -138,9 +138,9 @@ pub struct Frame {
     pub contacts: Vec<Contact>,
 }
 
-/// The frames of a run: the report keeps the positions and states of its final answer only, so
-/// this is one frame, the last step (`[effects] steps`) at the full wall motion. Fails when the
-/// run has no solution or no contact rows.
+/// The frames of a run: one a load step (`[effects] steps`) when the run kept them
+/// ([`Outcome::step_answers`]), else one, the final answer at the full wall motion. Fails when
+/// the run has no solution or no contact rows.
 pub fn frames_of(outcome: &Outcome) -> Result<Vec<Frame>> {
     let report = &outcome.report;
     let (Some(u), Some(contacts)) = (&report.displacements, &report.contacts) else {
@@ -152,6 +152,18 @@ pub fn frames_of(outcome: &Outcome) -> Result<Vec<Frame>> {
             ),
         });
     };
+    if !outcome.step_answers.is_empty() {
+        return Ok(outcome
+            .step_answers
+            .iter()
+            .map(|a| Frame {
+                step: a.step,
+                fraction: a.fraction,
+                displacements: a.displacements.clone(),
+                contacts: a.contacts.clone(),
+            })
+            .collect());
+    }
     Ok(vec![Frame {
         step: report.steps.as_ref().map_or(1, Vec::len).max(1),
         fraction: 1.0,
