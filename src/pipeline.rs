@@ -394,7 +394,13 @@ pub fn run_detailed_until(
         };
         for (k, (fraction, s)) in stepped.iter().enumerate() {
             let step_problem = problem.with_motion_fraction(*fraction);
-            let u = step_problem.displacements(&built.boundary, &s.z);
+            // The walls have moved by this fraction of their motion.
+            let mut u = step_problem.displacements(&built.boundary, &s.z);
+            for (i, v) in u.iter_mut().enumerate() {
+                if built.boundary.column[i].is_none() {
+                    *v *= *fraction;
+                }
+            }
             let states = analysis::contact_states(
                 &step_problem,
                 &built.graph,

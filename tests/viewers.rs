@@ -563,3 +563,45 @@ mod command_line {
         assert!(!vtu.exists());
     }
 }
+
+/// With load steps the run keeps every step's answer, and a dump holds one snapshot a step:
+/// the fractions of the motion in order, the last one the reported answer.
+#[test]
+fn load_steps_give_one_frame_a_step() {
+    let mut scene = Scene::default_scene();
+    scene.packing = ShearBox {
+        nx: 6,
+        ny: 6,
+        ..ShearBox::default()
+    }
+    .packing();
+    scene.effects.steps = 3;
+    let outcome = granet::run_detailed(&scene).expect("the box solves");
+    let answers = &outcome.step_answers;
+    assert_eq!(answers.len(), 3);
+    let fractions: Vec<f64> = answers.iter().map(|a| a.fraction).collect();
+    assert!((fractions[0] - 1.0 / 3.0).abs() < 1e-15 && (fractions[1] - 2.0 / 3.0).abs() < 1e-15);
+    assert_eq!(fractions[2], 1.0);
+    let last = answers.last().unwrap();
+    assert_eq!(&last.contacts, outcome.report.contacts.as_ref().unwrap());
+    assert_eq!(
+        &last.displacements,
+        outcome.report.displacements.as_ref().unwrap()
+    );
+    // The walls move with the fraction: the first step's boundary displacements are a third.
+    let (first, full) = (&answers[0].displacements, &last.displacements);
+    let top = outcome
+        .built
+        .boundary
+        .groups
+        .iter()
+        .find(|g| g.name == "top")
+        .unwrap();
+    let member = top.members[0];
+    assert!(full[member][0] > 0.0);
+    assert!((first[member][0] * 3.0 - full[member][0]).abs() < 1e-12);
+    let path = scratch("steps").join("net.dump");
+    viewers::write_outcome(&outcome, &path).expect("written");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(text.matches("ITEM: TIMESTEP").count(), 3);
+}

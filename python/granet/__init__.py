@@ -1216,9 +1216,9 @@ class Result:
         >>> len(contacts) == len(result.edges), int((contacts.state == "solid").sum()) == result.counts.solid
         (True, True)
         >>> contacts[["i", "j", "state", "group_i", "boundary_j"]].head(2)
-           i  j   state group_i  boundary_j
-        0  0  1   solid  bottom        True
-        1  0  6  broken  bottom        True
+           i  j     state group_i  boundary_j
+        0  0  1  in_group  bottom        True
+        1  0  6    broken  bottom        True
         >>> particles = result.to_pandas("particles")
         >>> particles.groupby("group", observed=True).size().to_dict()
         {'bottom': 6, 'top': 6, 'left': 4, 'right': 4}

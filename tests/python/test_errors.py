@@ -299,7 +299,8 @@ def test_order_parameter_takes_numpy_and_huge_radii() -> None:
     whole = result.order_parameter(25)
     np.testing.assert_array_equal(result.order_parameter(np.int64(25)), whole)
     np.testing.assert_array_equal(result.order_parameter(2**70), whole)
-    assert np.allclose(whole, result.solid.mean())
+    # Contacts within one wall group are outside the order parameter.
+    assert np.allclose(whole, result.solid[result.states != "in_group"].mean())
 
 
 NEGATIVE = "[packing]\nparticles = [[0, 0, 0.5], [1, 0, 0.5], [0.5, 0.9, 0.5]]\n"

@@ -90,7 +90,8 @@ def test_order_parameter(default_result: granet.Result) -> None:
     # k = 0: a ball of one vertex holds no edge
     assert np.isnan(r.order_parameter(0)).all()
     # k large: the whole graph, solid edges over all edges
-    np.testing.assert_allclose(r.order_parameter(1000), r.solid.mean())
+    # Contacts within one wall group are outside the order parameter.
+    np.testing.assert_allclose(r.order_parameter(1000), r.solid[r.states != "in_group"].mean())
 
 
 def test_to_networkx(default_result: granet.Result) -> None:

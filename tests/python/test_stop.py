@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import _thread
+import signal
 import threading
 
 import pytest
@@ -27,6 +28,8 @@ def test_a_negative_time_limit_is_bad_input() -> None:
 
 def test_ctrl_c_interrupts_a_long_solve() -> None:
     scene = granet.Scene.hex(200, 200, jitter=0.05, shear=0.05, lift=0.05)
+    # Python's own Ctrl-C handler, whatever an earlier test installed.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.5, _thread.interrupt_main)
     timer.start()
     try:
@@ -34,5 +37,6 @@ def test_ctrl_c_interrupts_a_long_solve() -> None:
             scene.solve()
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     # The interpreter goes on as usual afterwards.
     assert granet.Scene.default().solve().status is granet.Status.OPTIMAL
