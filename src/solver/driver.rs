@@ -270,9 +270,9 @@ impl Attempt {
     }
 }
 
-/// Projects `point` and measures its backward error: the projection's factorizations and,
-/// when the imposed elongations are within the tolerance, one of `RᵀR` for `Δδ`. `None` when
-/// a matrix does not factor.
+/// Projects `point` and measures its backward error: the projection's factorizations, when
+/// the imposed elongations are within the tolerance one of `RᵀR` for `Δδ`, and when that does
+/// not verify, the face solve ([`certify::face_solve`]). `None` when a matrix does not factor.
 fn attempt(
     problem: &Problem,
     point: &Iterate,
