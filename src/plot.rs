@@ -466,6 +466,7 @@ pub fn drawing(
     for (n, word) in [
         (count(State::Undecided), "undecided"),
         (count(State::Overlap), "overlapping"),
+        (count(State::InGroup), "within a wall"),
     ] {
         if n > 0 {
             states += &format!(", {n} {word}");

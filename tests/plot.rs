@@ -188,8 +188,8 @@ fn the_default_picture_has_a_legend_a_colour_bar_a_counted_title_and_no_arrows()
     );
     let s = outcome.report.states.unwrap();
     let title = format!(
-        "shear-box: optimal · 64 particles, {} contacts: {} solid, {} broken",
-        outcome.report.edges, s.solid, s.broken
+        "shear-box: optimal · 64 particles, {} contacts: {} solid, {} broken, {} within a wall",
+        outcome.report.edges, s.solid, s.broken, s.in_group
     );
     assert_eq!(d.title, title);
     let bar = d.colour_bar.as_ref().expect("coloured by reaction");

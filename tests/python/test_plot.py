@@ -100,7 +100,8 @@ def test_legend_title_and_colour_bar_come_from_the_core(default_result: granet.R
     assert c is not None
     assert ax.get_title() == (
         f"shear-box: optimal\n{len(default_result.radii)} particles, "
-        f"{len(default_result.edges)} contacts: {c.solid} solid, {c.broken} broken"
+        f"{len(default_result.edges)} contacts: {c.solid} solid, {c.broken} broken, "
+        f"{c.in_group} within a wall"
     )
     picture = default_result._core.drawing(True, False, None, (0.6, 5.0), True)
     bar = picture["colour_bar"]
