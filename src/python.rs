@@ -800,6 +800,7 @@ fn cli_main(py: Python<'_>, argv: Vec<String>, program: Vec<String>, logging: Py
         program: program.into_iter().map(Into::into).collect(),
         logging: &set_level,
         interrupt: Some(flag.clone()),
+        handles_ctrl_c: false,
     };
     // As in `Scene.solve`: the command line on a worker, Ctrl-C noticed here.
     std::thread::scope(|scope| {

@@ -31,6 +31,10 @@ pub struct Host<'a> {
     /// Set when the user interrupts (Ctrl-C): `granet run` then stops its solve, writes what
     /// it has, and exits with status 130.
     pub interrupt: Option<Arc<AtomicBool>>,
+    /// Whether this process's Ctrl-C is the command line's to handle (the binary): `granet run`
+    /// then installs a handler that sets `interrupt`; the other commands keep the default
+    /// (Ctrl-C ends them at once). A host that sets `interrupt` itself (Python) says `false`.
+    pub handles_ctrl_c: bool,
 }
 
 impl Host<'static> {
@@ -41,24 +45,25 @@ impl Host<'static> {
                 .map(|p| vec![p.into_os_string()])
                 .unwrap_or_else(|_| vec!["granet".into()]),
             logging: &progress::install,
-            interrupt: on_ctrl_c(),
+            interrupt: Some(Arc::new(AtomicBool::new(false))),
+            handles_ctrl_c: true,
         }
     }
 }
 
-/// A flag that Ctrl-C sets; a second Ctrl-C ends the process at once (status 130). `None` when
-/// the handler cannot be installed.
-fn on_ctrl_c() -> Option<Arc<AtomicBool>> {
-    let flag = Arc::new(AtomicBool::new(false));
+/// Makes Ctrl-C set `flag`; a second Ctrl-C ends the process at once (status 130). Without a
+/// handler (it cannot be installed) Ctrl-C keeps its default.
+fn on_ctrl_c(flag: &Arc<AtomicBool>) {
     let set = flag.clone();
-    ctrlc::set_handler(move || {
+    let installed = ctrlc::set_handler(move || {
         if set.swap(true, Ordering::Relaxed) {
             std::process::exit(130);
         }
         eprintln!("granet: interrupted; stopping the solve (Ctrl-C again to quit at once)");
-    })
-    .ok()
-    .map(|()| flag)
+    });
+    if let Err(e) = installed {
+        log::debug!("no Ctrl-C handler: {e}");
+    }
 }
 
 #[derive(Parser)]
@@ -471,6 +476,11 @@ where
         }
     };
     let progress = !cli.quiet && matches!(cli.command, Command::Run { .. } | Command::Check { .. });
+    if let (true, Command::Run { .. }, Some(flag)) =
+        (host.handles_ctrl_c, &cli.command, &host.interrupt)
+    {
+        on_ctrl_c(flag);
+    }
     (host.logging)(cli.verbose, progress);
     let result = dispatch(&cli.command, host);
     progress::finish();
