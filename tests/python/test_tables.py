@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import importlib.metadata
 import subprocess
 import sys
 import textwrap
@@ -94,8 +95,13 @@ def test_without_pandas_the_error_says_how_to_install(monkeypatch: pytest.Monkey
 
 
 def test_the_pandas_extra_is_declared() -> None:
-    text = (Path(__file__).parents[2] / "pyproject.toml").read_text()
-    assert '\npandas = ["pandas>=' in text
+    # The installed package's metadata: the tests also run on an installed wheel, without the
+    # source tree.
+    metadata = importlib.metadata.metadata("granet")
+    assert "pandas" in (metadata.get_all("Provides-Extra") or [])
+    requires = metadata.get_all("Requires-Dist") or []
+    extra = [r for r in requires if r.startswith("pandas") and "extra" in r]
+    assert any(r.replace('"', "'").endswith("extra == 'pandas'") for r in extra), requires
 
 
 # -- scenes from any array_like -------------------------------------------------------------

@@ -61,7 +61,8 @@ def test_meshio_reads_the_vtu_file(solved: Any, tmp_path: pathlib.Path) -> None:
     np.testing.assert_array_equal(mesh.cells_dict["line"], want["edges"])
     for name in ("state", "reaction", "elongation", "tangential"):
         np.testing.assert_array_equal(mesh.cell_data[name][0], want[name])
-    assert set(want["state"]) <= {1, 2}
+    # solid, broken and (between two disks of one wall) in_group: a certified answer
+    assert set(want["state"]) <= {1, 2, 5}
 
 
 @pytest.mark.parametrize("suffix", ["vtu", "vtp"])
