@@ -361,19 +361,9 @@ pub fn run_detailed_until(
         }),
         phases: solution.phases.clone(),
     });
-    let factor = problem.reaction_factor();
-    // Per contact, for the contact rows and the plot only. A zero multiplier is a zero reaction
-    // even where the factor overflows (d near the smallest double).
+    // Per contact, for the contact rows and the plot only.
     let reactions: Vec<f64> = if outputs.contacts || !outputs.plot.is_empty() {
-        problem
-            .row_of_edge
-            .iter()
-            .map(|row| {
-                row.map(|r| solution.lambda[r])
-                    .filter(|&l| l > 0.0)
-                    .map_or(0.0, |l| l * factor)
-            })
-            .collect()
+        reactions_of(&problem, &solution.lambda)
     } else {
         Vec::new()
     };
@@ -387,12 +377,13 @@ pub fn run_detailed_until(
     // last one is, the last one as reported.
     let mut step_answers = Vec::new();
     if let (Some(last), true) = (&report.contacts, outputs.contacts) {
-        let thresholds = if solution.solid.is_some() {
-            Thresholds::exact()
-        } else {
-            Thresholds::for_tolerance(solution.tolerance)
-        };
         for (k, (fraction, s)) in stepped.iter().enumerate() {
+            // Each step decided as its own answer allows: certified, or by the thresholds.
+            let thresholds = if s.solid.is_some() {
+                Thresholds::exact()
+            } else {
+                Thresholds::for_tolerance(s.tolerance)
+            };
             let step_problem = problem.with_motion_fraction(*fraction);
             // The walls have moved by this fraction of their motion.
             let mut u = step_problem.displacements(&built.boundary, &s.z);
@@ -409,16 +400,7 @@ pub fn run_detailed_until(
                 &u,
                 &thresholds,
             );
-            let factor = step_problem.reaction_factor();
-            let reactions: Vec<f64> = step_problem
-                .row_of_edge
-                .iter()
-                .map(|row| {
-                    row.map(|r| s.lambda[r])
-                        .filter(|&l| l > 0.0)
-                        .map_or(0.0, |l| l * factor)
-                })
-                .collect();
+            let reactions = reactions_of(&step_problem, &s.lambda);
             let elongations = step_problem.elongations(&s.theta);
             step_answers.push(crate::output::StepAnswer {
                 step: k + 1,
@@ -564,6 +546,21 @@ fn solve_in_steps(
         }
     }
     (last.expect("steps >= 1"), totals, records, earlier)
+}
+
+/// The reaction `μ` of every edge from the multipliers `λ̃` of the rows: a zero multiplier is
+/// a zero reaction even where the factor overflows (`d` near the smallest double).
+fn reactions_of(problem: &Problem, lambda: &[f64]) -> Vec<f64> {
+    let factor = problem.reaction_factor();
+    problem
+        .row_of_edge
+        .iter()
+        .map(|row| {
+            row.map(|r| lambda[r])
+                .filter(|&l| l > 0.0)
+                .map_or(0.0, |l| l * factor)
+        })
+        .collect()
 }
 
 /// The contact rows of the report: one per edge, canonical order.
