@@ -326,7 +326,13 @@ pub fn run_detailed_until(
         })
         .collect();
     if solved {
-        for warning in model_warnings(scene, &built, &problem, &displacements) {
+        for warning in model_warnings(
+            scene,
+            &built,
+            &problem,
+            &displacements,
+            &report.free_directions,
+        ) {
             log::warn!("{warning}");
             report.warnings.push(warning);
         }
@@ -642,6 +648,7 @@ fn model_warnings(
     built: &Built,
     problem: &Problem,
     displacements: &[Vector2<f64>],
+    free: &[crate::output::FreeDirection],
 ) -> Vec<String> {
     let mut warnings = Vec::new();
     let packing = &built.packing;
@@ -650,10 +657,7 @@ fn model_warnings(
         .interior
         .iter()
         .map(|&i| (i, displacements[i].norm()))
-        .fold(None, |best: Option<(usize, f64)>, (i, u)| match best {
-            Some((_, b)) if b >= u => best,
-            _ => Some((i, u)),
-        });
+        .max_by(|a, b| a.1.total_cmp(&b.1));
     if let Some((i, u)) = furthest.filter(|&(_, u)| u > UNCONFINED * problem.scale) {
         warnings.push(format!(
             "unconfined packing: interior particle {i} moves by {:.1e}, {:.1e} times the largest \
@@ -695,12 +699,8 @@ fn model_warnings(
             if overlaps.len() > 5 { ", ..." } else { "" }
         ));
     }
-    let free = problem.free_directions();
     if !free.is_empty() {
-        let mut particles: Vec<usize> = free
-            .iter()
-            .map(|f| built.boundary.interior[f.unknown])
-            .collect();
+        let mut particles: Vec<usize> = free.iter().map(|f| f.particle).collect();
         particles.dedup();
         let listed: Vec<String> = particles.iter().take(10).map(|p| p.to_string()).collect();
         warnings.push(format!(

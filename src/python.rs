@@ -738,41 +738,44 @@ impl PyOutcome {
 /// call holds.
 static LOG_LEVELS: std::sync::OnceLock<pyo3_log::ResetHandle> = std::sync::OnceLock::new();
 
-/// Runs the scene on a worker thread while this one, holding the GIL for a moment every 50 ms,
-/// looks for a pending signal: Ctrl-C sets the solve's interrupt flag, the worker ends within
-/// an iteration, and the signal's exception (KeyboardInterrupt) is raised here.
-fn solve_interruptibly(py: Python<'_>, scene: &crate::Scene) -> PyResult<crate::Outcome> {
-    use std::sync::atomic::{AtomicBool, Ordering};
-    use std::sync::Arc;
-    let flag = Arc::new(AtomicBool::new(false));
+/// Runs `work` on a worker thread while this one, holding the GIL for a moment every 50 ms,
+/// looks for a pending signal: Ctrl-C sets `flag`, which the work watches (it ends within an
+/// iteration), and the signal's exception (KeyboardInterrupt) is handed back beside the work's
+/// result. `None` for the result when the work panicked.
+fn interruptibly<T: Send>(
+    py: Python<'_>,
+    flag: &std::sync::Arc<std::sync::atomic::AtomicBool>,
+    work: impl FnOnce() -> T + Send,
+) -> (Option<T>, Option<PyErr>) {
     std::thread::scope(|scope| {
-        let worker = {
-            let flag = flag.clone();
-            scope.spawn(move || crate::run_detailed_until(scene, Some(flag)))
-        };
+        let worker = scope.spawn(work);
         let mut signal = None;
         while !worker.is_finished() {
             py.detach(|| std::thread::sleep(std::time::Duration::from_millis(50)));
             if signal.is_none() {
                 if let Err(e) = py.check_signals() {
-                    flag.store(true, Ordering::Relaxed);
+                    flag.store(true, std::sync::atomic::Ordering::Relaxed);
                     signal = Some(e);
                 }
             }
         }
-        let outcome = match worker.join() {
-            Ok(outcome) => outcome,
-            Err(_) => {
-                return Err(GranetError::new_err(
-                    "granet's solve panicked; please report the scene",
-                ))
-            }
-        };
-        match signal {
-            Some(e) => Err(e),
-            None => outcome.map_err(to_py_err),
-        }
+        (worker.join().ok(), signal)
     })
+}
+
+/// Runs the scene interruptibly ([`interruptibly`]): KeyboardInterrupt on Ctrl-C.
+fn solve_interruptibly(py: Python<'_>, scene: &crate::Scene) -> PyResult<crate::Outcome> {
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let stop = flag.clone();
+    match interruptibly(py, &flag, move || {
+        crate::run_detailed_until(scene, Some(stop))
+    }) {
+        (_, Some(signal)) => Err(signal),
+        (Some(outcome), None) => outcome.map_err(to_py_err),
+        (None, None) => Err(GranetError::new_err(
+            "granet's solve panicked; please report the scene",
+        )),
+    }
 }
 
 /// Empties [`LOG_LEVELS`] (called with the GIL held, before the work releases it).
@@ -802,17 +805,10 @@ fn cli_main(py: Python<'_>, argv: Vec<String>, program: Vec<String>, logging: Py
         interrupt: Some(flag.clone()),
         handles_ctrl_c: false,
     };
-    // As in `Scene.solve`: the command line on a worker, Ctrl-C noticed here.
-    std::thread::scope(|scope| {
-        let worker = scope.spawn(|| crate::cli::main(argv, &host));
-        while !worker.is_finished() {
-            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(50)));
-            if py.check_signals().is_err() {
-                flag.store(true, std::sync::atomic::Ordering::Relaxed);
-            }
-        }
-        worker.join().unwrap_or(1)
-    })
+    // As in `Scene.solve`; the command line reports the interrupt with its exit status 130.
+    interruptibly(py, &flag, || crate::cli::main(argv, &host))
+        .0
+        .unwrap_or(1)
 }
 
 /// The `[packing]` and `[[groups]]` of a hex packing in a dilatant shear box, as JSON text: the

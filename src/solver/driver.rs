@@ -28,7 +28,7 @@ use super::types::{
     kkt_residuals, Certificate, Kkt, Method, Phase, PhaseEnd, PhaseKind, Route, Solution, Status,
     Unverified,
 };
-use crate::problem::Problem;
+use crate::problem::{FreeDirection, Problem};
 
 /// A start from a previous answer (the previous load step, scaled units).
 #[derive(Debug, Clone, Copy)]
@@ -50,18 +50,20 @@ pub fn solve(
     factorizer: &mut Factorizer,
 ) -> Solution {
     factorizer.pin_free_directions();
+    let free = problem.free_directions();
     let mut solution = if problem.rows.is_empty() {
         nothing_to_solve(problem, settings)
     } else {
         match settings.method {
-            SolveMethod::Certified => Certified::new(problem, settings, factorizer).solve(warm),
+            SolveMethod::Certified => {
+                Certified::new(problem, settings, &free, factorizer).solve(warm)
+            }
             SolveMethod::Clarabel => super::clarabel::solve(problem, settings),
             SolveMethod::InteriorPoint => interior_point(problem, settings, 0, factorizer),
             SolveMethod::Auto => auto(problem, settings, factorizer),
         }
     };
     solution.tolerance = settings.tolerance;
-    let free = problem.free_directions();
     if !free.is_empty() && solution.z.len() == problem.unknowns() {
         problem.without_free(&mut solution.z, &free);
         if solution.solid.is_none() {
@@ -277,6 +279,7 @@ fn attempt(
     problem: &Problem,
     point: &Iterate,
     settings: &Settings,
+    free: &[FreeDirection],
     factorizer: &mut Factorizer,
     phases: &mut Vec<Phase>,
 ) -> Option<Attempt> {
@@ -297,8 +300,7 @@ fn attempt(
         return None;
     };
     let mut factorizations = projection.factorizations;
-    let free = problem.free_directions();
-    problem.without_free(&mut projection.z, &free);
+    problem.without_free(&mut projection.z, free);
     let theta = problem.theta(&projection.z);
     let (imposed, solid) =
         certify::imposed_error(problem, &projection.z, &theta, &projection.solid);
@@ -351,7 +353,7 @@ fn attempt(
         if let Some(mut face) =
             certify::face_solve(problem, &z, &lambda, &solid, &settings.certify, factorizer)
         {
-            problem.without_free(&mut face.z, &free);
+            problem.without_free(&mut face.z, free);
             factorizations += face.factorizations;
             let (factor, weights) = face.factor;
             let m = certify::backward_error(
@@ -432,6 +434,8 @@ enum Next {
 struct Certified<'a> {
     problem: &'a Problem,
     settings: &'a Settings,
+    /// The problem's free directions (the projections' answers have no component along them).
+    free: &'a [FreeDirection],
     factorizer: &'a mut Factorizer,
     /// What ran, in order.
     phases: Vec<Phase>,
@@ -444,10 +448,16 @@ struct Certified<'a> {
 }
 
 impl<'a> Certified<'a> {
-    fn new(problem: &'a Problem, settings: &'a Settings, factorizer: &'a mut Factorizer) -> Self {
+    fn new(
+        problem: &'a Problem,
+        settings: &'a Settings,
+        free: &'a [FreeDirection],
+        factorizer: &'a mut Factorizer,
+    ) -> Self {
         Certified {
             problem,
             settings,
+            free,
             factorizer,
             phases: Vec::new(),
             projections: 0,
@@ -476,6 +486,7 @@ impl<'a> Certified<'a> {
             self.problem,
             point,
             self.settings,
+            self.free,
             self.factorizer,
             &mut self.phases,
         )?;
