@@ -1325,7 +1325,7 @@ class Result:
         Examples
         --------
         >>> Scene.hex(6, 6, lift=0.02).solve()  # doctest: +ELLIPSIS
-        Result(status='optimal', particles=36, interior=16, contacts=89, solid=..., broken=..., undecided=0, certificate=verified (epsilon ...))
+        Result(status='optimal', particles=36, interior=16, contacts=89, solid=..., broken=..., undecided=0, in_group=..., certificate=verified (epsilon ...))
         """
         head = (f"Result(status={self.status.value!r}, particles={len(self.radii)}, "
                 f"interior={self.interior}, contacts={len(self.edges)}")
@@ -1333,7 +1333,7 @@ class Result:
             return f"{head}, message={self.message!r})"
         c = self.counts
         return (f"{head}, solid={c.solid}, broken={c.broken}, undecided={c.undecided}, "
-                f"certificate={self._certificate_words()})")
+                f"in_group={c.in_group}, certificate={self._certificate_words()})")
 
     def _certificate_words(self) -> str:
         certificate = self.solver.certificate

@@ -173,7 +173,7 @@ def test_reprs_are_short_and_informative(clustered: granet.Result) -> None:
     assert text == (
         f"Result(status='optimal', particles=42, interior={clustered.interior}, "
         f"contacts={len(clustered.edges)}, solid={c.solid}, broken={c.broken}, undecided=0, "
-        f"certificate=verified (epsilon {eps:.1e}))"
+        f"in_group={c.in_group}, certificate=verified (epsilon {eps:.1e}))"
     )
     rc = clustered.rigid_clusters
     assert repr(rc) == (
