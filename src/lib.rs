@@ -72,37 +72,31 @@
 #![forbid(unsafe_code)]
 
 mod analysis;
-mod boundary;
-mod build;
+mod campaigns;
 mod checks;
 #[cfg(feature = "cli")]
 pub mod cli;
-pub mod clusters;
 pub mod error;
-#[cfg(feature = "proptest")]
-pub mod fuzz;
-mod graph;
-pub mod output;
-mod packing;
-mod pebble;
+mod model;
 mod pipeline;
-pub mod plot;
-mod problem;
 #[cfg(feature = "python")]
 mod python;
-pub mod scene;
+mod report;
 pub mod solver;
+
+pub use analysis::clusters;
+pub use campaigns::stress;
 #[cfg(feature = "proptest")]
-pub mod strategies;
-pub mod stress;
-pub mod viewers;
+pub use campaigns::{fuzz, strategies};
+pub use model::scene;
+pub use report::{output, plot, viewers};
 
 pub use analysis::{Motion, State};
-pub use build::Built;
 pub use error::{Error, Result};
-pub use output::Report;
+pub use model::build::Built;
+pub use model::scene::{Scene, ShearBox};
 pub use pipeline::{check, run, run_detailed, run_detailed_until, Outcome};
-pub use scene::{Scene, ShearBox};
+pub use report::output::Report;
 pub use solver::{Certificate, Settings, Status};
 
 /// The pipeline's stages and the solver's internals, one module each, public for benchmarks,
@@ -114,11 +108,11 @@ pub mod unstable {
     }
     /// Boundary groups and their prescribed motions.
     pub mod boundary {
-        pub use crate::boundary::*;
+        pub use crate::model::boundary::*;
     }
     /// A scene's packing, contact graph and boundary, built once.
     pub mod build {
-        pub use crate::build::*;
+        pub use crate::model::build::*;
     }
     /// The paper's hypotheses, each with a certificate or a witness.
     pub mod checks {
@@ -126,11 +120,11 @@ pub mod unstable {
     }
     /// Contact graphs: Delaunay, touching pairs, given edges.
     pub mod graph {
-        pub use crate::graph::*;
+        pub use crate::model::graph::*;
     }
     /// Disk packings and their generators.
     pub mod packing {
-        pub use crate::packing::*;
+        pub use crate::model::packing::*;
     }
     /// The stages run in order.
     pub mod pipeline {
@@ -138,7 +132,7 @@ pub mod unstable {
     }
     /// The nondimensionalized QP.
     pub mod problem {
-        pub use crate::problem::*;
+        pub use crate::model::problem::*;
     }
     /// The solver's internals: normal equations and their ordering, the interior point, the
     /// certification, the clarabel adapter and the dense direct route.

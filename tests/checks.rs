@@ -70,7 +70,7 @@ fn kind(c: &Check) -> &str {
     c.witness["kind"].as_str().unwrap_or("")
 }
 
-fn all(scene: &Scene) -> (Built, BTreeMap<String, Check>) {
+fn all(scene: &Scene) -> (Built, granet::output::Hypotheses) {
     let built = Built::new(scene).expect("scene builds");
     let h = granet::unstable::checks::hypotheses(&built, scene);
     (built, h)
@@ -151,7 +151,7 @@ fn regular_scenes_satisfy_every_hypothesis() {
     ] {
         let scene = construct::regular_scene(nx, ny, 0.5, jitter, seed, 1e4).expect("valid");
         let (_, h) = all(&scene);
-        assert_eq!(h.len(), NAMES.len());
+        assert_eq!(h.iter().count(), NAMES.len());
         for name in NAMES {
             let c = &h[name];
             assert_eq!(

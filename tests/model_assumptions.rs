@@ -167,13 +167,13 @@ fn the_theorem_says_whether_its_hypotheses_were_checked() {
     let checked = granet::run(&scene).unwrap();
     let theorem = checked.theorem.as_ref().unwrap();
     assert!(theorem.hypotheses_checked);
-    let failing: Vec<String> = checked
+    let failing: Vec<granet::output::Hypothesis> = checked
         .hypotheses
         .as_ref()
         .unwrap()
         .iter()
         .filter(|(_, c)| c.holds == Some(false))
-        .map(|(k, _)| k.clone())
+        .map(|(k, _)| k)
         .collect();
     assert_eq!(theorem.failed_hypotheses, failing);
 }

@@ -34,8 +34,8 @@ fn with_contacts(scene: &Scene) -> Scene {
 fn hypotheses(scene: &Scene) -> BTreeMap<String, Option<bool>> {
     let built = Built::new(scene).expect("strategy scenes build");
     granet::unstable::checks::hypotheses(&built, scene)
-        .into_iter()
-        .map(|(k, c)| (k, c.holds))
+        .iter()
+        .map(|(k, c)| (k.word().to_string(), c.holds))
         .collect()
 }
 

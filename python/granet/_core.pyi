@@ -9,6 +9,7 @@ from numpy.typing import NDArray
 __all__ = [
     "__version__",
     "DEFAULT_SCENE",
+    "RESULT_SCHEMA",
     "Scene",
     "Report",
     "Outcome",
@@ -29,6 +30,7 @@ __all__ = [
 
 __version__: str
 DEFAULT_SCENE: str
+RESULT_SCHEMA: str
 
 def cli_main(
     argv: list[str], program: list[str], logging: Callable[[int, bool], None]

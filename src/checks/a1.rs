@@ -2,9 +2,9 @@
 
 use serde_json::json;
 
-use crate::output::Check;
-use crate::problem::Problem;
-use crate::scene::Scene;
+use crate::checks::Check;
+use crate::model::problem::Problem;
+use crate::model::scene::Scene;
 use crate::solver::normal::Factorizer;
 use crate::solver::types::{kkt_residuals, Status};
 use crate::solver::{clarabel, direct, ipm};

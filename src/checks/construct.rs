@@ -35,7 +35,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::{Error, Result};
-use crate::scene::{
+use crate::model::scene::{
     ContactRule, ContactsSpec, Delta, Effects, GroupSpec, ModelSpec, Outputs, PackingSpec, Scene,
     SolveSettings,
 };

@@ -5,8 +5,8 @@ use nalgebra::{Point2, Vector2};
 use serde_json::json;
 
 use super::{fails, holds, list, undecided, LIST_LIMIT};
-use crate::build::Built;
-use crate::output::Check;
+use crate::checks::Check;
+use crate::model::build::Built;
 
 /// Relative tolerance of [`generic_prestress`]: `v_i` counts as zero when
 /// `|v_i| <= GENERIC_TOLERANCE · Σ_j δ_ij`, and as parallel to `q_ij` when the sine of the

@@ -1,6 +1,6 @@
 //! The hypotheses of the paper, each decided with evidence (stage `checks`).
 //!
-//! Every entry is a [`Check`]: `holds` true with a certificate where one exists, false with a
+//! Every entry is a [`Check`] in a field of [`Hypotheses`]: `holds` true with a certificate where one exists, false with a
 //! witness naming vertices or edges, or null with the reason it is undecided. docs/model.md says
 //! what each hypothesis means and which reading of the paper is used.
 //!
@@ -27,25 +27,25 @@
 //! [`CERTIFICATE_LIMIT`] entries, and otherwise as counts (the algorithms are deterministic, so
 //! the order can be recomputed).
 
-use std::collections::BTreeMap;
-
 use serde::Serialize;
 use serde_json::Value;
 
-use crate::build::Built;
-use crate::output::Check;
-use crate::problem::Problem;
-use crate::scene::{Effects, Scene};
+use crate::model::build::Built;
+use crate::model::problem::Problem;
+use crate::model::scene::{Effects, Scene};
 
 pub mod a1;
 pub mod construct;
 pub mod geometry;
+pub mod pebble;
 pub mod planar;
 pub mod predicates;
 pub mod regular;
 pub mod rigidity;
+mod verdicts;
 
 pub use geometry::no_new_contacts;
+pub use verdicts::{Check, Hypotheses, Hypothesis};
 
 /// How many entries a witness list carries at most.
 pub const LIST_LIMIT: usize = 20;
@@ -53,7 +53,7 @@ pub const LIST_LIMIT: usize = 20;
 /// How many entries a list certificate carries at most.
 pub const CERTIFICATE_LIMIT: usize = 10_000;
 
-/// Runs every check and returns them by name.
+/// Runs every check of the paper's hypotheses.
 ///
 /// # Examples
 /// ```
@@ -69,66 +69,79 @@ pub const CERTIFICATE_LIMIT: usize = 10_000;
 /// size- and budget-limited, linear on packings), `full_rank` (a sparse Cholesky factorization)
 /// and A1 (a sparse Cholesky factorization, then the few interior-point iterations that find a
 /// point of the constraint set; clarabel's QP when they find none).
-pub fn hypotheses(built: &Built, scene: &Scene) -> BTreeMap<String, Check> {
-    let mut out = BTreeMap::new();
-    // Each check is timed for `-v` (at N = 10⁶ A1's feasibility takes minutes).
-    let mut insert = |name: &str, check: &mut dyn FnMut() -> Check| {
-        let started = std::time::Instant::now();
-        let c = check();
-        log::info!(
-            "checks: {name} {} in {:.2} s",
-            match c.holds {
-                Some(true) => "holds",
-                Some(false) => "fails",
-                None => "undecided",
-            },
-            started.elapsed().as_secs_f64()
-        );
-        out.insert(name.to_string(), c);
-    };
+pub fn hypotheses(built: &Built, scene: &Scene) -> Hypotheses {
     let emb = planar::Embedding::new(&built.packing.centres, &built.graph);
-    insert("triangulation", &mut || planar::triangulation(built, &emb));
-    insert("delaunay", &mut || {
+    let triangulation = timed(Hypothesis::Triangulation, || {
+        planar::triangulation(built, &emb)
+    });
+    let delaunay = timed(Hypothesis::Delaunay, || {
         planar::delaunay(built, &emb, scene.contacts.tolerance)
     });
-    insert("sequential_triangles", &mut || {
+    let sequential_triangles = timed(Hypothesis::SequentialTriangles, || {
         regular::sequential_triangles(built, &emb)
     });
-    insert("boundary_adjacency", &mut || {
+    let boundary_adjacency = timed(Hypothesis::BoundaryAdjacency, || {
         regular::boundary_adjacency(built)
     });
-    insert("cell_connected", &mut || {
+    let cell_connected = timed(Hypothesis::CellConnected, || {
         regular::cell_connected(built, &emb, regular::CELL_EXACT_LIMIT)
     });
-    insert("anchored", &mut || regular::anchored(built));
+    let anchored = timed(Hypothesis::Anchored, || regular::anchored(built));
     // A1 and the rank are about the pre-stressed problem, whatever [effects] says for the run.
-    let effects = Effects::default();
     let problem = Problem::assemble(
         &built.packing,
         &built.graph,
         &built.boundary,
         &built.delta,
         &scene.model,
-        &effects,
+        &Effects::default(),
     );
     // One ordering and symbolic analysis for the three checks that factor matrices with the
-    // pattern of `RᵀR` (at N = 10⁶ each costs about 10 s, `granet bench ordering`).
+    // pattern of `RᵀR` (`granet bench ordering` measures what each costs).
     let mut factorizer = crate::solver::normal::Factorizer::new(&problem);
-    insert("full_rank", &mut || {
+    let full_rank = timed(Hypothesis::FullRank, || {
         rigidity::full_rank_with(built, &problem, &mut factorizer)
     });
-    insert("a1_unconstrained_infeasible", &mut || {
+    let a1_unconstrained_infeasible = timed(Hypothesis::A1UnconstrainedInfeasible, || {
         a1::a1_unconstrained_with(&problem, &mut factorizer)
     });
-    insert("a1_feasible", &mut || {
+    let a1_feasible = timed(Hypothesis::A1Feasible, || {
         a1::a1_feasible_with(&problem, scene, &mut factorizer)
     });
     drop(factorizer);
-    insert("a3_gaps", &mut || geometry::a3_gaps(built));
-    insert("generic_prestress", &mut || {
-        geometry::generic_prestress(built)
-    });
-    out
+    Hypotheses {
+        a1_feasible,
+        a1_unconstrained_infeasible,
+        a3_gaps: timed(Hypothesis::A3Gaps, || geometry::a3_gaps(built)),
+        anchored,
+        boundary_adjacency,
+        cell_connected,
+        delaunay,
+        full_rank,
+        generic_prestress: timed(Hypothesis::GenericPrestress, || {
+            geometry::generic_prestress(built)
+        }),
+        no_new_contacts: None,
+        sequential_triangles,
+        triangulation,
+    }
+}
+
+/// Runs one check, telling its verdict and seconds for `-v` (at N = 10⁶ A1's feasibility takes
+/// minutes).
+fn timed(name: Hypothesis, check: impl FnOnce() -> Check) -> Check {
+    let started = std::time::Instant::now();
+    let c = check();
+    log::info!(
+        "checks: {name} {} in {:.2} s",
+        match c.holds {
+            Some(true) => "holds",
+            Some(false) => "fails",
+            None => "undecided",
+        },
+        started.elapsed().as_secs_f64()
+    );
+    c
 }
 
 /// `holds: true` with a certificate.

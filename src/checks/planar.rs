@@ -18,9 +18,9 @@ use spade::{
 use super::geometry::for_close_pairs;
 use super::predicates::{incircle, orient2d};
 use super::{fails, holds, list, undecided, CERTIFICATE_LIMIT, LIST_LIMIT};
-use crate::build::Built;
-use crate::graph::ContactGraph;
-use crate::output::Check;
+use crate::checks::Check;
+use crate::model::build::Built;
+use crate::model::graph::ContactGraph;
 
 const NONE: u32 = u32::MAX;
 

@@ -8,9 +8,9 @@ use serde_json::json;
 use super::planar::Embedding;
 use super::predicates::orient2d;
 use super::{fails, holds, list, undecided, CERTIFICATE_LIMIT, LIST_LIMIT};
-use crate::build::Built;
-use crate::graph::ContactGraph;
-use crate::output::Check;
+use crate::checks::Check;
+use crate::model::build::Built;
+use crate::model::graph::ContactGraph;
 
 /// The largest number of interior vertices for which [`cell_connected`] runs its exact search.
 pub const CELL_EXACT_LIMIT: usize = 1_000_000;

@@ -7,16 +7,14 @@ use rand_chacha::ChaCha8Rng;
 use serde_json::{json, Value};
 
 use super::{fails, holds, list, LIST_LIMIT};
-use crate::build::Built;
-use crate::graph::ContactGraph;
-use crate::output::Check;
-use crate::pebble::{play, Played};
-use crate::problem::Problem;
+use crate::checks::pebble::{play, Played};
+use crate::checks::Check;
+use crate::model::build::Built;
+use crate::model::graph::ContactGraph;
+use crate::model::problem::Problem;
 use crate::solver::normal::Factorizer;
 
-/// `R` counts as rank deficient when its smallest singular value is at most
-/// `RANK_TOLERANCE · σ_max`.
-pub const RANK_TOLERANCE: f64 = 1e-9;
+pub use crate::checks::pebble::RANK_TOLERANCE;
 
 /// The shift `μ = RANK_SHIFT · σ_max²` of the inverse iteration on `RᵀR + μI`: it keeps the
 /// Cholesky factorization of a singular `RᵀR` positive definite, and does not bias the result,
@@ -26,7 +24,7 @@ const RANK_SHIFT: f64 = 1e-10;
 /// Iterations of inverse iteration at most.
 const MAX_INVERSE_ITERATIONS: usize = 60;
 
-pub use crate::pebble::COMPONENT_BUDGET;
+pub use crate::checks::pebble::COMPONENT_BUDGET;
 
 /// The numerical rank decision for `R` at the actual positions.
 #[derive(Debug, Clone, PartialEq)]

@@ -11,7 +11,7 @@ use std::process::Command;
 use std::time::Instant;
 
 use crate::analysis::State;
-use crate::scene::Solver;
+use crate::model::scene::Solver;
 use crate::{Error, Report, Scene};
 use serde::Serialize;
 

@@ -70,8 +70,8 @@ pub fn certify(sizes: &[usize], seeds: &[u64], steps: usize) -> Result<Vec<Certi
             for &seed in seeds {
                 let mut scene = super::bench::shear_box(kind, n);
                 // The default tolerance: the interior point alone stops there.
-                scene.solve.tolerance = crate::scene::SolveSettings::default().tolerance;
-                if let Some(crate::scene::Generator::Hex { seed: s, .. }) =
+                scene.solve.tolerance = crate::model::scene::SolveSettings::default().tolerance;
+                if let Some(crate::model::scene::Generator::Hex { seed: s, .. }) =
                     scene.packing.generator.as_mut()
                 {
                     *s = seed;

@@ -36,7 +36,7 @@ pub fn clusters(sizes: &[usize], certified: bool) -> Result<Vec<ClustersRow>, Er
     for &n in sizes {
         for kind in super::bench::KINDS {
             let mut scene = super::bench::shear_box(kind, n);
-            scene.solve.tolerance = crate::scene::SolveSettings::default().tolerance;
+            scene.solve.tolerance = crate::model::scene::SolveSettings::default().tolerance;
             scene.solve.exact = certified;
             scene.outputs.rigid_clusters = true;
             scene.outputs.contacts = false;

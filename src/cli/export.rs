@@ -7,7 +7,7 @@ use std::path::Path;
 use npyz::npz::NpzWriter;
 use npyz::WriterBuilder;
 
-use crate::problem::Export;
+use crate::model::problem::Export;
 use crate::{Built, Error, Scene};
 
 /// Builds and assembles `scene` and writes its problem to `path`; returns the problem.

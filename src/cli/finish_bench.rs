@@ -40,7 +40,7 @@ pub fn finish(sizes: &[usize], gap: f64) -> Result<Vec<FinishRow>, Error> {
     for &n in sizes {
         for kind in super::bench::KINDS {
             let mut scene = super::bench::shear_box(kind, n);
-            scene.solve.tolerance = crate::scene::SolveSettings::default().tolerance;
+            scene.solve.tolerance = crate::model::scene::SolveSettings::default().tolerance;
             scene.solve.exact = true;
             let built = Built::new(&scene)?;
             let problem = built.assemble(&scene);

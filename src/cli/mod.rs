@@ -154,7 +154,7 @@ enum Command {
         #[arg(long)]
         json: bool,
         /// The pre-stress scale d, in spacings (2 × radius).
-        #[arg(long, default_value_t = crate::fuzz::DEFAULT_D)]
+        #[arg(long, default_value_t = crate::campaigns::fuzz::DEFAULT_D)]
         d: f64,
         /// Largest lattice side.
         #[arg(long, default_value_t = 8)]
@@ -168,6 +168,8 @@ enum Command {
     },
     /// Print the embedded default scene.
     DefaultScene,
+    /// Print the JSON Schema of the result JSON that `run --json` and `check --json` write.
+    Schema,
     /// Print a scene that satisfies every hypothesis of the paper by construction (a
     /// parallelogram on a triangular lattice, see `granet::unstable::checks::construct`).
     RegularScene {
@@ -214,18 +216,22 @@ fn stress_command(
     json: bool,
     scene: Option<usize>,
 ) -> Result<bool, Error> {
-    let settings = crate::stress::StressSettings {
+    let settings = crate::campaigns::stress::StressSettings {
         cases,
         seed,
         ..Default::default()
     };
     if let Some(index) = scene {
-        let (scene, _) =
-            crate::stress::random_scene(seed, index, settings.max_side, settings.exact_fraction);
+        let (scene, _) = crate::campaigns::stress::random_scene(
+            seed,
+            index,
+            settings.max_side,
+            settings.exact_fraction,
+        );
         print!("{}", scene.to_toml_string());
         return Ok(true);
     }
-    let report = crate::stress::stress(&settings)?;
+    let report = crate::campaigns::stress::stress(&settings)?;
     if json {
         let text = serde_json::to_string_pretty(&report).expect("stress reports serialize");
         println!("{text}");
@@ -392,7 +398,7 @@ fn fuzz(
 ) -> Result<bool, Error> {
     use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
     use std::io::IsTerminal;
-    let settings = crate::fuzz::FuzzSettings {
+    let settings = crate::campaigns::fuzz::FuzzSettings {
         cases,
         seed,
         drop: drop.cloned(),
@@ -421,7 +427,7 @@ fn fuzz(
         }
         bar.set_position(done as u64);
     };
-    let campaign = crate::fuzz::campaign(&settings, Some(&tick));
+    let campaign = crate::campaigns::fuzz::campaign(&settings, Some(&tick));
     bar.finish_and_clear();
     let campaign = campaign?;
     let stdout = std::io::stdout();
@@ -531,13 +537,13 @@ fn dispatch(command: &Command, host: &Host<'_>) -> Result<bool, Error> {
             let report = &outcome.report;
             emit(report, *json, out.as_ref())?;
             let drawn = plot.as_ref().map_or(Ok(()), |p| {
-                let options = crate::plot::PlotOptions {
+                let options = crate::report::plot::PlotOptions {
                     arrows: *arrows,
                     log_force: *log_force,
-                    ..crate::plot::PlotOptions::default()
+                    ..crate::report::plot::PlotOptions::default()
                 };
-                let drawing = crate::plot::drawing_of(&outcome, &options);
-                crate::plot::write_svg(&p.display().to_string(), &drawing)
+                let drawing = crate::report::plot::drawing_of(&outcome, &options);
+                crate::report::plot::write_svg(&p.display().to_string(), &drawing)
             });
             viewers::write_all(&outcome, write)?;
             drawn?;
@@ -655,7 +661,11 @@ fn dispatch(command: &Command, host: &Host<'_>) -> Result<bool, Error> {
             *max_counterexamples,
         ),
         Command::DefaultScene => {
-            print!("{}", crate::scene::DEFAULT_SCENE);
+            print!("{}", crate::model::scene::DEFAULT_SCENE);
+            Ok(true)
+        }
+        Command::Schema => {
+            println!("{}", crate::output::result_schema());
             Ok(true)
         }
         Command::RegularScene {

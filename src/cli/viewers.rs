@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use crate::viewers::{write_outcome, Format};
+use crate::report::viewers::{write_outcome, Format};
 use crate::{Error, Outcome};
 
 /// Fails before any solve when a `--write` file has an unknown extension or its folder does not

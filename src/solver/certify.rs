@@ -47,7 +47,7 @@ use super::ipm::Iterate;
 use super::normal::{Factor, Factorizer};
 use super::settings::CertifySettings;
 use super::types::inf_norm as inf;
-use crate::problem::Problem;
+use crate::model::problem::Problem;
 
 /// `a + b` as an unevaluated sum `(s, e)`, `s = fl(a + b)` (Knuth's two-sum).
 fn two_sum(a: f64, b: f64) -> (f64, f64) {
@@ -125,7 +125,7 @@ impl BackwardError {
     }
 }
 
-/// A bound on the rounding of `θ_r(z)` as [`crate::problem::Row::dot`] forms it, plus `a_r`:
+/// A bound on the rounding of `θ_r(z)` as [`crate::model::problem::Row::dot`] forms it, plus `a_r`:
 /// a few units in the last place of its terms.
 fn rounding(problem: &Problem, z: &[f64], r: usize) -> f64 {
     let row = &problem.rows[r];

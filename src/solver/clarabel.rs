@@ -7,8 +7,8 @@
 
 use super::settings::Settings;
 use super::types::{kkt_residuals, Kkt, Method, Phase, PhaseEnd, PhaseKind, Solution, Status};
-use crate::problem::{csc_from_triplets, Problem};
-use crate::scene::QpForm;
+use crate::model::problem::{csc_from_triplets, Problem};
+use crate::model::scene::QpForm;
 
 /// Solves the QP with clarabel in the form of `settings`; when clarabel ends with reduced
 /// accuracy (`AlmostSolved`) or fails, the other form is tried and the better answer kept (seen:

@@ -3,7 +3,7 @@
 
 use super::normal::Factorizer;
 use super::types::{kkt_residuals, Kkt, Method, Phase, PhaseEnd, PhaseKind, Solution, Status};
-use crate::problem::Problem;
+use crate::model::problem::Problem;
 
 /// Solves the unconstrained spring network `RᵀR z̃ = Rᵀ(δ̃/κ - ã)` with one sparse Cholesky
 /// factorization (faer).

@@ -28,7 +28,7 @@ use super::types::{
     kkt_residuals, Certificate, Kkt, Method, Phase, PhaseEnd, PhaseKind, Route, Solution, Status,
     Unverified,
 };
-use crate::problem::{FreeDirection, Problem};
+use crate::model::problem::{FreeDirection, Problem};
 
 /// A start from a previous answer (the previous load step, scaled units).
 #[derive(Debug, Clone, Copy)]
@@ -775,7 +775,7 @@ fn candidates(run: &mut IpmRun, point: &Iterate) -> Vec<Iterate> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::problem::Row;
+    use crate::model::problem::Row;
     use nalgebra::Vector2;
 
     /// One interior disk between a wall below and a wall above, each contact a row with

@@ -34,7 +34,7 @@
 use super::normal::Factorizer;
 use super::settings::{IpmSettings, Stop, StopReason};
 use super::types::{inf_norm as inf, stationarity_scale};
-use crate::problem::Problem;
+use crate::model::problem::Problem;
 
 /// The iterate of the interior-point method; [`run`] continues from it.
 #[derive(Debug, Clone, PartialEq)]

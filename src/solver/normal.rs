@@ -17,7 +17,7 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Side};
 
-use crate::problem::Problem;
+use crate::model::problem::Problem;
 use crate::solver::ordering::{unknown_permutation, Ordering};
 
 /// The upper triangle of `Σ_r w_r R_rᵀR_r + τ I` (plus the free directions' pins) with a fixed pattern, assembled once (in the

@@ -14,7 +14,7 @@
 
 use nalgebra::Vector2;
 
-use crate::problem::Problem;
+use crate::model::problem::Problem;
 
 /// Sub-graphs this small are numbered as they are. Measured at N = 10⁵ (`granet bench
 /// ordering --sizes 100000`, hex, rebuilt with each leaf size): leaves of 8, 16, 48, 200
@@ -166,7 +166,9 @@ pub(crate) mod tests {
     /// The default shear box with `side × side` particles, assembled.
     pub(crate) fn problem(side: usize) -> Problem {
         let mut scene = Scene::default_scene();
-        if let Some(crate::scene::Generator::Hex { nx, ny, .. }) = &mut scene.packing.generator {
+        if let Some(crate::model::scene::Generator::Hex { nx, ny, .. }) =
+            &mut scene.packing.generator
+        {
             *nx = side;
             *ny = side;
         }

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 
-use crate::scene::{QpForm, SolveSettings, Solver};
+use crate::model::scene::{QpForm, SolveSettings, Solver};
 
 /// Which algorithm answers a solve: the one place where the scene's `exact` and `solver` are
 /// read.

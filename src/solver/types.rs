@@ -4,11 +4,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::problem::Problem;
-use crate::scene::QpForm;
+use crate::model::problem::Problem;
+use crate::model::scene::QpForm;
 
 /// How a solve ended, as in the result JSON.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
     /// A solution within tolerance.
@@ -55,7 +55,7 @@ impl Status {
 }
 
 /// The algorithm whose answer is returned (the result JSON's `solver.name`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
     /// granet's interior point with the certificate ([`crate::unstable::solver::certify`]).
@@ -87,7 +87,7 @@ impl Method {
 }
 
 /// KKT residuals of a returned point, in the scaled units (relative to the data's scale).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Kkt {
     /// The most negative elongation, relative to the larger of the wall-motion scale and
     /// `|θ|_∞` (0 when all are >= 0).
@@ -99,7 +99,7 @@ pub struct Kkt {
 }
 
 /// How the certified answer was found.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Route {
     /// The projection of an interior point onto the optimal face.
@@ -109,7 +109,7 @@ pub enum Route {
 }
 
 /// Why an answer is not verified.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Unverified {
     /// No certificate was asked for (`[solve] exact = false`, or no impenetrability).
@@ -138,7 +138,7 @@ impl Unverified {
 }
 
 /// The backward-error certificate of an answer ([`crate::unstable::solver::certify`]).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Certificate {
     /// `ε <= tolerance`: the answer is the exact KKT point of the scene with `a` and `δ`
     /// perturbed by at most `ε`.
@@ -146,14 +146,17 @@ pub struct Certificate {
     /// `ε`, the larger of `imposed` and `prestress` (infinite, `null` in JSON, when nothing
     /// was measured).
     #[serde(with = "finite_or_null")]
+    #[schemars(with = "Option<f64>")]
     pub epsilon: f64,
     /// The perturbation of the imposed elongations `a`, relative to the largest wall
     /// displacement.
     #[serde(with = "finite_or_null")]
+    #[schemars(with = "Option<f64>")]
     pub imposed: f64,
     /// The perturbation of the pre-stress `δ`, relative to the larger of `|δ|_∞` and
     /// `κ|θ|_∞`.
     #[serde(with = "finite_or_null")]
+    #[schemars(with = "Option<f64>")]
     pub prestress: f64,
     /// The largest `ε` of a verified answer.
     pub tolerance: f64,
@@ -226,7 +229,7 @@ impl Certificate {
 }
 
 /// The kind of a phase of a solve.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum PhaseKind {
     /// granet's interior point.
@@ -242,7 +245,7 @@ pub enum PhaseKind {
 }
 
 /// How a phase ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum PhaseEnd {
     /// Converged (an interior point), verified (a projection), solved (clarabel, Cholesky).
@@ -270,7 +273,7 @@ pub enum PhaseEnd {
 }
 
 /// One phase of a solve, as it ran.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Phase {
     /// What ran.
     pub kind: PhaseKind,

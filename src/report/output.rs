@@ -5,11 +5,12 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::{Motion, State};
-use crate::scene::QpForm;
+pub use crate::checks::{Check, Hypotheses, Hypothesis};
+use crate::model::scene::QpForm;
 use crate::solver::types::{Certificate, Kkt, Method, Phase, Status};
 
 /// One stage that ran, with its wall-clock time.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Stage {
     /// `build`, `checks`, `assemble`, `solve`, `solve.clarabel`, `analysis`, `output`.
     pub name: String,
@@ -18,7 +19,7 @@ pub struct Stage {
 }
 
 /// One contact in canonical edge order.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Contact {
     /// Smaller end.
     pub i: usize,
@@ -41,7 +42,7 @@ pub struct Contact {
 }
 
 /// What the solver did.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SolverReport {
     /// `exact`, `ipm`, `clarabel` or `cholesky`.
     pub name: Method,
@@ -75,7 +76,7 @@ pub fn peak_memory_bytes() -> Option<u64> {
 }
 
 /// One load step (`[effects] steps`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct LoadStep {
     /// 1-based step number.
     pub step: usize,
@@ -104,7 +105,9 @@ pub struct LoadStep {
 }
 
 /// Counts of contact states.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema,
+)]
 pub struct StateCounts {
     /// Solid-like contacts.
     pub solid: usize,
@@ -139,7 +142,7 @@ pub struct StepAnswer {
 }
 
 /// A particle's free direction in the report.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct FreeDirection {
     /// The particle id.
     pub particle: usize,
@@ -147,21 +150,27 @@ pub struct FreeDirection {
     pub direction: [f64; 2],
 }
 
-/// One hypothesis check: a verdict with its evidence.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Check {
-    /// `true`, `false`, or `null` (undecided, with the reason in `detail`).
-    pub holds: Option<bool>,
-    /// For `true`: a certificate where one exists; for `false`: the vertices or edges that
-    /// break it.
-    #[serde(skip_serializing_if = "serde_json::Value::is_null", default)]
-    pub witness: serde_json::Value,
-    /// What was decided and how.
-    pub detail: String,
+/// Everything a run computed, for library users who want more than the report.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// The geometry.
+    pub built: crate::model::build::Built,
+    /// The assembled problem (absent for `check`).
+    pub problem: Option<crate::model::problem::Problem>,
+    /// The solution (absent for `check`).
+    pub solution: Option<crate::solver::Solution>,
+    /// Contact states (absent when no output needs them).
+    pub states: Option<Vec<crate::analysis::ContactState>>,
+    /// Displacements of every particle (absent for `check`).
+    pub displacements: Option<Vec<nalgebra::Vector2<f64>>>,
+    /// With load steps and contact rows asked for: every step's answer, the last included.
+    pub step_answers: Vec<StepAnswer>,
+    /// The report.
+    pub report: Report,
 }
 
 /// The result of a run or a check.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Report {
     /// The scene's name.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -199,13 +208,13 @@ pub struct Report {
     pub theorem: Option<crate::analysis::Theorem>,
     /// One entry per hypothesis.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub hypotheses: Option<BTreeMap<String, Check>>,
+    pub hypotheses: Option<Hypotheses>,
     /// Per `k`, per particle (`null` where the ball holds no edge).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub order_parameter: Option<BTreeMap<String, Vec<Option<f64>>>>,
     /// The rigid clusters of the solid network, when `[outputs] rigid_clusters` asks.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rigid_clusters: Option<crate::clusters::RigidClusters>,
+    pub rigid_clusters: Option<crate::analysis::clusters::RigidClusters>,
     /// Whether the displacements are unique (rank R = 2n, Prop. 4.4); absent when nothing
     /// was solved.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -322,7 +331,11 @@ impl Report {
             } else {
                 format!(
                     " (hypotheses that fail, so the theorem does not apply: {})",
-                    t.failed_hypotheses.join(", ")
+                    t.failed_hypotheses
+                        .iter()
+                        .map(|h| h.word())
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 )
             };
             out += &format!("theorem    {verdict}{premise}\n");
@@ -350,4 +363,11 @@ impl Report {
         out += &format!("stages     {}\n", stages.join(", "));
         out
     }
+}
+
+/// The JSON Schema of the result JSON ([`Report`]), generated from the types that write it:
+/// the one description of its keys and words that the Python records are tested against.
+pub fn result_schema() -> String {
+    let schema = schemars::schema_for!(Report);
+    serde_json::to_string_pretty(&schema).expect("schemas serialize")
 }

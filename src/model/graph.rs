@@ -5,8 +5,8 @@ use nalgebra::{Point2, Vector2};
 use spade::{ConstrainedDelaunayTriangulation, DelaunayTriangulation, Triangulation};
 
 use crate::error::{Error, Result};
-use crate::packing::Packing;
-use crate::scene::{ContactRule, ContactsSpec};
+use crate::model::packing::Packing;
+use crate::model::scene::{ContactRule, ContactsSpec};
 
 /// An edge no longer than this times the distance of its ends from the origin has a direction
 /// that rounding of the centres decides (relative error above 1e-6): bad input.

@@ -53,24 +53,21 @@ use std::ops::RangeInclusive;
 use proptest::prelude::*;
 
 use crate::checks::construct::{regular_scene, MAX_JITTER, WALL_MOTION};
-use crate::scene::{
+use crate::checks::Hypothesis;
+use crate::model::scene::{
     ContactsSpec, Delta, Effects, GroupSpec, ModelSpec, Outputs, Scene, ShearBox, SolveSettings,
 };
 
 /// The names of the hypotheses, as in the `hypotheses` report and `granet fuzz --drop`.
-pub const HYPOTHESES: [&str; 11] = [
-    "triangulation",
-    "delaunay",
-    "sequential_triangles",
-    "boundary_adjacency",
-    "cell_connected",
-    "anchored",
-    "full_rank",
-    "a1_unconstrained_infeasible",
-    "a1_feasible",
-    "a3_gaps",
-    "generic_prestress",
-];
+pub const HYPOTHESES: [&str; 11] = {
+    let mut names = [""; 11];
+    let mut k = 0;
+    while k < names.len() {
+        names[k] = Hypothesis::PAPER[k].word();
+        k += 1;
+    }
+    names
+};
 
 /// The radii the strategies draw from (powers of two, so lattice coordinates stay exact).
 pub const RADII: [f64; 3] = [0.25, 0.5, 1.0];

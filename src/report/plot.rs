@@ -7,10 +7,10 @@
 
 use std::fmt::Write as _;
 
+use crate::analysis::clusters::RigidClusters;
 use crate::analysis::State;
-use crate::build::Built;
-use crate::clusters::RigidClusters;
 use crate::error::{Error, Result};
+use crate::model::build::Built;
 
 /// The boundary groups' colours, cycled (matplotlib's `tab10`).
 pub const GROUP_PALETTE: [&str; 10] = [

@@ -16,9 +16,9 @@ use pyo3::{create_exception, intern};
 
 use crate::analysis;
 use crate::error::Error;
-use crate::output::Report;
-use crate::pipeline::Outcome;
-use crate::scene::{Scene, DEFAULT_SCENE};
+use crate::model::scene::{Scene, DEFAULT_SCENE};
+use crate::report::output::Outcome;
+use crate::report::output::Report;
 
 create_exception!(
     granet,
@@ -384,7 +384,7 @@ impl PyOutcome {
     fn contact_column<'py>(
         &self,
         py: Python<'py>,
-        field: impl Fn(&crate::output::Contact) -> f64,
+        field: impl Fn(&crate::report::output::Contact) -> f64,
     ) -> Option<Bound<'py, PyArray1<f64>>> {
         let contacts = self.inner.report.contacts.as_ref()?;
         let column: Vec<f64> = contacts.iter().map(field).collect();
@@ -566,14 +566,14 @@ impl PyOutcome {
         linewidths: (f64, f64),
         log_force: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let options = crate::plot::PlotOptions {
+        let options = crate::report::plot::PlotOptions {
             clusters,
             arrows,
             arrow_scale,
             linewidths,
             log_force,
         };
-        let d = crate::plot::drawing_of(&self.inner, &options);
+        let d = crate::report::plot::drawing_of(&self.inner, &options);
         let out = PyDict::new(py);
         out.set_item("bounds", d.bounds.to_vec())?;
         let centres: Vec<[f64; 2]> = d.disks.iter().map(|(c, _, _)| *c).collect();
@@ -616,10 +616,10 @@ impl PyOutcome {
                 .collect::<Vec<_>>()
                 .into_pyarray(py),
         )?;
-        let dash = |g: &crate::plot::Segment| match g.dash {
-            crate::plot::Dash::Solid => "solid",
-            crate::plot::Dash::Dashed => "dashed",
-            crate::plot::Dash::Dotted => "dotted",
+        let dash = |g: &crate::report::plot::Segment| match g.dash {
+            crate::report::plot::Dash::Solid => "solid",
+            crate::report::plot::Dash::Dashed => "dashed",
+            crate::report::plot::Dash::Dotted => "dotted",
         };
         out.set_item("dashes", d.segments.iter().map(dash).collect::<Vec<_>>())?;
         out.set_item(
@@ -683,12 +683,12 @@ impl PyOutcome {
         let legend = PyList::empty(py);
         for entry in &d.legend {
             let mark = match entry.mark {
-                crate::plot::Mark::Disk => "disk",
-                crate::plot::Mark::Line(crate::plot::Dash::Solid) => "line",
-                crate::plot::Mark::Line(crate::plot::Dash::Dashed) => "dashed",
-                crate::plot::Mark::Line(crate::plot::Dash::Dotted) => "dotted",
-                crate::plot::Mark::Ring => "ring",
-                crate::plot::Mark::Arrow => "arrow",
+                crate::report::plot::Mark::Disk => "disk",
+                crate::report::plot::Mark::Line(crate::report::plot::Dash::Solid) => "line",
+                crate::report::plot::Mark::Line(crate::report::plot::Dash::Dashed) => "dashed",
+                crate::report::plot::Mark::Line(crate::report::plot::Dash::Dotted) => "dotted",
+                crate::report::plot::Mark::Ring => "ring",
+                crate::report::plot::Mark::Arrow => "arrow",
             };
             legend.append((entry.label.clone(), entry.colour.clone(), mark))?;
         }
@@ -700,15 +700,18 @@ impl PyOutcome {
     /// The picture of the result as SVG text (what ``granet run --plot FILE.svg`` writes), for
     /// notebooks.
     fn svg(&self, py: Python<'_>) -> String {
-        let drawing = crate::plot::drawing_of(&self.inner, &crate::plot::PlotOptions::default());
-        py.detach(|| crate::plot::svg(&drawing))
+        let drawing = crate::report::plot::drawing_of(
+            &self.inner,
+            &crate::report::plot::PlotOptions::default(),
+        );
+        py.detach(|| crate::report::plot::svg(&drawing))
     }
 
     /// Writes the answer for a viewer into `path`, the format by its extension (as
     /// `granet run --write`); returns the files written. A failure is a `GranetError` (a
     /// `ValueError`) naming the file.
     fn write(&self, path: PathBuf) -> PyResult<Vec<String>> {
-        crate::viewers::write_outcome(&self.inner, &path)
+        crate::report::viewers::write_outcome(&self.inner, &path)
             .map(|files| files.iter().map(|f| f.display().to_string()).collect())
             .map_err(|e| GranetError::new_err(e.to_string()))
     }
@@ -825,7 +828,7 @@ fn shear_box(
     shear: f64,
     lift: f64,
 ) -> String {
-    let shear_box = crate::scene::ShearBox {
+    let shear_box = crate::model::scene::ShearBox {
         nx,
         ny,
         radius,
@@ -873,8 +876,8 @@ fn call_map(
 /// case's result as JSON. The GIL is released.
 #[pyfunction]
 fn stress_case(py: Python<'_>, settings: &str, index: usize) -> PyResult<String> {
-    let settings: crate::stress::StressSettings = settings_of("stress", settings)?;
-    let result = py.detach(|| crate::stress::run_case(&settings, index));
+    let settings: crate::campaigns::stress::StressSettings = settings_of("stress", settings)?;
+    let result = py.detach(|| crate::campaigns::stress::run_case(&settings, index));
     Ok(serde_json::to_string(&result).expect("case results serialize"))
 }
 
@@ -886,9 +889,9 @@ fn stress_campaign(
     settings: &str,
     map: Py<PyAny>,
 ) -> PyResult<(String, String, bool)> {
-    let settings: crate::stress::StressSettings = settings_of("stress", settings)?;
+    let settings: crate::campaigns::stress::StressSettings = settings_of("stress", settings)?;
     let failure = std::sync::Mutex::new(None);
-    let run = |cases: &[usize]| -> crate::Result<Vec<crate::stress::CaseResult>> {
+    let run = |cases: &[usize]| -> crate::Result<Vec<crate::campaigns::stress::CaseResult>> {
         let texts = call_map(&map, (cases.to_vec(),), &failure)?;
         texts
             .iter()
@@ -900,7 +903,7 @@ fn stress_campaign(
             })
             .collect()
     };
-    let report = py.detach(|| crate::stress::stress_with(&settings, &run));
+    let report = py.detach(|| crate::campaigns::stress::stress_with(&settings, &run));
     if let Some(e) = failure.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(e);
     }
@@ -913,9 +916,9 @@ fn stress_campaign(
 /// `FuzzSettings`); returns its output as JSON. The GIL is released.
 #[pyfunction]
 fn fuzz_task(py: Python<'_>, settings: &str, task: &str) -> PyResult<String> {
-    let settings: crate::fuzz::FuzzSettings = settings_of("fuzz", settings)?;
-    let task: crate::fuzz::Task = settings_of("task", task)?;
-    let output = py.detach(|| crate::fuzz::run_task(&settings, &task));
+    let settings: crate::campaigns::fuzz::FuzzSettings = settings_of("fuzz", settings)?;
+    let task: crate::campaigns::fuzz::Task = settings_of("task", task)?;
+    let output = py.detach(|| crate::campaigns::fuzz::run_task(&settings, &task));
     Ok(serde_json::to_string(&output).expect("task outputs serialize"))
 }
 
@@ -929,26 +932,28 @@ fn fuzz_campaign(
     workers: usize,
     map: Py<PyAny>,
 ) -> PyResult<(String, String)> {
-    let settings: crate::fuzz::FuzzSettings = settings_of("fuzz", settings)?;
+    let settings: crate::campaigns::fuzz::FuzzSettings = settings_of("fuzz", settings)?;
     let failure = std::sync::Mutex::new(None);
-    let run =
-        |phase: &str, tasks: &[crate::fuzz::Task]| -> crate::Result<Vec<crate::fuzz::TaskOutput>> {
-            let tasks: Vec<String> = tasks
-                .iter()
-                .map(|t| serde_json::to_string(t).expect("tasks serialize"))
-                .collect();
-            let texts = call_map(&map, (phase.to_string(), tasks), &failure)?;
-            texts
-                .iter()
-                .map(|t| {
-                    serde_json::from_str(t).map_err(|e| Error::Field {
-                        field: "map".into(),
-                        message: format!("a task output that does not parse: {e}"),
-                    })
+    let run = |phase: &str,
+               tasks: &[crate::campaigns::fuzz::Task]|
+     -> crate::Result<Vec<crate::campaigns::fuzz::TaskOutput>> {
+        let tasks: Vec<String> = tasks
+            .iter()
+            .map(|t| serde_json::to_string(t).expect("tasks serialize"))
+            .collect();
+        let texts = call_map(&map, (phase.to_string(), tasks), &failure)?;
+        texts
+            .iter()
+            .map(|t| {
+                serde_json::from_str(t).map_err(|e| Error::Field {
+                    field: "map".into(),
+                    message: format!("a task output that does not parse: {e}"),
                 })
-                .collect()
-        };
-    let campaign = py.detach(|| crate::fuzz::campaign_with(&settings, workers.max(1), &run));
+            })
+            .collect()
+    };
+    let campaign =
+        py.detach(|| crate::campaigns::fuzz::campaign_with(&settings, workers.max(1), &run));
     if let Some(e) = failure.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(e);
     }
@@ -969,6 +974,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     }
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("DEFAULT_SCENE", DEFAULT_SCENE)?;
+    m.add("RESULT_SCHEMA", crate::report::output::result_schema())?;
     m.add_function(wrap_pyfunction!(cli_main, m)?)?;
     m.add_function(wrap_pyfunction!(shear_box, m)?)?;
     m.add_function(wrap_pyfunction!(stress_case, m)?)?;

@@ -1,11 +1,16 @@
 //! The (2,3) pebble game of Jacobs and Hendrickson: generic rigidity in the plane, its rank and
 //! its rigid components. The `full_rank` check plays it on Γ with the walls as one pinned body;
 //! the rigid clusters of a solution play it on the solid contacts with each boundary group as
-//! a body of its own.
+//! a body of its own. The numeric rank tolerance both readings share lives here too.
 
 use std::collections::VecDeque;
 
-use crate::graph::ContactGraph;
+use crate::model::graph::ContactGraph;
+
+/// `R` counts as rank deficient when its smallest singular value is at most
+/// `RANK_TOLERANCE · σ_max`: the numeric side of the rank the game decides combinatorially,
+/// shared by the `full_rank` check and the rigid clusters.
+pub const RANK_TOLERANCE: f64 = 1e-9;
 
 /// The most search steps the rigid-component decomposition spends before it reports only the
 /// component of the walls.

@@ -15,8 +15,8 @@ use std::path::{Path, PathBuf};
 
 use crate::analysis::State;
 use crate::error::{Error, Result};
-use crate::output::Contact;
-use crate::pipeline::Outcome;
+use crate::report::output::Contact;
+use crate::report::output::Outcome;
 
 /// The states every file declares, in the order of their numbers (from 1); a state outside
 /// this list is numbered after them.

@@ -19,13 +19,13 @@
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use crate::boundary::Boundary;
-use crate::graph::ContactGraph;
-use crate::problem::Problem;
+use crate::model::boundary::Boundary;
+use crate::model::graph::ContactGraph;
+use crate::model::problem::Problem;
 use crate::solver::Solution;
 
 /// Solid-like (active) or broken (inactive), or undecidable from this solution.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum State {
     /// `θ_e = 0`: the constraint is active.
@@ -61,7 +61,7 @@ impl State {
 }
 
 /// The split of solid-like contacts (docs/model.md, "Contact states").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Motion {
     /// `u_j - u_i = 0`: the pair moves as one translation.
@@ -249,7 +249,7 @@ pub fn decide(theta: f64, lambda: f64, exact: bool, t: &Thresholds) -> (State, f
 }
 
 /// The Theorem 5.1 verdict.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Theorem {
     /// `true`: every interior vertex has two solid, non-collinear contacts; `false`: some has
     /// not; `null`: no certain violation, but undecided contacts leave some vertex open.
@@ -267,7 +267,7 @@ pub struct Theorem {
     pub hypotheses_checked: bool,
     /// The hypotheses that fail (checked ones only), by name.
     #[serde(default)]
-    pub failed_hypotheses: Vec<String>,
+    pub failed_hypotheses: Vec<crate::checks::Hypothesis>,
 }
 
 /// Whether two contacts among `dirs` are non-collinear.

@@ -15,17 +15,16 @@ use nalgebra::{DMatrix, Vector2};
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::{spans_plane, ContactState, State, COLLINEARITY_TOLERANCE};
-use crate::boundary::Boundary;
-use crate::checks::rigidity::RANK_TOLERANCE;
-use crate::graph::ContactGraph;
-use crate::pebble::play;
-use crate::problem::Problem;
+use crate::checks::pebble::{play, RANK_TOLERANCE};
+use crate::model::boundary::Boundary;
+use crate::model::graph::ContactGraph;
+use crate::model::problem::Problem;
 
 /// Unknowns `2n` up to which the floppy modes are also counted numerically (a dense SVD).
 pub const DENSE_UNKNOWNS: usize = 800;
 
 /// One rigid cluster.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Cluster {
     /// Its particles, ascending.
     pub particles: Vec<usize>,
@@ -36,7 +35,7 @@ pub struct Cluster {
 }
 
 /// `2n − rank` of the solid rows of `R`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct FloppyModes {
     /// `2n`.
     pub unknowns: usize,
@@ -50,7 +49,7 @@ pub struct FloppyModes {
 }
 
 /// Whether one rigid cluster joins two named groups.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Percolation {
     /// The two groups.
     pub groups: [String; 2],
@@ -61,7 +60,7 @@ pub struct Percolation {
 }
 
 /// The decomposition of a solution's solid network.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct RigidClusters {
     /// The clusters, largest (in particles) first; a cluster's id is its index here.
     pub clusters: Vec<Cluster>,

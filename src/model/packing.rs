@@ -5,7 +5,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::{Error, Result};
-use crate::scene::{Generator, PackingSpec, Side};
+use crate::model::scene::{Generator, PackingSpec, Side};
 
 /// Validated particles: finite centres, positive radii, no two centres equal.
 #[derive(Debug, Clone, PartialEq)]

@@ -4,9 +4,9 @@ use nalgebra::{Point2, Vector2};
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::graph::ContactGraph;
-use crate::packing::Packing;
-use crate::scene::GroupSpec;
+use crate::model::graph::ContactGraph;
+use crate::model::packing::Packing;
+use crate::model::scene::GroupSpec;
 
 /// `K v` with `K = [[0, 1], [-1, 0]]`: a clockwise quarter turn.
 pub fn quarter_turn(v: Vector2<f64>) -> Vector2<f64> {

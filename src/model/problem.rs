@@ -19,11 +19,11 @@ use nalgebra::Vector2;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::boundary::Boundary;
 use crate::error::{Error, Result};
-use crate::graph::ContactGraph;
-use crate::packing::Packing;
-use crate::scene::{Delta, Effects, ModelSpec};
+use crate::model::boundary::Boundary;
+use crate::model::graph::ContactGraph;
+use crate::model::packing::Packing;
+use crate::model::scene::{Delta, Effects, ModelSpec};
 
 /// A sparse matrix in compressed sparse column form, rows sorted within each column.
 pub type Csc = clarabel::algebra::CscMatrix<f64>;

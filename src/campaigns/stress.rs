@@ -23,7 +23,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::scene::{
+use crate::model::scene::{
     ContactsSpec, Delta, Effects, Generator, GroupSpec, ModelSpec, Outputs, PackingSpec, Side,
     SolveSettings,
 };

@@ -359,7 +359,9 @@ impl Default for Effects {
 }
 
 /// Which equivalent form of the QP is handed to clarabel.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum QpForm {
     /// Variables `z` only: `P = R^T R / d`, `E` inequality rows.
@@ -550,7 +552,7 @@ pub struct Outputs {
     /// An `.svg` path to draw the network into (empty: none).
     #[serde(default)]
     pub plot: String,
-    /// The rigid clusters of the solid network ([`crate::clusters`]).
+    /// The rigid clusters of the solid network ([`crate::analysis::clusters`]).
     #[serde(default)]
     pub rigid_clusters: bool,
     /// Two group names: whether one rigid cluster joins them (implies `rigid_clusters`).

@@ -1,12 +1,12 @@
 //! The build step: a scene's packing, contact graph and boundary groups, validated, with the
 //! per-contact pre-stress `δ`; what every later step (checks, assembly, plot) reads.
 
-use crate::boundary::Boundary;
 use crate::error::Result;
-use crate::graph::ContactGraph;
-use crate::packing::Packing;
-use crate::problem::{resolve_delta, Problem};
-use crate::scene::Scene;
+use crate::model::boundary::Boundary;
+use crate::model::graph::ContactGraph;
+use crate::model::packing::Packing;
+use crate::model::problem::{resolve_delta, Problem};
+use crate::model::scene::Scene;
 
 /// The geometry of a scene: validated particles, contact graph, boundary, per-edge `δ`.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,7 +1,7 @@
 //! Property campaigns over random scenes (`granet fuzz`, feature `proptest`): does the
 //! conclusion of the paper hold when its hypotheses do, and what happens when one is dropped?
 //!
-//! A campaign draws `cases` scenes from [`crate::strategies`] — the regular family, or with
+//! A campaign draws `cases` scenes from [`crate::campaigns::strategies`] — the regular family, or with
 //! `drop` the strategy that breaks that hypothesis — solves each certified (see
 //! [`crate::unstable::solver::certify`]) and records
 //! - every hypothesis check (held / failed / undecided);
@@ -33,9 +33,9 @@ use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use serde::{Deserialize, Serialize};
 
 use crate::analysis;
+use crate::campaigns::strategies;
 use crate::error::{Error, Result};
-use crate::scene::Scene;
-use crate::strategies;
+use crate::model::scene::Scene;
 
 /// The default `d` of a campaign, in units of the spacing `2a`.
 pub const DEFAULT_D: f64 = 1e6;
@@ -238,8 +238,8 @@ fn judge(scene: &Scene, hypotheses: bool) -> Verdict {
     let hyps: BTreeMap<String, Option<bool>> = report
         .hypotheses
         .iter()
-        .flatten()
-        .map(|(k, c)| (k.clone(), c.holds))
+        .flat_map(|h| h.iter())
+        .map(|(k, c)| (k.word().to_string(), c.holds))
         .collect();
     let certificate = report
         .solver
@@ -1026,7 +1026,7 @@ pub fn scene_bytes(data: &[u8]) -> u8 {
 fn particle_count(scene: &Scene) -> usize {
     match (&scene.packing.particles, &scene.packing.generator) {
         (Some(p), _) => p.len(),
-        (None, Some(crate::scene::Generator::Hex { nx, ny, .. })) => nx.saturating_mul(*ny),
+        (None, Some(crate::model::scene::Generator::Hex { nx, ny, .. })) => nx.saturating_mul(*ny),
         (None, None) => 0,
     }
 }
