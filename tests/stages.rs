@@ -1,4 +1,4 @@
-//! Only what the scene calls for runs (issue 2, item 10), and the result has the contract's
+//! Only what the scene calls for runs, and the result has the contract's
 //! shape: `check` is `build` + `checks`; without impenetrability one Cholesky solve that equals
 //! a dense least-squares solve; without pre-stress `d_e = 0`; outputs switch stages off.
 

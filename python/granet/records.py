@@ -23,17 +23,22 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import json
 import math
 from typing import Any, Iterator, Mapping, Optional, Sequence
+
+from granet import _core
 
 __all__ = [
     "Certificate",
     "Counts",
     "FloppyModes",
+    "FreeDirection",
     "Form",
     "Hypotheses",
     "Hypothesis",
     "Kkt",
+    "LoadStep",
     "Method",
     "Motion",
     "Percolation",
@@ -47,6 +52,7 @@ __all__ = [
     "State",
     "Status",
     "Theorem",
+    "result_schema",
 ]
 
 
@@ -244,6 +250,64 @@ class Counts:
             overlap=int(raw.get("overlap", 0)),
             in_group=int(raw.get("in_group", 0)),
         )
+
+
+@dataclasses.dataclass(frozen=True)
+class LoadStep:
+    """One load step of ``[effects] steps`` (``steps[]``)."""
+
+    step: int
+    """The step, from 1."""
+    fraction: float
+    """The fraction of the wall motion applied."""
+    seconds: float
+    """Seconds of the step's solve."""
+    solver: Method
+    """The solver that answered the step."""
+    iterations: int
+    """Its interior-point iterations."""
+    status: Status
+    """How the step's solve ended."""
+    factorizations: Optional[int] = None
+    """Numeric factorizations of the certification (certified solves)."""
+    verified: Optional[bool] = None
+    """Whether the step's answer was verified (certified solves)."""
+    epsilon: Optional[float] = None
+    """The certificate's backward error (certified solves)."""
+    active: Optional[int] = None
+    """Solid rows of the certified answer (certified solves)."""
+
+    @classmethod
+    def _from(cls, raw: Mapping[str, Any]) -> LoadStep:
+        return cls(
+            step=int(raw["step"]),
+            fraction=float(raw["fraction"]),
+            seconds=float(raw["seconds"]),
+            solver=Method(raw["solver"]),
+            iterations=int(raw["iterations"]),
+            status=Status(raw["status"]),
+            factorizations=None if raw.get("factorizations") is None
+            else int(raw["factorizations"]),
+            verified=None if raw.get("verified") is None else bool(raw["verified"]),
+            epsilon=_present(raw, "epsilon"),
+            active=None if raw.get("active") is None else int(raw["active"]),
+        )
+
+
+@dataclasses.dataclass(frozen=True)
+class FreeDirection:
+    """A direction in which one interior particle moves without changing any contact
+    (``free_directions[]``); its displacement along it is zero, the minimum-norm answer."""
+
+    particle: int
+    """The particle id."""
+    direction: tuple[float, float]
+    """The unit direction."""
+
+    @classmethod
+    def _from(cls, raw: Mapping[str, Any]) -> FreeDirection:
+        x, y = raw["direction"]
+        return cls(particle=int(raw["particle"]), direction=(float(x), float(y)))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -544,3 +608,17 @@ class Percolation:
             holds=bool(raw["holds"]),
             clusters=_ints(raw["clusters"]),
         )
+
+
+def result_schema() -> dict[str, Any]:
+    """The JSON Schema of the result JSON, generated from the Rust types that write it
+    (``granet schema`` prints the same): every key, whether it is always there, and every word.
+
+    >>> schema = granet.records.result_schema()
+    >>> sorted(schema["required"])
+    ['edges', 'interior', 'particles', 'stages', 'status']
+    >>> "in_group" in schema["$defs"]["StateCounts"]["properties"]
+    True
+    """
+    schema: dict[str, Any] = json.loads(_core.RESULT_SCHEMA)
+    return schema

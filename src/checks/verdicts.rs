@@ -76,20 +76,15 @@ impl Hypothesis {
     ];
 
     /// Every name, the standing assumption last.
-    pub const ALL: [Hypothesis; 12] = [
-        Hypothesis::Triangulation,
-        Hypothesis::Delaunay,
-        Hypothesis::SequentialTriangles,
-        Hypothesis::BoundaryAdjacency,
-        Hypothesis::CellConnected,
-        Hypothesis::Anchored,
-        Hypothesis::FullRank,
-        Hypothesis::A1UnconstrainedInfeasible,
-        Hypothesis::A1Feasible,
-        Hypothesis::A3Gaps,
-        Hypothesis::GenericPrestress,
-        Hypothesis::NoNewContacts,
-    ];
+    pub const ALL: [Hypothesis; 12] = {
+        let mut all = [Hypothesis::NoNewContacts; 12];
+        let mut k = 0;
+        while k < Hypothesis::PAPER.len() {
+            all[k] = Hypothesis::PAPER[k];
+            k += 1;
+        }
+        all
+    };
 
     /// The name in the result JSON.
     pub const fn word(self) -> &'static str {

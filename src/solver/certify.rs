@@ -514,29 +514,93 @@ pub fn project(
     settings: &CertifySettings,
     factorizer: &mut Factorizer,
 ) -> Option<Projection> {
-    let m = problem.rows.len();
-    let (z0, l0) = (&point.z, &point.lambda);
-    let theta0 = problem.theta(z0);
-    let omega = settings.free_weight;
-    let metric = |support: &[bool]| -> Vec<f64> {
-        (0..m)
-            .map(|r| {
-                if support[r] {
-                    (l0[r] * l0[r]).max(omega)
+    let metric = Metric {
+        lambda: &point.lambda,
+        omega: settings.free_weight,
+    };
+    let primal = primal_side(problem, &point.z, sure, settings, factorizer, &metric)?;
+    let (imposed, _) = imposed_error(problem, &primal.z, &primal.theta, &primal.solid);
+    let sure = primal.sure.iter().filter(|&&s| s).count();
+    let mut lambda: Vec<f64> = (0..problem.rows.len())
+        .map(|r| {
+            if primal.solid[r] {
+                point.lambda[r].max(0.0)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let (mut factorizations, mut solves, mut dual) = (primal.factorizations, primal.solves, None);
+    if imposed <= settings.tolerance {
+        let side = dual_side(problem, &primal, &mut lambda, settings, factorizer, &metric)?;
+        factorizations += side.factorizations;
+        solves += side.solves;
+        dual = side.factor;
+    }
+    Some(Projection {
+        z: primal.z,
+        lambda,
+        solid: primal.solid,
+        sure,
+        factorizations,
+        solves,
+        dual,
+    })
+}
+
+/// The weights of the projection's least squares: `(λ⁰_r)²` on the rows of a support (at
+/// least `ω`), `ω` on the others.
+struct Metric<'a> {
+    /// The interior point's multipliers `λ⁰`.
+    lambda: &'a [f64],
+    /// `ω`, the weight of the rows outside the support.
+    omega: f64,
+}
+
+impl Metric<'_> {
+    fn weights(&self, support: &[bool]) -> Vec<f64> {
+        support
+            .iter()
+            .zip(self.lambda)
+            .map(|(&s, &l)| {
+                if s {
+                    (l * l).max(self.omega)
                 } else {
-                    omega
+                    self.omega
                 }
             })
             .collect()
-    };
-    // Primal: z minimizing Σ_sure (λ⁰θ)² + ω Σ_rest (R(z - z⁰))², one Newton step refined.
-    // A sure row that comes out open (its elongation was not zero in truth, and the least
-    // squares spread it over its neighbours) leaves, and the rest is solved again.
-    let mut sure = sure;
+    }
+}
+
+/// What the primal side of a projection gives: `z¹`, its elongations, the rows decided solid,
+/// and the sure rows that stayed sure.
+struct PrimalSide {
+    z: Vec<f64>,
+    theta: Vec<f64>,
+    solid: Vec<bool>,
+    sure: Vec<bool>,
+    factorizations: usize,
+    solves: usize,
+}
+
+/// The primal side: `z` minimizing `Σ_sure (λ⁰θ)² + ω Σ_rest (R(z - z⁰))²`, one Newton step
+/// refined. A sure row that comes out open (its elongation was not zero in truth, and the
+/// least squares spread it over its neighbours) leaves, and the rest is solved again.
+fn primal_side(
+    problem: &Problem,
+    z0: &[f64],
+    mut sure: Vec<bool>,
+    settings: &CertifySettings,
+    factorizer: &mut Factorizer,
+    metric: &Metric<'_>,
+) -> Option<PrimalSide> {
+    let m = problem.rows.len();
+    let theta0 = problem.theta(z0);
     let mut factorizations = 0;
     let mut solves = 0;
-    let (z, theta, solid) = loop {
-        let weights = metric(&sure);
+    loop {
+        let weights = metric.weights(&sure);
         let (factor, _) = factorizer.factor(&weights).ok()?;
         factorizations += 1;
         let rows: Vec<f64> = (0..m)
@@ -560,32 +624,42 @@ pub fn project(
             opened.len()
         );
         if opened.is_empty() || factorizations >= settings.primal_rounds {
-            break (z, theta, solid);
+            return Some(PrimalSide {
+                z,
+                theta,
+                solid,
+                sure,
+                factorizations,
+                solves,
+            });
         }
         for r in opened {
             sure[r] = false;
         }
-    };
-    let (imposed, _) = imposed_error(problem, &z, &theta, &solid);
-    if imposed > settings.tolerance {
-        let lambda = (0..m)
-            .map(|r| if solid[r] { l0[r].max(0.0) } else { 0.0 })
-            .collect();
-        return Some(Projection {
-            z,
-            lambda,
-            solid,
-            sure: sure.iter().filter(|&&s| s).count(),
-            factorizations,
-            solves,
-            dual: None,
-        });
     }
-    // Dual: λ = λ⁰ + w R y on the sure solid rows, `Σ w R_rᵀR_r y` the stationarity residual.
-    let mut support: Vec<bool> = (0..m).map(|r| sure[r] && solid[r]).collect();
-    let mut lambda: Vec<f64> = (0..m)
-        .map(|r| if solid[r] { l0[r].max(0.0) } else { 0.0 })
-        .collect();
+}
+
+/// What the dual side of a projection spent, and its last factor with the weights.
+struct DualSide {
+    factorizations: usize,
+    solves: usize,
+    factor: Option<(Factor, Vec<f64>)>,
+}
+
+/// The dual side: `λ = λ⁰ + w R y` on the sure solid rows, `Σ w R_rᵀR_r y` the stationarity
+/// residual, a row leaving the support when its multiplier turns negative; when no row leaves
+/// and a residual is left, every solid row joins once (`widened`).
+fn dual_side(
+    problem: &Problem,
+    primal: &PrimalSide,
+    lambda: &mut [f64],
+    settings: &CertifySettings,
+    factorizer: &mut Factorizer,
+    metric: &Metric<'_>,
+) -> Option<DualSide> {
+    let m = problem.rows.len();
+    let (theta, solid) = (&primal.theta, &primal.solid);
+    let mut support: Vec<bool> = (0..m).map(|r| primal.sure[r] && solid[r]).collect();
     let residual = |lambda: &[f64]| -> Vec<f64> {
         let rows: Vec<f64> = (0..m)
             .map(|r| {
@@ -597,32 +671,35 @@ pub fn project(
     };
     // The residual the dual side may leave, against the size of its terms.
     let size = inf(&problem.rt_mul(&problem.delta_scaled)).max(f64::MIN_POSITIVE);
-    let done = |lambda: &[f64]| inf(&residual(lambda)) <= 1e-3 * settings.tolerance * size;
-    let mut widened = false;
-    let mut metric_of = metric(&support);
-    let mut kept: Option<(Factor, Vec<f64>)> = None;
+    let small = 1e-3 * settings.tolerance * size;
+    let mut side = DualSide {
+        factorizations: 0,
+        solves: 0,
+        factor: None,
+    };
+    let mut widened_once = false;
+    let mut weights_of = metric.weights(&support);
     for round in 0..settings.dual_rounds {
-        if let Some((old, _)) = kept.take() {
+        if let Some((old, _)) = side.factor.take() {
             factorizer.recycle(old);
         }
-        let weights = metric_of.clone();
+        let weights = weights_of.clone();
         let (factor, _) = factorizer.factor(&weights).ok()?;
-        factorizations += 1;
+        side.factorizations += 1;
         // Each solve leaves the share of the residual that the rows outside the support took
         // (their small weights); the next solve, from the residual recomputed, takes most of what
         // is left. The solves stop once one fails to take a tenth of it.
         let mut left = 0;
         let mut last = f64::INFINITY;
         for _ in 0..settings.dual_solves {
-            let rhs = residual(&lambda);
+            let rhs = residual(lambda);
             let now = inf(&rhs);
-            if now <= 1e-3 * settings.tolerance * size || now > 0.9 * last {
+            if now <= small || now > 0.9 * last {
                 break;
             }
             last = now;
-            solves += 1;
-            let y = factor.solve(&rhs);
-            let ry = problem.r_mul(&y);
+            side.solves += 1;
+            let ry = problem.r_mul(&factor.solve(&rhs));
             for r in 0..m {
                 if support[r] {
                     lambda[r] += weights[r] * ry[r];
@@ -640,42 +717,47 @@ pub fn project(
         log::debug!(
             "projection, dual round {round}: {left} rows left the support, residual {:.1e} of \
              its terms{}",
-            inf(&residual(&lambda)) / size,
-            if widened { " (every solid row)" } else { "" }
+            inf(&residual(lambda)) / size,
+            if widened_once {
+                " (every solid row)"
+            } else {
+                ""
+            }
         );
-        kept = Some((factor, weights));
-        if left == 0 && (done(&lambda) || widened) {
+        side.factor = Some((factor, weights));
+        if left == 0 && (inf(&residual(lambda)) <= small || widened_once) {
             break;
         }
         if left == 0 {
-            // What is left needs rows the interior point held with a small multiplier: every
-            // solid row joins, weighted by its multiplier so far, at least a small share of the
-            // typical one.
-            widened = true;
-            let mut held: Vec<f64> = (0..m).filter(|&r| support[r]).map(|r| lambda[r]).collect();
-            held.sort_by(f64::total_cmp);
-            let floor = settings.widened_floor * held.get(held.len() / 2).copied().unwrap_or(1.0);
-            support = solid.clone();
-            metric_of = (0..m)
-                .map(|r| {
-                    if support[r] {
-                        lambda[r].max(floor).powi(2)
-                    } else {
-                        omega
-                    }
-                })
-                .collect();
+            widened_once = true;
+            (support, weights_of) = widened(solid, &support, lambda, settings, metric.omega);
         } else {
-            metric_of = metric(&support);
+            weights_of = metric.weights(&support);
         }
     }
-    Some(Projection {
-        z,
-        lambda,
-        solid,
-        sure: sure.iter().filter(|&&s| s).count(),
-        factorizations,
-        solves,
-        dual: kept,
-    })
+    Some(side)
+}
+
+/// What is left needs rows the interior point held with a small multiplier: every solid row
+/// joins the support, weighted by its multiplier so far, at least a small share of the typical
+/// multiplier of the `support` so far.
+fn widened(
+    solid: &[bool],
+    support: &[bool],
+    lambda: &[f64],
+    settings: &CertifySettings,
+    omega: f64,
+) -> (Vec<bool>, Vec<f64>) {
+    let mut held: Vec<f64> = (0..lambda.len())
+        .filter(|&r| support[r])
+        .map(|r| lambda[r])
+        .collect();
+    held.sort_by(f64::total_cmp);
+    let floor = settings.widened_floor * held.get(held.len() / 2).copied().unwrap_or(1.0);
+    let weights = solid
+        .iter()
+        .zip(lambda)
+        .map(|(&s, &l)| if s { l.max(floor).powi(2) } else { omega })
+        .collect();
+    (solid.to_vec(), weights)
 }

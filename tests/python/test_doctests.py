@@ -8,10 +8,13 @@ import importlib
 import matplotlib
 import pytest
 
+import granet
+
 matplotlib.use("Agg")
 
 MODULES = [
-    "granet", "granet.records", "granet.plot", "granet.progress", "granet.strategies",
+    "granet", "granet._scene", "granet._result", "granet._problem", "granet._clusters",
+    "granet.records", "granet.plot", "granet.progress", "granet.strategies",
     "granet.sweeps", "granet.__main__",
 ]
 
@@ -20,6 +23,11 @@ MODULES = [
 def test_docstring_examples(name: str) -> None:
     module = importlib.import_module(name)
     flags = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
-    failures, tried = doctest.testmod(module, optionflags=flags, report=True)
+    # The examples of the private modules run as a user types them, with the package's names.
+    names = {**vars(granet), "granet": granet} if name.startswith("granet._") else {
+        "granet": granet}
+    failures, tried = doctest.testmod(
+        module, optionflags=flags, report=True, extraglobs=names
+    )
     assert tried > 0, f"{name} has no examples"
     assert failures == 0

@@ -17,28 +17,11 @@ import granet
 
 DATA = os.path.join(os.path.dirname(__file__), "data")
 
-# The closed sets of words of docs/reference.md.
-WORDS: dict[type[enum.Enum], set[str]] = {
-    granet.Status: {
-        "optimal", "infeasible", "solver_failed", "not_solved", "time_limit", "interrupted",
-    },
-    granet.State: {"solid", "broken", "undecided", "overlap", "in_group"},
-    granet.Motion: {"stuck", "sheared"},
-    granet.Method: {"exact", "ipm", "clarabel", "cholesky"},
-    granet.Form: {"lifted", "reduced"},
-    granet.Route: {"projection", "warm_projection"},
-    granet.Reason: {
-        "tolerance_not_reached", "interior_point_failed", "factorization_failed", "not_asked",
-        "stopped",
-    },
-    granet.PhaseKind: {
-        "interior_point", "rescaled_interior_point", "projection", "clarabel", "cholesky",
-    },
-    granet.PhaseEnd: {
-        "done", "capped", "stalled", "jammed", "diverged", "breakdown", "not_verified",
-        "infeasible", "inaccurate", "failed", "stopped",
-    },
-}
+# The enums of the result JSON; test_schema.py holds their words against the schema.
+ENUMS: tuple[type[enum.Enum], ...] = (
+    granet.Status, granet.State, granet.Motion, granet.Method, granet.Form, granet.Route,
+    granet.Reason, granet.PhaseKind, granet.PhaseEnd,
+)
 
 
 def plain(value: Any) -> Any:
@@ -239,9 +222,8 @@ def test_a_check_report() -> None:
         hypotheses["A1"]
 
 
-def test_the_enums_hold_the_reference_words() -> None:
-    for kind, words in WORDS.items():
-        assert {member.value for member in kind} == words, kind.__name__
+def test_the_enums_are_their_words() -> None:
+    for kind in ENUMS:
         for member in kind:
             assert member == member.value and isinstance(member, str)
             assert str(member) == f"{member}" == member.value
