@@ -79,6 +79,7 @@ pub(super) fn report(
         report.warnings.push(warning);
     }
     report.free_directions = free_directions(built, problem);
+    let elongations = problem.elongations(&solution.theta);
     if analysed.solved {
         for warning in model_warnings(
             scene,
@@ -99,7 +100,6 @@ pub(super) fn report(
                     .into(),
             );
         }
-        let elongations = problem.elongations(&solution.theta);
         report.displacements = Some(rows(&analysed.displacements));
         report.energy = Some(problem.energy(&elongations));
     }
@@ -107,7 +107,6 @@ pub(super) fn report(
     if let Some(states) = &analysed.states {
         report.states = Some(count_states(states));
         if scene.outputs.contacts {
-            let elongations = problem.elongations(&solution.theta);
             let reactions = reactions_of(problem, &solution.lambda);
             report.contacts = Some(contact_rows(built, &elongations, &reactions, states));
         }
