@@ -740,206 +740,240 @@ impl Scene {
     /// Checks every value that does not need the geometry: finite numbers, ranges, the shape of
     /// each section. Ids are checked against the packing when it is built.
     pub fn validate(&self) -> Result<()> {
-        if !(1..=10_000).contains(&self.effects.steps) {
-            return Err(Error::field(
-                "effects.steps",
-                format!("{} is outside [1, 10000]", self.effects.steps),
-            ));
+        validate_effects(&self.effects)?;
+        validate_packing(&self.packing)?;
+        validate_contacts(&self.contacts)?;
+        let generated = self.packing.generator.is_some();
+        for (k, group) in self.groups.iter().enumerate() {
+            validate_group(k, group, generated)?;
         }
-        match (&self.packing.particles, &self.packing.generator) {
-            (Some(_), Some(_)) => {
-                return Err(Error::field(
-                    "packing",
-                    "give exactly one of `particles` or `generator`, not both",
-                ))
-            }
-            (None, None) => {
-                return Err(Error::field(
-                    "packing",
-                    "give exactly one of `particles` or `generator`",
-                ))
-            }
-            (Some(list), None) => {
-                if list.is_empty() {
-                    return Err(Error::field("packing.particles", "the list is empty"));
-                }
-                for (i, p) in list.iter().enumerate() {
-                    for (k, name) in ["x", "y", "radius"].iter().enumerate() {
-                        finite(|| format!("packing.particles[{i}] ({name})"), p[k])?;
-                    }
-                    if p[2] <= 0.0 {
-                        return Err(Error::NonPositiveRadius {
-                            particle: i,
-                            radius: p[2],
-                        });
-                    }
-                }
-            }
-            (
-                None,
-                Some(Generator::Hex {
-                    nx,
-                    ny,
-                    radius,
-                    jitter,
-                    polydispersity,
-                    ..
-                }),
-            ) => {
-                if *nx < 2 || *ny < 2 {
-                    return Err(Error::field(
-                        "packing.generator",
-                        format!("nx and ny must be at least 2 (got nx = {nx}, ny = {ny})"),
-                    ));
-                }
-                nx.checked_mul(*ny)
-                    .filter(|n| *n <= 50_000_000)
-                    .ok_or_else(|| {
-                        Error::field("packing.generator", "nx * ny exceeds 5e7 particles")
-                    })?;
-                let r = finite(|| "packing.generator.radius".into(), *radius)?;
-                if r <= 0.0 {
-                    return Err(Error::field(
-                        "packing.generator.radius",
-                        format!("{r} is not positive"),
-                    ));
-                }
-                let j = finite(|| "packing.generator.jitter".into(), *jitter)?;
-                if !(0.0..0.5).contains(&j) {
-                    return Err(Error::field(
-                        "packing.generator.jitter",
-                        format!("{j} is outside [0, 0.5)"),
-                    ));
-                }
-                let p = finite(
-                    || "packing.generator.polydispersity".into(),
-                    *polydispersity,
-                )?;
-                if !(0.0..1.0).contains(&p) {
-                    return Err(Error::field(
-                        "packing.generator.polydispersity",
-                        format!("{p} is outside [0, 1)"),
-                    ));
-                }
-            }
-        }
-        let t = finite(|| "contacts.tolerance".into(), self.contacts.tolerance)?;
-        if t < 0.0 {
-            return Err(Error::field(
-                "contacts.tolerance",
-                format!("{t} is negative"),
-            ));
-        }
-        match (self.contacts.rule, &self.contacts.edges) {
-            (ContactRule::Explicit, None) => {
-                return Err(Error::field(
-                    "contacts.edges",
-                    "rule = \"explicit\" needs an edge list",
-                ))
-            }
-            (ContactRule::Delaunay | ContactRule::Touching, Some(_)) => {
-                return Err(Error::field(
-                    "contacts.edges",
-                    "an edge list is only read with rule = \"explicit\"",
-                ))
-            }
-            _ => {}
-        }
-        for (k, g) in self.groups.iter().enumerate() {
-            let label = g.label(k);
-            match (&g.particles, &g.side) {
-                (Some(_), Some(_)) | (None, None) => {
-                    return Err(Error::field(
-                        format!("groups[{k}] ({label})"),
-                        "give exactly one of `particles` or `side`",
-                    ))
-                }
-                (None, Some(_)) if self.packing.generator.is_none() => {
-                    return Err(Error::field(
-                        format!("groups[{k}].side ({label})"),
-                        "`side` selects particles of a generated packing; list `particles` instead",
-                    ))
-                }
-                _ => {}
-            }
-            finite(
-                || format!("groups[{k}].translate ({label})"),
-                g.translate[0],
-            )?;
-            finite(
-                || format!("groups[{k}].translate ({label})"),
-                g.translate[1],
-            )?;
-            finite(|| format!("groups[{k}].rotate ({label})"), g.rotate)?;
-            if let Some(about) = g.about {
-                finite(|| format!("groups[{k}].about ({label})"), about[0])?;
-                finite(|| format!("groups[{k}].about ({label})"), about[1])?;
-            }
-        }
-        let d = finite(|| "model.d".into(), self.model.d)?;
-        if d <= 0.0 {
-            return Err(Error::field("model.d", format!("{d} is not positive")));
-        }
-        let check_delta = |field: String, v: f64| -> Result<()> {
-            finite(|| field.clone(), v)?;
-            if !(0.5..=1.0).contains(&v) {
-                return Err(Error::field(field, format!("{v} is outside [1/2, 1]")));
-            }
-            Ok(())
-        };
-        match &self.model.delta {
-            Delta::Constant(v) => check_delta("model.delta".into(), *v)?,
-            Delta::List(list) => {
-                for (e, v) in list.iter().enumerate() {
-                    check_delta(
-                        format!("model.delta[{e}] (edge {e} in canonical order)"),
-                        *v,
-                    )?;
-                }
-            }
-            Delta::Uniform { uniform, .. } => {
-                check_delta("model.delta.uniform[0]".into(), uniform[0])?;
-                check_delta("model.delta.uniform[1]".into(), uniform[1])?;
-                if uniform[0] > uniform[1] {
-                    return Err(Error::field(
-                        "model.delta.uniform",
-                        format!("lo = {} exceeds hi = {}", uniform[0], uniform[1]),
-                    ));
-                }
-            }
-        }
+        validate_model(&self.model)?;
         self.solve.validate()?;
-        if !self.outputs.plot.is_empty() && !self.outputs.plot.ends_with(".svg") {
-            return Err(Error::field(
-                "outputs.plot",
-                format!(
-                    "{:?}: the command line draws SVG (use a .svg path; PNG comes from the Python package)",
-                    self.outputs.plot
-                ),
-            ));
+        validate_outputs(&self.outputs, &self.groups)
+    }
+}
+
+/// `[effects]`: the number of load steps is in `[1, 10000]`.
+fn validate_effects(effects: &Effects) -> Result<()> {
+    if !(1..=10_000).contains(&effects.steps) {
+        return Err(Error::field(
+            "effects.steps",
+            format!("{} is outside [1, 10000]", effects.steps),
+        ));
+    }
+    Ok(())
+}
+
+/// `[packing]`: exactly one of a particle list or a generator, and that one valid.
+fn validate_packing(packing: &PackingSpec) -> Result<()> {
+    match (&packing.particles, &packing.generator) {
+        (Some(_), Some(_)) => Err(Error::field(
+            "packing",
+            "give exactly one of `particles` or `generator`, not both",
+        )),
+        (None, None) => Err(Error::field(
+            "packing",
+            "give exactly one of `particles` or `generator`",
+        )),
+        (Some(list), None) => validate_particles(list),
+        (None, Some(generator)) => validate_generator(generator),
+    }
+}
+
+/// `packing.particles`: a non-empty list of finite centres and positive finite radii.
+fn validate_particles(list: &[[f64; 3]]) -> Result<()> {
+    if list.is_empty() {
+        return Err(Error::field("packing.particles", "the list is empty"));
+    }
+    for (i, p) in list.iter().enumerate() {
+        for (k, name) in ["x", "y", "radius"].iter().enumerate() {
+            finite(|| format!("packing.particles[{i}] ({name})"), p[k])?;
         }
-        if let Some(pair) = &self.outputs.percolates {
-            let names: Vec<String> = self
-                .groups
-                .iter()
-                .enumerate()
-                .map(|(k, g)| g.label(k))
-                .collect();
-            for (k, name) in pair.iter().enumerate() {
-                if !names.contains(name) {
-                    return Err(Error::field(
-                        format!("outputs.percolates[{k}]"),
-                        format!("{name:?} is not a group (the groups are {names:?})"),
-                    ));
-                }
-            }
-            if pair[0] == pair[1] {
+        if p[2] <= 0.0 {
+            return Err(Error::NonPositiveRadius {
+                particle: i,
+                radius: p[2],
+            });
+        }
+    }
+    Ok(())
+}
+
+/// `packing.generator`: at least 2 × 2 disks and at most 5e7, a positive radius, and jitter and
+/// polydispersity in their ranges.
+fn validate_generator(generator: &Generator) -> Result<()> {
+    let Generator::Hex {
+        nx,
+        ny,
+        radius,
+        jitter,
+        polydispersity,
+        ..
+    } = generator;
+    if *nx < 2 || *ny < 2 {
+        return Err(Error::field(
+            "packing.generator",
+            format!("nx and ny must be at least 2 (got nx = {nx}, ny = {ny})"),
+        ));
+    }
+    nx.checked_mul(*ny)
+        .filter(|n| *n <= 50_000_000)
+        .ok_or_else(|| Error::field("packing.generator", "nx * ny exceeds 5e7 particles"))?;
+    let r = finite(|| "packing.generator.radius".into(), *radius)?;
+    if r <= 0.0 {
+        return Err(Error::field(
+            "packing.generator.radius",
+            format!("{r} is not positive"),
+        ));
+    }
+    let j = finite(|| "packing.generator.jitter".into(), *jitter)?;
+    if !(0.0..0.5).contains(&j) {
+        return Err(Error::field(
+            "packing.generator.jitter",
+            format!("{j} is outside [0, 0.5)"),
+        ));
+    }
+    let p = finite(
+        || "packing.generator.polydispersity".into(),
+        *polydispersity,
+    )?;
+    if !(0.0..1.0).contains(&p) {
+        return Err(Error::field(
+            "packing.generator.polydispersity",
+            format!("{p} is outside [0, 1)"),
+        ));
+    }
+    Ok(())
+}
+
+/// `[contacts]`: a non-negative tolerance, and an edge list exactly when the rule is
+/// `explicit`.
+fn validate_contacts(contacts: &ContactsSpec) -> Result<()> {
+    let t = finite(|| "contacts.tolerance".into(), contacts.tolerance)?;
+    if t < 0.0 {
+        return Err(Error::field(
+            "contacts.tolerance",
+            format!("{t} is negative"),
+        ));
+    }
+    match (contacts.rule, &contacts.edges) {
+        (ContactRule::Explicit, None) => Err(Error::field(
+            "contacts.edges",
+            "rule = \"explicit\" needs an edge list",
+        )),
+        (ContactRule::Delaunay | ContactRule::Touching, Some(_)) => Err(Error::field(
+            "contacts.edges",
+            "an edge list is only read with rule = \"explicit\"",
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// `groups[k]`: members given one way (a `side` only for a `generated` packing) and a finite
+/// motion.
+fn validate_group(k: usize, g: &GroupSpec, generated: bool) -> Result<()> {
+    let label = g.label(k);
+    match (&g.particles, &g.side) {
+        (Some(_), Some(_)) | (None, None) => {
+            return Err(Error::field(
+                format!("groups[{k}] ({label})"),
+                "give exactly one of `particles` or `side`",
+            ))
+        }
+        (None, Some(_)) if !generated => {
+            return Err(Error::field(
+                format!("groups[{k}].side ({label})"),
+                "`side` selects particles of a generated packing; list `particles` instead",
+            ))
+        }
+        _ => {}
+    }
+    finite(
+        || format!("groups[{k}].translate ({label})"),
+        g.translate[0],
+    )?;
+    finite(
+        || format!("groups[{k}].translate ({label})"),
+        g.translate[1],
+    )?;
+    finite(|| format!("groups[{k}].rotate ({label})"), g.rotate)?;
+    if let Some(about) = g.about {
+        finite(|| format!("groups[{k}].about ({label})"), about[0])?;
+        finite(|| format!("groups[{k}].about ({label})"), about[1])?;
+    }
+    Ok(())
+}
+
+/// `[model]`: a positive pre-stress scale `d` and every `delta_e` in `[1/2, 1]`.
+fn validate_model(model: &ModelSpec) -> Result<()> {
+    let d = finite(|| "model.d".into(), model.d)?;
+    if d <= 0.0 {
+        return Err(Error::field("model.d", format!("{d} is not positive")));
+    }
+    match &model.delta {
+        Delta::Constant(v) => validate_delta("model.delta".into(), *v),
+        Delta::List(list) => list.iter().enumerate().try_for_each(|(e, v)| {
+            validate_delta(
+                format!("model.delta[{e}] (edge {e} in canonical order)"),
+                *v,
+            )
+        }),
+        Delta::Uniform { uniform, .. } => {
+            validate_delta("model.delta.uniform[0]".into(), uniform[0])?;
+            validate_delta("model.delta.uniform[1]".into(), uniform[1])?;
+            if uniform[0] > uniform[1] {
                 return Err(Error::field(
-                    "outputs.percolates",
-                    format!("names the same group twice ({:?})", pair[0]),
+                    "model.delta.uniform",
+                    format!("lo = {} exceeds hi = {}", uniform[0], uniform[1]),
                 ));
             }
+            Ok(())
         }
-        Ok(())
     }
+}
+
+/// One relative pre-stress `delta_e`, named `field` in the message: finite and in `[1/2, 1]`.
+fn validate_delta(field: String, v: f64) -> Result<()> {
+    finite(|| field.clone(), v)?;
+    if !(0.5..=1.0).contains(&v) {
+        return Err(Error::field(field, format!("{v} is outside [1/2, 1]")));
+    }
+    Ok(())
+}
+
+/// `[outputs]`: an SVG plot path, and a percolation pair of two different group names.
+fn validate_outputs(outputs: &Outputs, groups: &[GroupSpec]) -> Result<()> {
+    if !outputs.plot.is_empty() && !outputs.plot.ends_with(".svg") {
+        return Err(Error::field(
+            "outputs.plot",
+            format!(
+                "{:?}: the command line draws SVG (use a .svg path; PNG comes from the Python package)",
+                outputs.plot
+            ),
+        ));
+    }
+    match &outputs.percolates {
+        Some(pair) => validate_percolates(pair, groups),
+        None => Ok(()),
+    }
+}
+
+/// `outputs.percolates`: both names are groups' labels, and they differ.
+fn validate_percolates(pair: &[String; 2], groups: &[GroupSpec]) -> Result<()> {
+    let names: Vec<String> = groups.iter().enumerate().map(|(k, g)| g.label(k)).collect();
+    for (k, name) in pair.iter().enumerate() {
+        if !names.contains(name) {
+            return Err(Error::field(
+                format!("outputs.percolates[{k}]"),
+                format!("{name:?} is not a group (the groups are {names:?})"),
+            ));
+        }
+    }
+    if pair[0] == pair[1] {
+        return Err(Error::field(
+            "outputs.percolates",
+            format!("names the same group twice ({:?})", pair[0]),
+        ));
+    }
+    Ok(())
 }
