@@ -280,20 +280,111 @@ pub fn drawing(
     title: &str,
     options: &PlotOptions,
 ) -> Drawing {
-    let p = &built.packing;
-    let centres: Vec<[f64; 2]> = p.centres.iter().map(|c| [c.x, c.y]).collect();
-    let group_of = &built.boundary.group_of;
-    let group_colour = |g: usize| GROUP_PALETTE[g % GROUP_PALETTE.len()].to_string();
-    let disks: Vec<([f64; 2], f64, String)> = centres
-        .iter()
-        .zip(&p.radii)
-        .zip(group_of)
-        .map(|((&c, &r), g)| {
-            let fill = g.map_or_else(|| INTERIOR_COLOUR.to_string(), group_colour);
-            (c, r, fill)
-        })
-        .collect();
-    let mut legend: Vec<Legend> = built
+    let network = Network::of(built);
+    let disks = network.disks(built);
+    let mut legend = group_legend(built);
+    let counts = format!(
+        "{} particles, {} contacts",
+        built.packing.len(),
+        network.edges.len()
+    );
+    let Some(answer) = answer else {
+        return unsolved_drawing(&network, disks, legend, &format!("{title} · {counts}"));
+    };
+    let clusters = answer.clusters.filter(|_| options.clusters);
+    let bar = reaction_scale(&network, answer, options.log_force);
+    let segments = solved_segments(&network, answer, &bar, clusters, options.linewidths);
+    legend.extend(state_legend(&network, answer.states, clusters));
+    let rattlers = clusters.map_or_else(Vec::new, |c| c.rattlers.clone());
+    if !rattlers.is_empty() {
+        legend.push(Legend {
+            label: "rattler".into(),
+            colour: ALERT_COLOUR.into(),
+            mark: Mark::Ring,
+        });
+    }
+    let arrows = options.arrows.then(|| {
+        let arrows = displacement_arrows(
+            answer.displacements,
+            options.arrow_scale,
+            built.packing.mean_radius(),
+        );
+        legend.push(Legend {
+            label: format!("displacement × {}", three_digits(arrows.1)),
+            colour: ALERT_COLOUR.into(),
+            mark: Mark::Arrow,
+        });
+        arrows
+    });
+    let reaction_max = bar.high;
+    Drawing {
+        bounds: bounds(&disks, arrows.as_ref().map(|(a, _)| a.as_slice())),
+        disks,
+        segments,
+        rattlers,
+        arrows,
+        reaction_max,
+        colour_bar: (clusters.is_none() && reaction_max > 0.0).then_some(bar),
+        legend,
+        title: format!("{title} · {counts}: {}", state_counts(answer.states)),
+    }
+}
+
+/// What every step of a drawing reads of the network: the centres, the contacts, and which
+/// contacts join two particles of one wall (those move rigidly and are drawn plain grey).
+struct Network<'a> {
+    /// Each particle's centre.
+    centres: Vec<[f64; 2]>,
+    /// The contacts, in edge order.
+    edges: &'a [[usize; 2]],
+    /// Per contact, whether both ends are in the same boundary group.
+    wall: Vec<bool>,
+}
+
+impl<'a> Network<'a> {
+    /// The centres, contacts and wall contacts of `built`.
+    fn of(built: &'a Built) -> Self {
+        let group_of = &built.boundary.group_of;
+        let edges = built.graph.edges();
+        let wall = edges
+            .iter()
+            .map(|&[i, j]| group_of[i].is_some() && group_of[i] == group_of[j])
+            .collect();
+        Network {
+            centres: built.packing.centres.iter().map(|c| [c.x, c.y]).collect(),
+            edges,
+            wall,
+        }
+    }
+
+    /// The two centres contact `e` joins.
+    fn ends(&self, e: usize) -> [[f64; 2]; 2] {
+        let [i, j] = self.edges[e];
+        [self.centres[i], self.centres[j]]
+    }
+
+    /// The disks: each particle filled in its group's colour, or the interior's.
+    fn disks(&self, built: &Built) -> Vec<([f64; 2], f64, String)> {
+        self.centres
+            .iter()
+            .zip(&built.packing.radii)
+            .zip(&built.boundary.group_of)
+            .map(|((&c, &r), g)| {
+                let fill = g.map_or_else(|| INTERIOR_COLOUR.to_string(), group_colour);
+                (c, r, fill)
+            })
+            .collect()
+    }
+}
+
+/// Group `g`'s colour, cycling through [`GROUP_PALETTE`].
+fn group_colour(g: usize) -> String {
+    GROUP_PALETTE[g % GROUP_PALETTE.len()].to_string()
+}
+
+/// The legend's first entries: one disk per boundary group, in scene order.
+fn group_legend(built: &Built) -> Vec<Legend> {
+    built
         .boundary
         .groups
         .iter()
@@ -303,58 +394,74 @@ pub fn drawing(
             colour: group_colour(g),
             mark: Mark::Disk,
         })
+        .collect()
+}
+
+/// The picture of a scene without an answer: every contact a thin grey line, titled `title`.
+fn unsolved_drawing(
+    network: &Network<'_>,
+    disks: Vec<([f64; 2], f64, String)>,
+    mut legend: Vec<Legend>,
+    title: &str,
+) -> Drawing {
+    let segments = (0..network.edges.len())
+        .map(|e| Segment {
+            ends: network.ends(e),
+            state: None,
+            colour: BROKEN_COLOUR.to_string(),
+            width: 0.5,
+            dash: Dash::Solid,
+            shade: None,
+            wall: network.wall[e],
+            cluster: None,
+        })
         .collect();
-    let edges = built.graph.edges();
-    let ends = |e: usize| [centres[edges[e][0]], centres[edges[e][1]]];
-    let wall = |e: usize| {
-        let [i, j] = edges[e];
-        group_of[i].is_some() && group_of[i] == group_of[j]
-    };
-    let counts = format!("{} particles, {} contacts", p.len(), edges.len());
-    let Some(answer) = answer else {
-        let segments = (0..edges.len())
-            .map(|e| Segment {
-                ends: ends(e),
-                state: None,
-                colour: BROKEN_COLOUR.to_string(),
-                width: 0.5,
-                dash: Dash::Solid,
-                shade: None,
-                wall: wall(e),
-                cluster: None,
-            })
-            .collect();
-        legend.push(Legend {
-            label: "contact (not solved)".into(),
-            colour: BROKEN_COLOUR.into(),
-            mark: Mark::Line(Dash::Solid),
-        });
-        return Drawing {
-            bounds: bounds(&disks, None),
-            disks,
-            segments,
-            rattlers: Vec::new(),
-            arrows: None,
-            reaction_max: 0.0,
-            colour_bar: None,
-            legend,
-            title: format!("{title} · {counts}"),
-        };
-    };
-    let clusters = answer.clusters.filter(|_| options.clusters);
-    let scaled: Vec<f64> = (0..edges.len())
-        .filter(|&e| answer.states[e] == State::Solid && !wall(e))
+    legend.push(Legend {
+        label: "contact (not solved)".into(),
+        colour: BROKEN_COLOUR.into(),
+        mark: Mark::Line(Dash::Solid),
+    });
+    Drawing {
+        bounds: bounds(&disks, None),
+        disks,
+        segments,
+        rattlers: Vec::new(),
+        arrows: None,
+        reaction_max: 0.0,
+        colour_bar: None,
+        legend,
+        title: title.to_string(),
+    }
+}
+
+/// The reaction scale: over the finite, non-negative reactions of the solid contacts outside
+/// the walls, linear or logarithmic.
+fn reaction_scale(network: &Network<'_>, answer: &Answer<'_>, log: bool) -> ColourBar {
+    let scaled: Vec<f64> = (0..network.edges.len())
+        .filter(|&e| answer.states[e] == State::Solid && !network.wall[e])
         .map(|e| answer.reaction[e])
         .filter(|r| r.is_finite() && *r >= 0.0)
         .collect();
-    let bar = ColourBar::of(&scaled, options.log_force);
-    let reaction_max = bar.high;
-    let (thin, thick) = options.linewidths;
-    let segments: Vec<Segment> = (0..edges.len())
+    ColourBar::of(&scaled, log)
+}
+
+/// One line per contact, drawn by its state: wall contacts grey, solid ones coloured by
+/// cluster or reaction and widened by reaction between `linewidths`, broken ones dashed,
+/// undecided ones dotted, overlaps thick.
+fn solved_segments(
+    network: &Network<'_>,
+    answer: &Answer<'_>,
+    bar: &ColourBar,
+    clusters: Option<&RigidClusters>,
+    linewidths: (f64, f64),
+) -> Vec<Segment> {
+    let (thin, thick) = linewidths;
+    (0..network.edges.len())
         .map(|e| {
             let state = answer.states[e];
+            let wall = network.wall[e];
             let (colour, width, dash, shade, cluster) = match state {
-                _ if wall(e) => (WALL_COLOUR.into(), 1.0, Dash::Solid, None, None),
+                _ if wall => (WALL_COLOUR.into(), 1.0, Dash::Solid, None, None),
                 State::Solid => {
                     let shade = bar.shade(answer.reaction[e]);
                     let cluster = clusters.and_then(|c| c.contact_cluster[e]);
@@ -372,19 +479,32 @@ pub fn drawing(
                 State::InGroup => (WALL_COLOUR.into(), 1.0, Dash::Solid, None, None),
             };
             Segment {
-                ends: ends(e),
+                ends: network.ends(e),
                 state: Some(state),
                 colour,
                 width,
                 dash,
                 shade,
-                wall: wall(e),
+                wall,
                 cluster,
             }
         })
-        .collect();
-    let count = |s: State| answer.states.iter().filter(|&&t| t == s).count();
-    legend.push(match clusters {
+        .collect()
+}
+
+/// How many of `states` are `state`.
+fn count(states: &[State], state: State) -> usize {
+    states.iter().filter(|&&t| t == state).count()
+}
+
+/// The legend's contact entries: solid (by cluster or reaction) and broken always, undecided,
+/// overlap and wall contacts when there are any.
+fn state_legend(
+    network: &Network<'_>,
+    states: &[State],
+    clusters: Option<&RigidClusters>,
+) -> Vec<Legend> {
+    let mut legend = vec![match clusters {
         Some(c) => Legend {
             label: format!("solid, {} rigid clusters", c.clusters.len()),
             colour: CLUSTER_PALETTE[0].into(),
@@ -395,94 +515,79 @@ pub fn drawing(
             colour: viridis(0.8),
             mark: Mark::Line(Dash::Solid),
         },
-    });
+    }];
     legend.push(Legend {
         label: "broken".into(),
         colour: BROKEN_COLOUR.into(),
         mark: Mark::Line(Dash::Dashed),
     });
-    if count(State::Undecided) > 0 {
+    if count(states, State::Undecided) > 0 {
         legend.push(Legend {
             label: "undecided".into(),
             colour: ALERT_COLOUR.into(),
             mark: Mark::Line(Dash::Dotted),
         });
     }
-    if count(State::Overlap) > 0 {
+    if count(states, State::Overlap) > 0 {
         legend.push(Legend {
             label: "overlap".into(),
             colour: ALERT_COLOUR.into(),
             mark: Mark::Line(Dash::Solid),
         });
     }
-    if (0..edges.len()).any(wall) {
+    if network.wall.iter().any(|&w| w) {
         legend.push(Legend {
             label: "wall contact".into(),
             colour: WALL_COLOUR.into(),
             mark: Mark::Line(Dash::Solid),
         });
     }
-    let rattlers = clusters.map_or_else(Vec::new, |c| c.rattlers.clone());
-    if !rattlers.is_empty() {
-        legend.push(Legend {
-            label: "rattler".into(),
-            colour: ALERT_COLOUR.into(),
-            mark: Mark::Ring,
-        });
-    }
-    let arrows = options.arrows.then(|| {
-        let u = answer.displacements;
-        let largest = u
-            .iter()
-            .map(|v| v[0].hypot(v[1]))
-            .filter(|l| l.is_finite())
-            .fold(0.0, f64::max);
-        let scale = options
-            .arrow_scale
-            .filter(|s| s.is_finite())
-            .unwrap_or(if largest > 0.0 {
-                2.0 * p.mean_radius() / largest
-            } else {
-                1.0
-            });
-        legend.push(Legend {
-            label: format!("displacement × {}", three_digits(scale)),
-            colour: ALERT_COLOUR.into(),
-            mark: Mark::Arrow,
-        });
-        let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
-        (
-            u.iter()
-                .map(|v| [finite(scale * v[0]), finite(scale * v[1])])
-                .collect::<Vec<_>>(),
-            scale,
-        )
+    legend
+}
+
+/// The displacement arrows, scaled by `scale` or else so that the largest is two mean radii
+/// long (non-finite components drawn as 0), and the scale used.
+fn displacement_arrows(
+    u: &[[f64; 2]],
+    scale: Option<f64>,
+    mean_radius: f64,
+) -> (Vec<[f64; 2]>, f64) {
+    let largest = u
+        .iter()
+        .map(|v| v[0].hypot(v[1]))
+        .filter(|l| l.is_finite())
+        .fold(0.0, f64::max);
+    let scale = scale.filter(|s| s.is_finite()).unwrap_or(if largest > 0.0 {
+        2.0 * mean_radius / largest
+    } else {
+        1.0
     });
-    let mut states = format!(
+    let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
+    (
+        u.iter()
+            .map(|v| [finite(scale * v[0]), finite(scale * v[1])])
+            .collect(),
+        scale,
+    )
+}
+
+/// The title's counts of states: solid and broken always, the others when there are any.
+fn state_counts(states: &[State]) -> String {
+    let mut text = format!(
         "{} solid, {} broken",
-        count(State::Solid),
-        count(State::Broken)
+        count(states, State::Solid),
+        count(states, State::Broken)
     );
     for (n, word) in [
-        (count(State::Undecided), "undecided"),
-        (count(State::Overlap), "overlapping"),
-        (count(State::InGroup), "within a wall"),
+        (count(states, State::Undecided), "undecided"),
+        (count(states, State::Overlap), "overlapping"),
+        (count(states, State::InGroup), "within a wall"),
     ] {
         if n > 0 {
-            states += &format!(", {n} {word}");
+            text += &format!(", {n} {word}");
         }
     }
-    Drawing {
-        bounds: bounds(&disks, arrows.as_ref().map(|(a, _)| a.as_slice())),
-        disks,
-        segments,
-        rattlers,
-        arrows,
-        reaction_max,
-        colour_bar: (clusters.is_none() && reaction_max > 0.0).then_some(bar),
-        legend,
-        title: format!("{title} · {counts}: {states}"),
-    }
+    text
 }
 
 /// `[xmin, xmax, ymin, ymax]` of the disks and the arrows' tips.
@@ -556,58 +661,131 @@ fn fit(text: &str, width: f64, size: f64) -> String {
 /// Renders `drawing` as SVG text: the network 800 units wide, the title above, the legend
 /// below and the colour bar on the right, every primitive inside the canvas.
 pub fn svg(drawing: &Drawing) -> String {
-    use layout::*;
-    let [xmin, xmax, ymin, ymax] = drawing.bounds;
-    let k = PLOT_WIDTH
-        / (xmax - xmin)
-            .max((ymax - ymin) * 1e-9)
-            .max(f64::MIN_POSITIVE);
-    let plot_height = ((ymax - ymin) * k).max(1.0);
-    let bar_width = if drawing.colour_bar.is_some() {
-        BAR_BAND
-    } else {
-        0.0
-    };
-    let width = 2.0 * MARGIN + PLOT_WIDTH + bar_width;
-    let per_row = ((width - 2.0 * MARGIN) / LEGEND_CELL.0).floor().max(1.0) as usize;
-    let rows = drawing.legend.len().div_ceil(per_row);
-    let bar_height = plot_height.clamp(120.0, 320.0);
-    let body = plot_height.max(if drawing.colour_bar.is_some() {
-        bar_height + 36.0
-    } else {
-        0.0
-    });
-    let top = MARGIN + TITLE_BAND;
-    let legend_top = top + body + MARGIN;
-    let height = legend_top + rows as f64 * LEGEND_CELL.1 + MARGIN;
-    let map = |v: [f64; 2]| (MARGIN + (v[0] - xmin) * k, top + (ymax - v[1]) * k);
+    let canvas = Canvas::of(drawing);
     let mut s = String::new();
+    write_frame(&mut s, &canvas, &drawing.title);
+    write_disks(&mut s, &canvas, &drawing.disks);
+    write_segments(&mut s, &canvas, &drawing.segments);
+    write_rattlers(&mut s, &canvas, drawing);
+    if let Some((arrows, _)) = &drawing.arrows {
+        write_arrows(&mut s, &canvas, &drawing.disks, arrows);
+    }
+    if let Some(bar) = &drawing.colour_bar {
+        write_colour_bar(&mut s, &canvas, bar);
+    }
+    write_legend(&mut s, &canvas, &drawing.legend);
+    s.push_str("</svg>\n");
+    s
+}
+
+/// Where everything sits on the SVG canvas: the network's scale and origin, the canvas's size
+/// and the bands of the title, the colour bar and the legend.
+struct Canvas {
+    /// The network's left and top edges, `xmin` and `ymax`.
+    origin: [f64; 2],
+    /// Canvas units per network unit.
+    k: f64,
+    /// The canvas's width.
+    width: f64,
+    /// The canvas's height.
+    height: f64,
+    /// The top of the network (below the title's band).
+    top: f64,
+    /// The colour bar's height.
+    bar_height: f64,
+    /// The top of the legend's band.
+    legend_top: f64,
+    /// Legend entries per row.
+    per_row: usize,
+}
+
+impl Canvas {
+    /// The canvas of `drawing`: 800 units for the network's width, the height to scale.
+    fn of(drawing: &Drawing) -> Self {
+        use layout::*;
+        let [xmin, xmax, ymin, ymax] = drawing.bounds;
+        let k = PLOT_WIDTH
+            / (xmax - xmin)
+                .max((ymax - ymin) * 1e-9)
+                .max(f64::MIN_POSITIVE);
+        let plot_height = ((ymax - ymin) * k).max(1.0);
+        let bar_width = if drawing.colour_bar.is_some() {
+            BAR_BAND
+        } else {
+            0.0
+        };
+        let width = 2.0 * MARGIN + PLOT_WIDTH + bar_width;
+        let per_row = ((width - 2.0 * MARGIN) / LEGEND_CELL.0).floor().max(1.0) as usize;
+        let rows = drawing.legend.len().div_ceil(per_row);
+        let bar_height = plot_height.clamp(120.0, 320.0);
+        let body = plot_height.max(if drawing.colour_bar.is_some() {
+            bar_height + 36.0
+        } else {
+            0.0
+        });
+        let top = MARGIN + TITLE_BAND;
+        let legend_top = top + body + MARGIN;
+        let height = legend_top + rows as f64 * LEGEND_CELL.1 + MARGIN;
+        Canvas {
+            origin: [xmin, ymax],
+            k,
+            width,
+            height,
+            top,
+            bar_height,
+            legend_top,
+            per_row,
+        }
+    }
+
+    /// The canvas point of network point `v` (the canvas's `y` grows downwards).
+    fn map(&self, v: [f64; 2]) -> (f64, f64) {
+        (
+            layout::MARGIN + (v[0] - self.origin[0]) * self.k,
+            self.top + (self.origin[1] - v[1]) * self.k,
+        )
+    }
+}
+
+/// The `<svg>` element's opening, the `<title>`, the white background and the title's text,
+/// its size fitted to the canvas's width.
+fn write_frame(s: &mut String, canvas: &Canvas, title: &str) {
+    use layout::*;
+    let Canvas { width, height, .. } = *canvas;
     let _ = writeln!(
         s,
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.1} {height:.1}" font-family="sans-serif">"#
     );
-    let _ = writeln!(s, "<title>{}</title>", escape(&drawing.title));
+    let _ = writeln!(s, "<title>{}</title>", escape(title));
     let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let title_chars = drawing.title.chars().count().max(1) as f64;
+    let title_chars = title.chars().count().max(1) as f64;
     let title_size = ((width - 2.0 * MARGIN) / (CHAR_WIDTH * title_chars)).clamp(9.0, 15.0);
     let _ = writeln!(
         s,
         r#"<text x="{:.1}" y="{:.1}" font-size="{title_size:.1}" text-anchor="middle">{}</text>"#,
         width / 2.0,
         MARGIN + 0.7 * TITLE_BAND,
-        escape(&fit(&drawing.title, width - 2.0 * MARGIN, title_size))
+        escape(&fit(title, width - 2.0 * MARGIN, title_size))
     );
-    for (c, r, fill) in &drawing.disks {
-        let (x, y) = map(*c);
+}
+
+/// The disks, translucent in their fill colour with a grey outline.
+fn write_disks(s: &mut String, canvas: &Canvas, disks: &[([f64; 2], f64, String)]) {
+    for (c, r, fill) in disks {
+        let (x, y) = canvas.map(*c);
         let _ = writeln!(
             s,
             r##"<circle cx="{x:.2}" cy="{y:.2}" r="{:.2}" fill="{fill}" fill-opacity="0.45" stroke="#8c8c8c" stroke-width="0.4"/>"##,
-            r * k
+            r * canvas.k
         );
     }
-    for seg in &drawing.segments {
-        let (x1, y1) = map(seg.ends[0]);
-        let (x2, y2) = map(seg.ends[1]);
+}
+
+/// The contacts, one line each in its colour, width and dash.
+fn write_segments(s: &mut String, canvas: &Canvas, segments: &[Segment]) {
+    for seg in segments {
+        let (x1, y1) = canvas.map(seg.ends[0]);
+        let (x2, y2) = canvas.map(seg.ends[1]);
         let _ = writeln!(
             s,
             r#"<line x1="{x1:.2}" y1="{y1:.2}" x2="{x2:.2}" y2="{y2:.2}" stroke="{}" stroke-width="{:.2}" stroke-linecap="round"{}/>"#,
@@ -616,123 +794,114 @@ pub fn svg(drawing: &Drawing) -> String {
             dash_attribute(seg.dash)
         );
     }
+}
+
+/// A ring around each rattler's disk.
+fn write_rattlers(s: &mut String, canvas: &Canvas, drawing: &Drawing) {
     for &i in &drawing.rattlers {
-        let (x, y) = map(drawing.disks[i].0);
+        let (x, y) = canvas.map(drawing.disks[i].0);
         let _ = writeln!(
             s,
             r#"<circle cx="{x:.2}" cy="{y:.2}" r="{:.2}" fill="none" stroke="{ALERT_COLOUR}" stroke-width="1.5"/>"#,
-            drawing.disks[i].1 * k
+            drawing.disks[i].1 * canvas.k
         );
     }
-    if let Some((arrows, _)) = &drawing.arrows {
-        for ((c, _, _), a) in drawing.disks.iter().zip(arrows) {
-            let (x1, y1) = map(*c);
-            let (x2, y2) = map([c[0] + a[0], c[1] + a[1]]);
-            let _ = writeln!(
-                s,
-                r#"<line x1="{x1:.2}" y1="{y1:.2}" x2="{x2:.2}" y2="{y2:.2}" stroke="{ALERT_COLOUR}" stroke-width="1"/>"#
-            );
-            let (dx, dy) = (x2 - x1, y2 - y1);
-            let length = dx.hypot(dy);
-            if length > 3.0 {
-                // A head of 3 units, its back corners inside the arrow's own span.
-                let (ux, uy) = (dx / length, dy / length);
-                let (bx, by) = (x2 - 3.0 * ux, y2 - 3.0 * uy);
-                let _ = writeln!(
-                    s,
-                    r#"<path d="M {x2:.2} {y2:.2} L {:.2} {:.2} L {:.2} {:.2} Z" fill="{ALERT_COLOUR}"/>"#,
-                    bx - 1.5 * uy,
-                    by + 1.5 * ux,
-                    bx + 1.5 * uy,
-                    by - 1.5 * ux
-                );
-            }
-        }
-    }
-    if let Some(bar) = &drawing.colour_bar {
-        let x0 = MARGIN + PLOT_WIDTH + 20.0;
-        let (y0, w) = (top, 14.0);
+}
+
+/// The displacement arrows from each disk's centre, with a head when longer than 3 units.
+fn write_arrows(
+    s: &mut String,
+    canvas: &Canvas,
+    disks: &[([f64; 2], f64, String)],
+    arrows: &[[f64; 2]],
+) {
+    for ((c, _, _), a) in disks.iter().zip(arrows) {
+        let (x1, y1) = canvas.map(*c);
+        let (x2, y2) = canvas.map([c[0] + a[0], c[1] + a[1]]);
         let _ = writeln!(
             s,
-            r#"<defs><linearGradient id="reaction" x1="0" y1="1" x2="0" y2="0">"#
+            r#"<line x1="{x1:.2}" y1="{y1:.2}" x2="{x2:.2}" y2="{y2:.2}" stroke="{ALERT_COLOUR}" stroke-width="1"/>"#
         );
-        for stop in 0..=16 {
-            let t = f64::from(stop) / 16.0;
-            let _ = writeln!(s, r#"<stop offset="{t:.4}" stop-color="{}"/>"#, viridis(t));
-        }
-        let _ = writeln!(s, "</linearGradient></defs>");
-        let _ = writeln!(
-            s,
-            r##"<rect x="{x0:.1}" y="{y0:.1}" width="{w:.1}" height="{bar_height:.1}" fill="url(#reaction)" stroke="#595959" stroke-width="0.5"/>"##
-        );
-        for (t, label) in &bar.ticks {
-            let y = y0 + (1.0 - t) * bar_height;
+        let (dx, dy) = (x2 - x1, y2 - y1);
+        let length = dx.hypot(dy);
+        if length > 3.0 {
+            // A head of 3 units, its back corners inside the arrow's own span.
+            let (ux, uy) = (dx / length, dy / length);
+            let (bx, by) = (x2 - 3.0 * ux, y2 - 3.0 * uy);
             let _ = writeln!(
                 s,
-                r##"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#595959" stroke-width="0.8"/>"##,
-                x0 + w,
-                x0 + w + 4.0
-            );
-            let _ = writeln!(
-                s,
-                r#"<text x="{:.1}" y="{:.1}" font-size="10">{}</text>"#,
-                x0 + w + 6.0,
-                y + 3.5,
-                escape(&fit(label, BAR_BAND - w - 30.0, 10.0))
-            );
-        }
-        // The label under the bar, its parenthesis on a second line.
-        let (name, note) = match bar.label.split_once(" (") {
-            Some((name, note)) => (name.to_string(), format!("({note}")),
-            None => (bar.label.clone(), String::new()),
-        };
-        for (line, text) in [name, note].iter().enumerate() {
-            if text.is_empty() {
-                continue;
-            }
-            let _ = writeln!(
-                s,
-                r#"<text x="{:.1}" y="{:.1}" font-size="10">{}</text>"#,
-                x0 - 10.0,
-                y0 + bar_height + 16.0 + 12.0 * line as f64,
-                escape(&fit(text, BAR_BAND - 10.0, 10.0))
+                r#"<path d="M {x2:.2} {y2:.2} L {:.2} {:.2} L {:.2} {:.2} Z" fill="{ALERT_COLOUR}"/>"#,
+                bx - 1.5 * uy,
+                by + 1.5 * ux,
+                bx + 1.5 * uy,
+                by - 1.5 * ux
             );
         }
     }
-    for (n, entry) in drawing.legend.iter().enumerate() {
-        let x = MARGIN + (n % per_row) as f64 * LEGEND_CELL.0;
-        let y = legend_top + (n / per_row) as f64 * LEGEND_CELL.1 + LEGEND_CELL.1 / 2.0;
-        let colour = &entry.colour;
-        let _ = match entry.mark {
-            Mark::Disk => writeln!(
-                s,
-                r#"<circle cx="{:.1}" cy="{y:.1}" r="5" fill="{colour}" fill-opacity="0.7"/>"#,
-                x + 12.0
-            ),
-            Mark::Ring => writeln!(
-                s,
-                r#"<circle cx="{:.1}" cy="{y:.1}" r="5" fill="none" stroke="{colour}" stroke-width="1.5"/>"#,
-                x + 12.0
-            ),
-            Mark::Arrow => writeln!(
-                s,
-                r#"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="{colour}" stroke-width="1"/><path d="M {:.1} {y:.1} L {:.1} {:.1} L {:.1} {:.1} Z" fill="{colour}"/>"#,
-                x + 2.0,
-                x + 22.0,
-                x + 22.0,
-                x + 18.0,
-                y - 2.5,
-                x + 18.0,
-                y + 2.5
-            ),
-            Mark::Line(dash) => writeln!(
-                s,
-                r#"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="{colour}" stroke-width="2.5"{}/>"#,
-                x + 2.0,
-                x + 22.0,
-                dash_attribute(dash)
-            ),
-        };
+}
+
+/// The colour bar right of the network: the viridis gradient, its ticks and labels, and the
+/// bar's label underneath.
+fn write_colour_bar(s: &mut String, canvas: &Canvas, bar: &ColourBar) {
+    use layout::*;
+    let x0 = MARGIN + PLOT_WIDTH + 20.0;
+    let (y0, w, bar_height) = (canvas.top, 14.0, canvas.bar_height);
+    let _ = writeln!(
+        s,
+        r#"<defs><linearGradient id="reaction" x1="0" y1="1" x2="0" y2="0">"#
+    );
+    for stop in 0..=16 {
+        let t = f64::from(stop) / 16.0;
+        let _ = writeln!(s, r#"<stop offset="{t:.4}" stop-color="{}"/>"#, viridis(t));
+    }
+    let _ = writeln!(s, "</linearGradient></defs>");
+    let _ = writeln!(
+        s,
+        r##"<rect x="{x0:.1}" y="{y0:.1}" width="{w:.1}" height="{bar_height:.1}" fill="url(#reaction)" stroke="#595959" stroke-width="0.5"/>"##
+    );
+    for (t, label) in &bar.ticks {
+        let y = y0 + (1.0 - t) * bar_height;
+        let _ = writeln!(
+            s,
+            r##"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#595959" stroke-width="0.8"/>"##,
+            x0 + w,
+            x0 + w + 4.0
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" font-size="10">{}</text>"#,
+            x0 + w + 6.0,
+            y + 3.5,
+            escape(&fit(label, BAR_BAND - w - 30.0, 10.0))
+        );
+    }
+    // The label under the bar, its parenthesis on a second line.
+    let (name, note) = match bar.label.split_once(" (") {
+        Some((name, note)) => (name.to_string(), format!("({note}")),
+        None => (bar.label.clone(), String::new()),
+    };
+    for (line, text) in [name, note].iter().enumerate() {
+        if text.is_empty() {
+            continue;
+        }
+        let _ = writeln!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" font-size="10">{}</text>"#,
+            x0 - 10.0,
+            y0 + bar_height + 16.0 + 12.0 * line as f64,
+            escape(&fit(text, BAR_BAND - 10.0, 10.0))
+        );
+    }
+}
+
+/// The legend below the network, entries in rows of cells: each its mark and its label.
+fn write_legend(s: &mut String, canvas: &Canvas, legend: &[Legend]) {
+    use layout::*;
+    for (n, entry) in legend.iter().enumerate() {
+        let x = MARGIN + (n % canvas.per_row) as f64 * LEGEND_CELL.0;
+        let y =
+            canvas.legend_top + (n / canvas.per_row) as f64 * LEGEND_CELL.1 + LEGEND_CELL.1 / 2.0;
+        write_mark(s, entry.mark, &entry.colour, x, y);
         let _ = writeln!(
             s,
             r#"<text x="{:.1}" y="{:.1}" font-size="12">{}</text>"#,
@@ -741,8 +910,40 @@ pub fn svg(drawing: &Drawing) -> String {
             escape(&fit(&entry.label, LEGEND_CELL.0 - 34.0, 12.0))
         );
     }
-    s.push_str("</svg>\n");
-    s
+}
+
+/// A legend entry's mark in `colour`, in the cell whose left edge is `x` and middle `y`.
+fn write_mark(s: &mut String, mark: Mark, colour: &str, x: f64, y: f64) {
+    let _ = match mark {
+        Mark::Disk => writeln!(
+            s,
+            r#"<circle cx="{:.1}" cy="{y:.1}" r="5" fill="{colour}" fill-opacity="0.7"/>"#,
+            x + 12.0
+        ),
+        Mark::Ring => writeln!(
+            s,
+            r#"<circle cx="{:.1}" cy="{y:.1}" r="5" fill="none" stroke="{colour}" stroke-width="1.5"/>"#,
+            x + 12.0
+        ),
+        Mark::Arrow => writeln!(
+            s,
+            r#"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="{colour}" stroke-width="1"/><path d="M {:.1} {y:.1} L {:.1} {:.1} L {:.1} {:.1} Z" fill="{colour}"/>"#,
+            x + 2.0,
+            x + 22.0,
+            x + 22.0,
+            x + 18.0,
+            y - 2.5,
+            x + 18.0,
+            y + 2.5
+        ),
+        Mark::Line(dash) => writeln!(
+            s,
+            r#"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="{colour}" stroke-width="2.5"{}/>"#,
+            x + 2.0,
+            x + 22.0,
+            dash_attribute(dash)
+        ),
+    };
 }
 
 fn dash_attribute(dash: Dash) -> &'static str {
