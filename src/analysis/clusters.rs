@@ -175,35 +175,63 @@ pub fn rigid_clusters(
         .filter(|s| s.state == State::Undecided)
         .count();
     let rattler = rattlers(graph, boundary, &problem.directions, &solid);
-    let kept: Vec<bool> = graph
-        .edges()
-        .iter()
-        .enumerate()
-        .map(|(e, &[i, j])| solid[e] && !rattler[i] && !rattler[j])
-        .collect();
-    // The games run on the subgraphs themselves, so that their breadth-first order follows
-    // the contacts they play (most disks then arrive by two contacts into a rigid region,
-    // and no search is needed for them).
-    let subgraph = |keep: &dyn Fn(usize) -> bool| {
-        ContactGraph::from_edges(
-            n,
-            graph
-                .edges()
-                .iter()
-                .enumerate()
-                .filter(|&(e, _)| keep(e))
-                .map(|(_, &pair)| pair),
-        )
-    };
-    let network = subgraph(&|e| kept[e]);
+    let found = play_network(graph, boundary, &solid, &rattler);
+    let ranked = largest_first(&found, boundary, n);
+    let percolates = percolates.map(|pair| percolation(&ranked.clusters, pair));
+    RigidClusters {
+        clusters: ranked.clusters,
+        contact_cluster: ranked.contact_cluster,
+        particle_clusters: ranked.particle_clusters,
+        rattlers: (0..n).filter(|&i| rattler[i]).collect(),
+        floppy_modes: floppy_modes(problem, graph, boundary, &solid),
+        percolates,
+        undecided_contacts,
+    }
+}
+
+/// The subgraph of `graph` on the contacts `keep` accepts. The games run on such subgraphs
+/// themselves, so that their breadth-first order follows the contacts they play (most disks
+/// then arrive by two contacts into a rigid region, and no search is needed for them).
+fn subgraph(graph: &ContactGraph, keep: impl Fn(usize) -> bool) -> ContactGraph {
+    ContactGraph::from_edges(
+        graph.vertex_count(),
+        graph
+            .edges()
+            .iter()
+            .enumerate()
+            .filter(|&(e, _)| keep(e))
+            .map(|(_, &pair)| pair),
+    )
+}
+
+/// The clusters as the pebble game finds them, in its order.
+struct Found {
+    /// Each cluster's particles.
+    particles: Vec<Vec<usize>>,
+    /// The cluster of each contact of the whole graph, in edge order.
+    of_edge: Vec<Option<usize>>,
+}
+
+/// Plays the pebble game on the solid contacts between disks that are not rattlers, each
+/// boundary group one rigid body, and reads off its clusters.
+fn play_network(
+    graph: &ContactGraph,
+    boundary: &Boundary,
+    solid: &[bool],
+    rattler: &[bool],
+) -> Found {
+    let network = subgraph(graph, |e| {
+        let [i, j] = graph.edges()[e];
+        solid[e] && !rattler[i] && !rattler[j]
+    });
     let bodies: Vec<Vec<usize>> = boundary.groups.iter().map(|g| g.members.clone()).collect();
     let started = std::time::Instant::now();
     let mut played = play(&network, &bodies, |_, _| false);
     let game = started.elapsed().as_secs_f64();
-    let (of_network_edge, found) = played.game.clusters(&network, |_| true);
+    let (of_network_edge, particles) = played.game.clusters(&network, |_| true);
     log::info!(
         "clusters: {} found, pebble game {game:.2} s, cluster search {:.2} s ({} search steps)",
-        found.len(),
+        particles.len(),
         started.elapsed().as_secs_f64() - game,
         played.game.work
     );
@@ -212,21 +240,40 @@ pub fn rigid_clusters(
         let e = graph.edge_id(i, j).expect("an edge of the graph");
         of_edge[e] = of_network_edge[f];
     }
-    // Largest first, ties by the first particle.
-    let mut order: Vec<usize> = (0..found.len()).collect();
+    Found { particles, of_edge }
+}
+
+/// The clusters numbered largest first, and what each contact and particle belongs to.
+struct Ranked {
+    /// The clusters, largest first.
+    clusters: Vec<Cluster>,
+    /// The cluster of each contact.
+    contact_cluster: Vec<Option<usize>>,
+    /// The clusters of each of the `n` particles.
+    particle_clusters: Vec<Vec<usize>>,
+}
+
+/// Numbers the `found` clusters largest first (ties by the first particle) and describes each:
+/// its particles, its contacts and the groups it touches.
+fn largest_first(found: &Found, boundary: &Boundary, n: usize) -> Ranked {
+    let found_particles = &found.particles;
+    let mut order: Vec<usize> = (0..found_particles.len()).collect();
     order.sort_by(|&a, &b| {
-        found[b]
+        found_particles[b]
             .len()
-            .cmp(&found[a].len())
-            .then(found[a].cmp(&found[b]))
+            .cmp(&found_particles[a].len())
+            .then(found_particles[a].cmp(&found_particles[b]))
     });
-    let mut renumber = vec![0; found.len()];
+    let mut renumber = vec![0; found_particles.len()];
     for (new, &old) in order.iter().enumerate() {
         renumber[old] = new;
     }
-    let contact_cluster: Vec<Option<usize>> =
-        of_edge.iter().map(|c| c.map(|c| renumber[c])).collect();
-    let mut contacts = vec![0usize; found.len()];
+    let contact_cluster: Vec<Option<usize>> = found
+        .of_edge
+        .iter()
+        .map(|c| c.map(|c| renumber[c]))
+        .collect();
+    let mut contacts = vec![0usize; found_particles.len()];
     for c in contact_cluster.iter().flatten() {
         contacts[*c] += 1;
     }
@@ -235,27 +282,48 @@ pub fn rigid_clusters(
         .iter()
         .enumerate()
         .map(|(id, &old)| {
-            let particles = found[old].clone();
-            let mut touched: Vec<usize> = particles
-                .iter()
-                .filter_map(|&i| boundary.group_of[i])
-                .collect();
-            touched.sort_unstable();
-            touched.dedup();
+            let particles = found_particles[old].clone();
             for &i in &particles {
                 particle_clusters[i].push(id);
             }
             Cluster {
+                groups: touched_groups(&particles, boundary),
                 particles,
                 contacts: contacts[id],
-                groups: touched
-                    .into_iter()
-                    .map(|g| boundary.groups[g].name.clone())
-                    .collect(),
             }
         })
         .collect();
-    // Floppy modes: every solid row, with the boundary pinned as in the reduced problem.
+    Ranked {
+        clusters,
+        contact_cluster,
+        particle_clusters,
+    }
+}
+
+/// The names of the boundary groups `particles` touch, in scene order.
+fn touched_groups(particles: &[usize], boundary: &Boundary) -> Vec<String> {
+    let mut touched: Vec<usize> = particles
+        .iter()
+        .filter_map(|&i| boundary.group_of[i])
+        .collect();
+    touched.sort_unstable();
+    touched.dedup();
+    touched
+        .into_iter()
+        .map(|g| boundary.groups[g].name.clone())
+        .collect()
+}
+
+/// The floppy modes of every solid row with the boundary pinned as in the reduced problem:
+/// generically by the pebble game, and at the actual positions by a dense SVD when `2n <=`
+/// [`DENSE_UNKNOWNS`].
+fn floppy_modes(
+    problem: &Problem,
+    graph: &ContactGraph,
+    boundary: &Boundary,
+    solid: &[bool],
+) -> FloppyModes {
+    let n = graph.vertex_count();
     let ground: Vec<usize> = (0..n).filter(|&i| boundary.is_boundary(i)).collect();
     let pinned = if ground.len() >= 2 {
         vec![ground]
@@ -263,7 +331,7 @@ pub fn rigid_clusters(
         Vec::new()
     };
     let started = std::time::Instant::now();
-    let rows = subgraph(&|e| {
+    let rows = subgraph(graph, |e| {
         let [i, j] = graph.edges()[e];
         solid[e] && !(boundary.is_boundary(i) && boundary.is_boundary(j))
     });
@@ -276,7 +344,7 @@ pub fn rigid_clusters(
     );
     let unknowns = problem.unknowns();
     let generic = unknowns - generic_rank.min(unknowns);
-    let numerical = (unknowns <= DENSE_UNKNOWNS).then(|| numerical_floppy(problem, &solid));
+    let numerical = (unknowns <= DENSE_UNKNOWNS).then(|| numerical_floppy(problem, solid));
     let detail = match numerical {
         None => format!(
             "generic (pebble game) only: 2n = {unknowns} is above the dense SVD's {DENSE_UNKNOWNS}"
@@ -289,31 +357,25 @@ pub fn rigid_clusters(
              positions, such as collinear contacts, add motions)"
         ),
     };
-    let percolates = percolates.map(|[a, b]| {
-        let joined: Vec<usize> = clusters
-            .iter()
-            .enumerate()
-            .filter(|(_, c)| c.groups.contains(a) && c.groups.contains(b))
-            .map(|(id, _)| id)
-            .collect();
-        Percolation {
-            groups: [a.clone(), b.clone()],
-            holds: !joined.is_empty(),
-            clusters: joined,
-        }
-    });
-    RigidClusters {
-        clusters,
-        contact_cluster,
-        particle_clusters,
-        rattlers: (0..n).filter(|&i| rattler[i]).collect(),
-        floppy_modes: FloppyModes {
-            unknowns,
-            generic,
-            numerical,
-            detail,
-        },
-        percolates,
-        undecided_contacts,
+    FloppyModes {
+        unknowns,
+        generic,
+        numerical,
+        detail,
+    }
+}
+
+/// Whether one of `clusters` touches both groups of `pair`, and which do.
+fn percolation(clusters: &[Cluster], [a, b]: &[String; 2]) -> Percolation {
+    let joined: Vec<usize> = clusters
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.groups.contains(a) && c.groups.contains(b))
+        .map(|(id, _)| id)
+        .collect();
+    Percolation {
+        groups: [a.clone(), b.clone()],
+        holds: !joined.is_empty(),
+        clusters: joined,
     }
 }
