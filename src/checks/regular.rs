@@ -107,12 +107,36 @@ fn sequential_faces(emb: &Embedding) -> Check {
     )
 }
 
+/// `sequential_triangles` of a graph that is not a triangulation: its 3-cycles, which must
+/// cover it, and a seed whose closure places every vertex.
 fn sequential_cycles(graph: &ContactGraph) -> Check {
-    let n = graph.vertex_count();
+    let mut cycles = match three_cycles(graph) {
+        Ok(cycles) => cycles,
+        Err(too_long) => return too_long,
+    };
+    if let Some(not_covered) = not_covered(graph, &cycles) {
+        return not_covered;
+    }
+    seeded_closures(graph.vertex_count(), &cycles.tris, &mut cycles.work)
+}
+
+/// The 3-cycles of a graph and which edges they cover.
+struct Cycles {
+    /// The 3-cycles `[u, v, w]`, `u < v < w`.
+    tris: Vec<[u32; 3]>,
+    /// Per edge, whether a 3-cycle contains it.
+    covered: Vec<bool>,
+    /// The steps taken so far, counted against [`SEQUENTIAL_BUDGET`].
+    work: u64,
+}
+
+/// Lists the 3-cycles of `graph` (`O(Σ deg²)`), or the undecided check once that takes more
+/// than [`SEQUENTIAL_BUDGET`] steps.
+fn three_cycles(graph: &ContactGraph) -> Result<Cycles, Check> {
     let mut work: u64 = 0;
     let mut tris: Vec<[u32; 3]> = Vec::new();
     let mut covered = vec![false; graph.edge_count()];
-    for u in 0..n {
+    for u in 0..graph.vertex_count() {
         let nu = graph.incident(u);
         for (a, &(v, e_uv)) in nu.iter().enumerate() {
             if v <= u {
@@ -131,134 +155,226 @@ fn sequential_cycles(graph: &ContactGraph) -> Check {
                 }
             }
             if work > SEQUENTIAL_BUDGET {
-                return undecided(format!(
+                return Err(undecided(format!(
                     "listing the 3-cycles of Γ exceeds {SEQUENTIAL_BUDGET} steps (very high degrees)"
-                ));
+                )));
             }
         }
     }
+    Ok(Cycles {
+        tris,
+        covered,
+        work,
+    })
+}
+
+/// The failed check when the 3-cycles leave an edge or a vertex of `graph` out (or there are
+/// none): then Γ is no union of triangles.
+fn not_covered(graph: &ContactGraph, cycles: &Cycles) -> Option<Check> {
     let uncovered: Vec<[usize; 2]> = (0..graph.edge_count())
-        .filter(|&e| !covered[e])
+        .filter(|&e| !cycles.covered[e])
         .map(|e| graph.edges()[e])
         .collect();
-    let lonely: Vec<usize> = (0..n).filter(|&v| graph.incident(v).is_empty()).collect();
-    if tris.is_empty() || !uncovered.is_empty() || !lonely.is_empty() {
-        return fails(
-            json!({"kind": "not_covered", "edges": list(&uncovered, LIST_LIMIT), "count": uncovered.len(),
-                   "isolated_vertices": list(&lonely, LIST_LIMIT), "isolated_count": lonely.len()}),
-            format!(
-                "{} edge(s) and {} isolated vertex(es) of Γ lie in no triangle{}, so Γ is not a union of triangles",
-                uncovered.len(),
-                lonely.len(),
-                uncovered
-                    .first()
-                    .map(|e| format!(" (first edge {e:?})"))
-                    .unwrap_or_default()
-            ),
-        );
+    let lonely: Vec<usize> = (0..graph.vertex_count())
+        .filter(|&v| graph.incident(v).is_empty())
+        .collect();
+    if !cycles.tris.is_empty() && uncovered.is_empty() && lonely.is_empty() {
+        return None;
     }
-    // Triangles through each vertex.
-    let mut offsets = vec![0usize; n + 1];
-    for t in &tris {
-        for &v in t {
-            offsets[v as usize + 1] += 1;
+    Some(fails(
+        json!({"kind": "not_covered", "edges": list(&uncovered, LIST_LIMIT), "count": uncovered.len(),
+               "isolated_vertices": list(&lonely, LIST_LIMIT), "isolated_count": lonely.len()}),
+        format!(
+            "{} edge(s) and {} isolated vertex(es) of Γ lie in no triangle{}, so Γ is not a union of triangles",
+            uncovered.len(),
+            lonely.len(),
+            uncovered
+                .first()
+                .map(|e| format!(" (first edge {e:?})"))
+                .unwrap_or_default()
+        ),
+    ))
+}
+
+/// The triangles through each vertex, in compressed rows.
+struct Through {
+    /// Where each vertex's triangles start in `triangles`; `n + 1` entries.
+    offsets: Vec<usize>,
+    /// The triangles' indices, vertex by vertex.
+    triangles: Vec<u32>,
+}
+
+impl Through {
+    /// The triangles through each of the `n` vertices of `tris`.
+    fn of(tris: &[[u32; 3]], n: usize) -> Self {
+        let mut offsets = vec![0usize; n + 1];
+        for t in tris {
+            for &v in t {
+                offsets[v as usize + 1] += 1;
+            }
         }
-    }
-    for v in 0..n {
-        offsets[v + 1] += offsets[v];
-    }
-    let mut fill = offsets.clone();
-    let mut through = vec![0u32; offsets[n]];
-    for (k, t) in tris.iter().enumerate() {
-        for &v in t {
-            through[fill[v as usize]] = k as u32;
-            fill[v as usize] += 1;
+        for v in 0..n {
+            offsets[v + 1] += offsets[v];
         }
+        let mut fill = offsets.clone();
+        let mut triangles = vec![0u32; offsets[n]];
+        for (k, t) in tris.iter().enumerate() {
+            for &v in t {
+                triangles[fill[v as usize]] = k as u32;
+                fill[v as usize] += 1;
+            }
+        }
+        Through { offsets, triangles }
     }
-    let needed = n;
+
+    /// The triangles through vertex `v`.
+    fn vertex(&self, v: u32) -> &[u32] {
+        &self.triangles[self.offsets[v as usize]..self.offsets[v as usize + 1]]
+    }
+}
+
+/// Tries the closure of every seed triangle outside the earlier closures (closures are
+/// monotone): holds when one places all `n` vertices, fails with the closures otherwise.
+fn seeded_closures(n: usize, tris: &[[u32; 3]], work: &mut u64) -> Check {
+    let through = Through::of(tris, n);
     let mut dominated = vec![false; tris.len()];
     let mut closures: Vec<(usize, usize, [u32; 3])> = Vec::new();
-    let mut placed = vec![false; n];
-    let mut hits = vec![0u8; tris.len()];
-    let mut added = vec![false; tris.len()];
-    let mut placed_list: Vec<u32> = Vec::new();
-    let mut hit_list: Vec<u32> = Vec::new();
+    let mut closure = Closure::new(n, tris.len());
     for seed in 0..tris.len() {
         if dominated[seed] {
             continue;
         }
-        // Undo the previous closure only where it wrote: O(its size), not O(N).
-        for &v in &placed_list {
-            placed[v as usize] = false;
-        }
-        for &k in &hit_list {
-            hits[k as usize] = 0;
-            added[k as usize] = false;
-        }
-        placed_list.clear();
-        hit_list.clear();
-        let mut order = vec![seed];
-        let mut queue: Vec<u32> = Vec::new();
-        added[seed] = true;
-        hit_list.push(seed as u32);
-        let mut place = |v: u32, queue: &mut Vec<u32>, placed: &mut Vec<bool>| {
-            if !placed[v as usize] {
-                placed[v as usize] = true;
-                placed_list.push(v);
-                queue.push(v);
-            }
-        };
-        for &v in &tris[seed] {
-            place(v, &mut queue, &mut placed);
-        }
-        let mut count = 3;
-        while let Some(v) = queue.pop() {
-            for &k in &through[offsets[v as usize]..offsets[v as usize + 1]] {
-                work += 1;
-                let k = k as usize;
-                if hits[k] == 0 && k != seed {
-                    hit_list.push(k as u32);
-                }
-                hits[k] += 1;
-                if hits[k] >= 2 && !added[k] {
-                    added[k] = true;
-                    order.push(k);
-                    for &w in &tris[k] {
-                        if !placed[w as usize] {
-                            count += 1;
-                        }
-                        place(w, &mut queue, &mut placed);
-                    }
-                }
-            }
-        }
-        if work > SEQUENTIAL_BUDGET {
+        let (order, count) = closure.grow(seed, tris, &through, work);
+        if *work > SEQUENTIAL_BUDGET {
             return undecided(format!(
                 "the seeded closures exceed {SEQUENTIAL_BUDGET} steps; {} closure(s) fell short so far",
                 closures.len()
             ));
         }
-        if count == needed {
-            let mut cert = json!({"triangles": tris.len(), "seed": tris[seed], "rule": "3-cycles of Γ, closure from the seed"});
-            if order.len() <= CERTIFICATE_LIMIT {
-                let t: Vec<[u32; 3]> = order.iter().map(|&k| tris[k]).collect();
-                cert["order"] = json!(t);
-            }
-            return holds(
-                cert,
-                format!(
-                    "Γ is not a triangulation, but its {} 3-cycles, added from seed {:?} each when two of its vertices \
-                     are placed, build all of Γ",
-                    tris.len(),
-                    tris[seed],
-                ),
-            );
+        if count == n {
+            return closure_holds(tris, seed, &order);
         }
         for &k in &order {
             dominated[k] = true;
         }
         closures.push((count, order.len(), tris[seed]));
     }
+    closures_fall_short(closures, n)
+}
+
+/// The scratch of one seed's closure, reset only where the previous closure wrote: `O(its
+/// size)`, not `O(N)`.
+struct Closure {
+    /// Per vertex, whether it is placed.
+    placed: Vec<bool>,
+    /// Per triangle, how many of its vertices are placed.
+    hits: Vec<u8>,
+    /// Per triangle, whether it is in the closure.
+    added: Vec<bool>,
+    /// The vertices placed, to reset.
+    placed_list: Vec<u32>,
+    /// The triangles hit, to reset.
+    hit_list: Vec<u32>,
+}
+
+impl Closure {
+    /// The scratch for `n` vertices and `t` triangles.
+    fn new(n: usize, t: usize) -> Self {
+        Closure {
+            placed: vec![false; n],
+            hits: vec![0u8; t],
+            added: vec![false; t],
+            placed_list: Vec::new(),
+            hit_list: Vec::new(),
+        }
+    }
+
+    /// Undoes the previous closure where it wrote.
+    fn reset(&mut self) {
+        for &v in &self.placed_list {
+            self.placed[v as usize] = false;
+        }
+        for &k in &self.hit_list {
+            self.hits[k as usize] = 0;
+            self.added[k as usize] = false;
+        }
+        self.placed_list.clear();
+        self.hit_list.clear();
+    }
+
+    /// Places `v` (queued for its triangles) unless it is already placed.
+    fn place(&mut self, v: u32, queue: &mut Vec<u32>) {
+        if !self.placed[v as usize] {
+            self.placed[v as usize] = true;
+            self.placed_list.push(v);
+            queue.push(v);
+        }
+    }
+
+    /// The closure of `seed`: every triangle added once two of its vertices are placed. Returns
+    /// the triangles in the order added and the number of vertices placed; `work` counts the
+    /// steps.
+    fn grow(
+        &mut self,
+        seed: usize,
+        tris: &[[u32; 3]],
+        through: &Through,
+        work: &mut u64,
+    ) -> (Vec<usize>, usize) {
+        self.reset();
+        let mut order = vec![seed];
+        let mut queue: Vec<u32> = Vec::new();
+        self.added[seed] = true;
+        self.hit_list.push(seed as u32);
+        for &v in &tris[seed] {
+            self.place(v, &mut queue);
+        }
+        let mut count = 3;
+        while let Some(v) = queue.pop() {
+            for &k in through.vertex(v) {
+                *work += 1;
+                let k = k as usize;
+                if self.hits[k] == 0 && k != seed {
+                    self.hit_list.push(k as u32);
+                }
+                self.hits[k] += 1;
+                if self.hits[k] >= 2 && !self.added[k] {
+                    self.added[k] = true;
+                    order.push(k);
+                    for &w in &tris[k] {
+                        if !self.placed[w as usize] {
+                            count += 1;
+                        }
+                        self.place(w, &mut queue);
+                    }
+                }
+            }
+        }
+        (order, count)
+    }
+}
+
+/// The check that holds by the closure of `seed`, its triangles in `order` the certificate.
+fn closure_holds(tris: &[[u32; 3]], seed: usize, order: &[usize]) -> Check {
+    let mut cert = json!({"triangles": tris.len(), "seed": tris[seed], "rule": "3-cycles of Γ, closure from the seed"});
+    if order.len() <= CERTIFICATE_LIMIT {
+        let t: Vec<[u32; 3]> = order.iter().map(|&k| tris[k]).collect();
+        cert["order"] = json!(t);
+    }
+    holds(
+        cert,
+        format!(
+            "Γ is not a triangulation, but its {} 3-cycles, added from seed {:?} each when two of its vertices \
+             are placed, build all of Γ",
+            tris.len(),
+            tris[seed],
+        ),
+    )
+}
+
+/// The failed check when every closure (vertices, triangles, seed) stops short of the `needed`
+/// vertices: the closures, largest first, are the witness.
+fn closures_fall_short(mut closures: Vec<(usize, usize, [u32; 3])>, needed: usize) -> Check {
     closures.sort_by_key(|c| std::cmp::Reverse(c.0));
     let comps: Vec<serde_json::Value> = closures
         .iter()
