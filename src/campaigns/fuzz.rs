@@ -696,32 +696,7 @@ fn phase<T>(
 pub fn campaign_with(settings: &FuzzSettings, workers: usize, map: Map<'_>) -> Result<Campaign> {
     settings.validate()?;
     let started = Instant::now();
-    let threads = workers;
-    // Phase 1: every case.
-    let tasks: Vec<Task> = (0..settings.cases)
-        .map(|case| Task::Case { case })
-        .collect();
-    let verdicts: Vec<Verdict> = phase(map, "cases", &tasks, |o| match o {
-        TaskOutput::Case { verdict } => Some(verdict),
-        _ => None,
-    })?;
-    let mut hypotheses: BTreeMap<String, Tally> = strategies::HYPOTHESES
-        .iter()
-        .map(|h| (h.to_string(), Tally::default()))
-        .collect();
-    for v in &verdicts {
-        for (name, holds) in &v.hypotheses {
-            let t = hypotheses.entry(name.clone()).or_default();
-            match holds {
-                Some(true) => t.held += 1,
-                Some(false) => t.failed += 1,
-                None => t.undecided += 1,
-            }
-        }
-    }
-    let count = |f: &dyn Fn(&Verdict) -> bool| verdicts.iter().filter(|v| f(v)).count();
-    let has = |v: &Verdict, c: &str| v.failed.iter().any(|f| f == c);
-    // Phase 2: shrink the first failing cases.
+    let verdicts = run_cases(settings, map)?;
     let failing: Vec<usize> = (0..verdicts.len())
         .filter(|&i| !verdicts[i].failed.is_empty())
         .collect();
@@ -730,6 +705,40 @@ pub fn campaign_with(settings: &FuzzSettings, workers: usize, map: Map<'_>) -> R
         .copied()
         .take(settings.max_counterexamples)
         .collect();
+    let counterexamples = shrink_cases(settings, map, &verdicts, &chosen)?;
+    let d_probe = probe_d(settings, map, &verdicts)?;
+    Ok(campaign_of(
+        settings,
+        Phases {
+            verdicts,
+            counterexamples,
+            not_shrunk: failing.len() - chosen.len(),
+            d_probe,
+        },
+        workers,
+        started,
+    ))
+}
+
+/// Phase 1: every case's verdict, in case order.
+fn run_cases(settings: &FuzzSettings, map: Map<'_>) -> Result<Vec<Verdict>> {
+    let tasks: Vec<Task> = (0..settings.cases)
+        .map(|case| Task::Case { case })
+        .collect();
+    phase(map, "cases", &tasks, |o| match o {
+        TaskOutput::Case { verdict } => Some(verdict),
+        _ => None,
+    })
+}
+
+/// Phase 2: shrinks the `chosen` failing cases, each keeping its first failure, and writes
+/// each shrunk scene into the settings' `out` directory when there is one.
+fn shrink_cases(
+    settings: &FuzzSettings,
+    map: Map<'_>,
+    verdicts: &[Verdict],
+    chosen: &[usize],
+) -> Result<Vec<Counterexample>> {
     let tasks: Vec<Task> = chosen
         .iter()
         .map(|&case| Task::Shrink {
@@ -747,7 +756,6 @@ pub fn campaign_with(settings: &FuzzSettings, workers: usize, map: Map<'_>) -> R
             message: e.to_string(),
         })?;
     }
-    let label = settings.drop.as_deref().unwrap_or("all");
     let mut counterexamples = Vec::new();
     for (k, result) in shrunk.into_iter().enumerate() {
         let i = chosen[k];
@@ -755,31 +763,7 @@ pub fn campaign_with(settings: &FuzzSettings, workers: usize, map: Map<'_>) -> R
             continue;
         };
         let (scene, verdict, steps) = *shrunk;
-        let scene = prepared(&scene);
-        let path = match &settings.out {
-            Some(dir) => {
-                let path = dir.join(format!("{label}-seed{}-case{i}.toml", settings.seed));
-                let text = format!(
-                    "# granet fuzz --seed {} --cases {}{}: case {i}, shrunk in {steps} steps\n\
-                     # fails: {}\n# replay: granet run {}\n{}",
-                    settings.seed,
-                    settings.cases,
-                    settings
-                        .drop
-                        .as_ref()
-                        .map_or(String::new(), |d| format!(" --drop {d}")),
-                    verdict.failed.join(", "),
-                    path_display(&path),
-                    scene.to_toml_string()
-                );
-                std::fs::write(&path, text).map_err(|e| Error::Io {
-                    path: path.display().to_string(),
-                    message: e.to_string(),
-                })?;
-                Some(path_display(&path))
-            }
-            None => None,
-        };
+        let path = write_counterexample(settings, i, &prepared(&scene), &verdict, steps)?;
         counterexamples.push(Counterexample {
             scene: path,
             particles: verdict.particles,
@@ -795,7 +779,46 @@ pub fn campaign_with(settings: &FuzzSettings, workers: usize, map: Map<'_>) -> R
                 .collect(),
         });
     }
-    // Phase 3: the threshold in d on passing cases (only meaningful when the theorem applies).
+    Ok(counterexamples)
+}
+
+/// Writes the shrunk `scene` of case `i` into the settings' `out` directory, headed by how it
+/// was found and how to replay it; its path, or `None` without a directory.
+fn write_counterexample(
+    settings: &FuzzSettings,
+    i: usize,
+    scene: &Scene,
+    verdict: &Verdict,
+    steps: usize,
+) -> Result<Option<String>> {
+    let Some(dir) = &settings.out else {
+        return Ok(None);
+    };
+    let label = settings.drop.as_deref().unwrap_or("all");
+    let path = dir.join(format!("{label}-seed{}-case{i}.toml", settings.seed));
+    let text = format!(
+        "# granet fuzz --seed {} --cases {}{}: case {i}, shrunk in {steps} steps\n\
+         # fails: {}\n# replay: granet run {}\n{}",
+        settings.seed,
+        settings.cases,
+        settings
+            .drop
+            .as_ref()
+            .map_or(String::new(), |d| format!(" --drop {d}")),
+        verdict.failed.join(", "),
+        path_display(&path),
+        scene.to_toml_string()
+    );
+    std::fs::write(&path, text).map_err(|e| Error::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    Ok(Some(path_display(&path)))
+}
+
+/// Phase 3: the threshold in `d` on the first passing cases (only meaningful when the theorem
+/// applies).
+fn probe_d(settings: &FuzzSettings, map: Map<'_>, verdicts: &[Verdict]) -> Result<DProbe> {
     let passing: Vec<usize> = (0..verdicts.len())
         .filter(|&i| verdicts[i].failed.is_empty() && verdicts[i].theorem == Some(true))
         .take(settings.d_probes)
@@ -808,19 +831,68 @@ pub fn campaign_with(settings: &FuzzSettings, workers: usize, map: Map<'_>) -> R
     let mut found: Vec<f64> = probes.iter().flatten().copied().collect();
     found.sort_by(f64::total_cmp);
     let max = found.last().copied();
-    let d_probe = DProbe {
+    Ok(DProbe {
         probed: passing.len(),
         max,
         median: (!found.is_empty()).then(|| found[found.len() / 2]),
         margin_decades: max.map(|m| (settings.d / m).log10()),
         no_threshold: probes.iter().filter(|p| p.is_none()).count(),
-    };
+    })
+}
+
+/// What the three phases gave, for the campaign.
+struct Phases {
+    /// Every case's verdict.
+    verdicts: Vec<Verdict>,
+    /// The shrunk counterexamples.
+    counterexamples: Vec<Counterexample>,
+    /// Failing cases beyond the counterexamples' cap.
+    not_shrunk: usize,
+    /// The threshold in `d`.
+    d_probe: DProbe,
+}
+
+/// Each hypothesis's tally over `verdicts`: held, failed, undecided.
+fn tally_hypotheses(verdicts: &[Verdict]) -> BTreeMap<String, Tally> {
+    let mut hypotheses: BTreeMap<String, Tally> = strategies::HYPOTHESES
+        .iter()
+        .map(|h| (h.to_string(), Tally::default()))
+        .collect();
+    for v in verdicts {
+        for (name, holds) in &v.hypotheses {
+            let t = hypotheses.entry(name.clone()).or_default();
+            match holds {
+                Some(true) => t.held += 1,
+                Some(false) => t.failed += 1,
+                None => t.undecided += 1,
+            }
+        }
+    }
+    hypotheses
+}
+
+/// The campaign: the tallies and counts of failures over the verdicts, with what the phases
+/// gave and the time since `started`.
+fn campaign_of(
+    settings: &FuzzSettings,
+    phases: Phases,
+    threads: usize,
+    started: Instant,
+) -> Campaign {
+    let Phases {
+        verdicts,
+        counterexamples,
+        not_shrunk,
+        d_probe,
+    } = phases;
+    let count = |f: &dyn Fn(&Verdict) -> bool| verdicts.iter().filter(|v| f(v)).count();
+    let has = |v: &Verdict, c: &str| v.failed.iter().any(|f| f == c);
     let sizes = verdicts.iter().map(|v| v.particles).filter(|&p| p > 0);
-    Ok(Campaign {
+    Campaign {
         cases: settings.cases,
         seed: settings.seed,
         dropped: settings.drop.clone(),
-        hypotheses,
+        hypotheses: tally_hypotheses(&verdicts),
         conclusion_failures: count(&|v| v.is_conclusion_failure()),
         counterexamples,
         theorem_failures: count(&|v| has(v, "theorem_5_1")),
@@ -831,7 +903,7 @@ pub fn campaign_with(settings: &FuzzSettings, workers: usize, map: Map<'_>) -> R
         infeasible: count(&|v| v.status == "infeasible" && !has(v, "solver")),
         solver_failures: count(&|v| has(v, "solver")),
         errors: count(&|v| has(v, "error")),
-        not_shrunk: failing.len() - chosen.len(),
+        not_shrunk,
         d: settings.d,
         d_reason: D_REASON.to_string(),
         d_probe,
@@ -840,7 +912,7 @@ pub fn campaign_with(settings: &FuzzSettings, workers: usize, map: Map<'_>) -> R
         threads,
         seconds: started.elapsed().as_secs_f64(),
         verdicts,
-    })
+    }
 }
 
 fn path_display(p: &std::path::Path) -> String {
