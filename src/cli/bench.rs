@@ -15,6 +15,8 @@ use crate::model::scene::Solver;
 use crate::{Error, Report, Scene};
 use serde::Serialize;
 
+use super::table::{fixed, left, right, sci, Column, TextTable};
+
 /// One solve of the table.
 #[derive(Debug, Clone, Serialize)]
 pub struct Row {
@@ -296,43 +298,61 @@ pub fn accuracy(
     })
 }
 
-/// The table as text.
+/// The table as text: one line per row, then each scene's reference and the total seconds.
 pub fn format_table(table: &Table) -> String {
-    let mut out = String::from(
-        "scene       N       method    tolerance  seconds  iters  facts  kkt      elong.err  miscl.  undec.  verified  peak MB\n",
+    let mut text = TextTable::new(
+        "scene       N       method    tolerance  seconds  iters  facts  kkt      elong.err  miscl.  undec.  verified  peak MB",
+        &COLUMNS,
     );
     for r in &table.rows {
-        out.push_str(&format!(
-            "{:<10}  {:<6}  {:<8}  {:>9}  {:>7.3}  {:>5}  {:>5}  {:>7.1e}  {:>9.1e}  {:>6}  {:>6}  {:<8}  {:>7}\n",
-            r.scene,
-            r.particles,
-            r.method,
-            r.tolerance.map_or("-".into(), |t| format!("{t:.0e}")),
-            r.seconds,
-            r.iterations,
+        text.row([
+            r.scene.clone(),
+            r.particles.to_string(),
+            r.method.clone(),
+            r.tolerance.map_or("-".into(), |t| sci(t, 0)),
+            fixed(r.seconds, 3),
+            r.iterations.to_string(),
             r.factorizations.map_or("-".into(), |f| f.to_string()),
-            r.kkt,
-            r.elongation_error,
-            r.misclassified,
-            r.undecided,
-            r.verified,
+            sci(r.kkt, 1),
+            sci(r.elongation_error, 1),
+            r.misclassified.to_string(),
+            r.undecided.to_string(),
+            r.verified.to_string(),
             r.peak_memory_bytes
-                .map_or("-".into(), |b| format!("{:.0}", b as f64 / 1048576.0)),
-        ));
+                .map_or("-".into(), |b| fixed(b as f64 / 1048576.0, 0)),
+        ]);
     }
     let mut seen: Vec<(String, usize)> = Vec::new();
     for r in &table.rows {
         if !seen.contains(&(r.scene.clone(), r.particles)) {
             seen.push((r.scene.clone(), r.particles));
-            out.push_str(&format!(
-                "reference of {} N = {}: {}\n",
+            text.line(&format!(
+                "reference of {} N = {}: {}",
                 r.scene, r.particles, r.reference
             ));
         }
     }
-    out.push_str(&format!("{:.1} s in all\n", table.seconds));
-    out
+    text.line(&format!("{:.1} s in all", table.seconds));
+    text.finish()
 }
+
+/// The table's columns: scene, N, method, tolerance, seconds, iters, facts, kkt, elong.err,
+/// miscl., undec., verified, peak MB.
+const COLUMNS: [Column; 13] = [
+    left(10),
+    left(6),
+    left(8),
+    right(9),
+    right(7),
+    right(5),
+    right(5),
+    right(7),
+    right(9),
+    right(6),
+    right(6),
+    left(8),
+    right(7),
+];
 
 /// Seconds against elongation error, log-log, one colour per method: an SVG.
 pub fn plot_svg(table: &Table) -> String {

@@ -8,6 +8,8 @@ use crate::solver::{Method, Status};
 use crate::{Error, Report};
 use serde::Serialize;
 
+use super::table::{fixed, left, right, sci, Column, TextTable};
+
 /// One solve.
 #[derive(Debug, Clone, Serialize)]
 pub struct Solve {
@@ -128,39 +130,56 @@ pub fn certify(sizes: &[usize], seeds: &[u64], steps: usize) -> Result<Vec<Certi
     Ok(rows)
 }
 
-/// The rows as text.
+/// The rows as text: per scene the interior point alone, certified, and each load step.
 pub fn format_rows(rows: &[CertifyRow]) -> String {
-    let mut out = String::from(
-        "scene       N        seed  solve        status      seconds  IPM it  factorizations  ε        verified  undecided  × alone\n",
+    let mut table = TextTable::new(
+        "scene       N        seed  solve        status      seconds  IPM it  factorizations  ε        verified  undecided  × alone",
+        &COLUMNS,
     );
     for r in rows {
-        let line = |out: &mut String, what: &str, s: &Solve, ratio: Option<f64>| {
-            out.push_str(&format!(
-                "{:<10}  {:<7}  {:>4}  {:<11}  {:<10}  {:>7.3}  {:>6}  {:>14}  {:<7}  {:>8}  {:>9}  {}\n",
-                r.scene,
-                r.particles,
-                r.seed,
-                what,
-                s.status,
-                s.seconds,
-                s.iterations,
-                s.factorizations,
-                s.epsilon.map_or("-".to_string(), |e| format!("{e:.1e}")),
-                s.verified,
-                s.undecided,
-                ratio.map_or(String::new(), |x| format!("{x:.2}")),
-            ));
+        let mut line = |what: &str, s: &Solve, ratio: Option<f64>| {
+            table.row([
+                r.scene.clone(),
+                r.particles.to_string(),
+                r.seed.to_string(),
+                what.to_string(),
+                s.status.to_string(),
+                fixed(s.seconds, 3),
+                s.iterations.to_string(),
+                s.factorizations.to_string(),
+                s.epsilon.map_or("-".to_string(), |e| sci(e, 1)),
+                s.verified.to_string(),
+                s.undecided.to_string(),
+                ratio.map_or(String::new(), |x| fixed(x, 2)),
+            ]);
         };
-        line(&mut out, "alone", &r.interior_point, None);
-        line(&mut out, "certified", &r.certified, Some(r.ratio));
+        line("alone", &r.interior_point, None);
+        line("certified", &r.certified, Some(r.ratio));
         for (k, s) in r.steps.iter().enumerate() {
             let what = if k == 0 {
                 "step 1".to_string()
             } else {
                 format!("step {} warm", k + 1)
             };
-            line(&mut out, &what, s, None);
+            line(&what, s, None);
         }
     }
-    out
+    table.finish()
 }
+
+/// The table's columns: scene, N, seed, solve, status (its word as it is, unpadded), seconds,
+/// IPM it, factorizations, ε, verified, undecided, × alone.
+const COLUMNS: [Column; 12] = [
+    left(10),
+    left(7),
+    right(4),
+    left(11),
+    left(0),
+    right(7),
+    right(6),
+    right(14),
+    left(7),
+    right(8),
+    right(9),
+    left(0),
+];

@@ -5,6 +5,8 @@
 use crate::Error;
 use serde::Serialize;
 
+use super::table::{fixed, left, right, Column, TextTable};
+
 /// One scene.
 #[derive(Debug, Clone, Serialize)]
 pub struct ClustersRow {
@@ -78,23 +80,38 @@ pub fn clusters(sizes: &[usize], certified: bool) -> Result<Vec<ClustersRow>, Er
 
 /// The rows as text.
 pub fn format_rows(rows: &[ClustersRow]) -> String {
-    let mut out = String::from(
-        "scene       N        certified  solve s  clusters s  × solve   clusters  largest  rattlers  floppy\n",
+    let mut table = TextTable::new(
+        "scene       N        certified  solve s  clusters s  × solve   clusters  largest  rattlers  floppy",
+        &COLUMNS,
     );
     for r in rows {
-        out.push_str(&format!(
-            "{:<10}  {:<7}  {:<9}  {:>7.2}  {:>10.3}  {:>7.4}  {:>8}  {:>7}  {:>8}  {:>6}\n",
-            r.scene,
-            r.particles,
-            r.certified,
-            r.solve_seconds,
-            r.clusters_seconds,
-            r.ratio,
-            r.clusters,
-            r.largest,
-            r.rattlers,
-            r.floppy
-        ));
+        table.row([
+            r.scene.clone(),
+            r.particles.to_string(),
+            r.certified.to_string(),
+            fixed(r.solve_seconds, 2),
+            fixed(r.clusters_seconds, 3),
+            fixed(r.ratio, 4),
+            r.clusters.to_string(),
+            r.largest.to_string(),
+            r.rattlers.to_string(),
+            r.floppy.to_string(),
+        ]);
     }
-    out
+    table.finish()
 }
+
+/// The table's columns: scene, N, certified, solve s, clusters s, × solve, clusters, largest,
+/// rattlers, floppy.
+const COLUMNS: [Column; 10] = [
+    left(10),
+    left(7),
+    left(9),
+    right(7),
+    right(10),
+    right(7),
+    right(8),
+    right(7),
+    right(8),
+    right(6),
+];

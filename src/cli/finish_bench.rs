@@ -4,6 +4,8 @@
 
 use serde::Serialize;
 
+use super::table::{fixed, left, right, sci, Column, TextTable};
+
 use crate::solver::settings::Settings;
 use crate::solver::{self, PhaseEnd, PhaseKind};
 use crate::unstable::solver::normal::Factorizer;
@@ -97,25 +99,39 @@ pub fn finish(sizes: &[usize], gap: f64) -> Result<Vec<FinishRow>, Error> {
 
 /// The rows as text.
 pub fn format_rows(rows: &[FinishRow]) -> String {
-    let mut out = String::from(
-        "scene       N        gap      IPM it  1st finish: fact.  ε        IPM it to verified  finishing fact.  verified  seconds\n",
+    let mut table = TextTable::new(
+        "scene       N        gap      IPM it  1st finish: fact.  ε        IPM it to verified  finishing fact.  verified  seconds",
+        &COLUMNS,
     );
     for r in rows {
-        out.push_str(&format!(
-            "{:<10}  {:<7}  {:<7.0e}  {:>6}  {:>17}  {:<7}  {:>18}  {:>15}  {:<8}  {:>7.2}\n",
-            r.scene,
-            r.particles,
-            r.gap,
-            r.iterations_first,
-            r.factorizations_first,
-            r.epsilon_first
-                .map_or("-".to_string(), |e| format!("{e:.1e}")),
+        table.row([
+            r.scene.clone(),
+            r.particles.to_string(),
+            sci(r.gap, 0),
+            r.iterations_first.to_string(),
+            r.factorizations_first.to_string(),
+            r.epsilon_first.map_or("-".to_string(), |e| sci(e, 1)),
             r.iterations_verified
                 .map_or("-".to_string(), |i| i.to_string()),
-            r.factorizations_finishing,
-            r.verified,
-            r.seconds
-        ));
+            r.factorizations_finishing.to_string(),
+            r.verified.to_string(),
+            fixed(r.seconds, 2),
+        ]);
     }
-    out
+    table.finish()
 }
+
+/// The table's columns: scene, N, gap, IPM it, 1st finish: fact., ε, IPM it to verified,
+/// finishing fact., verified, seconds.
+const COLUMNS: [Column; 10] = [
+    left(10),
+    left(7),
+    left(7),
+    right(6),
+    right(17),
+    left(7),
+    right(18),
+    right(15),
+    left(8),
+    right(7),
+];

@@ -18,6 +18,7 @@ mod export;
 mod finish_bench;
 mod ordering_bench;
 mod progress;
+mod table;
 mod viewers;
 
 /// What the command line needs from the program that hosts it.

@@ -12,6 +12,8 @@ use crate::solver::ordering::Ordering;
 use crate::{Built, Error};
 use serde::Serialize;
 
+use super::table::{fixed, left, right, sci, Column, TextTable};
+
 /// One ordering on one scene.
 #[derive(Debug, Clone, Serialize)]
 pub struct OrderingRow {
@@ -90,21 +92,33 @@ pub fn ordering(sizes: &[usize]) -> Result<Vec<OrderingRow>, Error> {
 
 /// The rows as text.
 pub fn format_rows(rows: &[OrderingRow]) -> String {
-    let mut out = String::from(
-        "scene       N        ordering           L entries    first s  numeric s  solve s  residual\n",
+    let mut table = TextTable::new(
+        "scene       N        ordering           L entries    first s  numeric s  solve s  residual",
+        &COLUMNS,
     );
     for r in rows {
-        out.push_str(&format!(
-            "{:<10}  {:<7}  {:<17}  {:>11}  {:>8.3}  {:>9.3}  {:>7.3}  {:>8.1e}\n",
-            r.scene,
-            r.particles,
-            r.ordering,
-            r.factor_entries,
-            r.first_seconds,
-            r.numeric_seconds,
-            r.solve_seconds,
-            r.residual,
-        ));
+        table.row([
+            r.scene.clone(),
+            r.particles.to_string(),
+            r.ordering.clone(),
+            r.factor_entries.to_string(),
+            fixed(r.first_seconds, 3),
+            fixed(r.numeric_seconds, 3),
+            fixed(r.solve_seconds, 3),
+            sci(r.residual, 1),
+        ]);
     }
-    out
+    table.finish()
 }
+
+/// The table's columns: scene, N, ordering, L entries, first s, numeric s, solve s, residual.
+const COLUMNS: [Column; 8] = [
+    left(10),
+    left(7),
+    left(17),
+    right(11),
+    right(8),
+    right(9),
+    right(7),
+    right(8),
+];
