@@ -3,7 +3,7 @@
 
 use std::ffi::OsString;
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
@@ -527,113 +527,30 @@ fn dispatch(command: &Command, host: &Host<'_>) -> Result<bool, Error> {
             write,
         } => load(scene.as_ref()).and_then(|mut scene| {
             if let Some(p) = plot {
-                // Validated as the scene's own plot path, then drawn here with the flags.
-                scene.outputs.plot = p.display().to_string();
-                scene.validate()?;
-                scene.outputs.plot.clear();
+                check_plot_path(&mut scene, p)?;
             }
             viewers::check_paths(write)?;
             scene.outputs.contacts |= !write.is_empty() || plot.is_some();
             let outcome = crate::run_detailed_until(&scene, host.interrupt.clone())?;
             let report = &outcome.report;
             emit(report, *json, out.as_ref())?;
-            let drawn = plot.as_ref().map_or(Ok(()), |p| {
-                let options = crate::report::plot::PlotOptions {
-                    arrows: *arrows,
-                    log_force: *log_force,
-                    ..crate::report::plot::PlotOptions::default()
-                };
-                let drawing = crate::report::plot::drawing_of(&outcome, &options);
-                crate::report::plot::write_svg(&p.display().to_string(), &drawing)
-            });
+            let drawn = plot
+                .as_ref()
+                .map_or(Ok(()), |p| draw(&outcome, p, *arrows, *log_force));
             viewers::write_all(&outcome, write)?;
             drawn?;
-            // An answer left uncertified says so on stderr too, whatever the output.
-            let warning = report
-                .solver
-                .as_ref()
-                .filter(|_| report.status.has_answer())
-                .and_then(|s| s.certificate.warning());
-            if let Some(warning) = warning {
-                eprintln!("granet: warning: {warning}");
-            }
+            warn_uncertified(report);
             Ok(report.status == crate::solver::Status::Optimal)
         }),
-        Command::Export { scene, out } => load(scene.as_ref()).and_then(|scene| {
-            let problem = export::export(&scene, out)?;
-            println!(
-                "{}: {} rows, {} unknowns, {} entries of R, kappa {:.3e}, length scale {:.3e}",
-                out.display(),
-                problem.shape[0],
-                problem.shape[1],
-                problem.values.len(),
-                problem.kappa,
-                problem.length_scale
-            );
-            Ok(true)
-        }),
+        Command::Export { scene, out } => {
+            load(scene.as_ref()).and_then(|scene| export_command(&scene, out))
+        }
         Command::Check { scene, json } => load(Some(scene)).and_then(|scene| {
             let report = crate::check(&scene)?;
             emit(&report, *json, None)?;
             Ok(true)
         }),
-        Command::Bench {
-            which:
-                BenchCommand::Accuracy {
-                    json,
-                    sizes,
-                    methods,
-                    scenes,
-                    plot,
-                },
-        } => bench_accuracy(&host.program, *json, sizes, methods, scenes, plot.as_ref()),
-        Command::Bench {
-            which: BenchCommand::Ordering { json, sizes },
-        } => check_sizes(sizes)
-            .and_then(|()| ordering_bench::ordering(sizes))
-            .map(|rows| print_rows(&rows, *json, ordering_bench::format_rows)),
-        Command::Bench {
-            which:
-                BenchCommand::Certify {
-                    json,
-                    sizes,
-                    seeds,
-                    steps,
-                },
-        } => check_sizes(sizes)
-            .and_then(|()| {
-                if !(1..=10_000).contains(steps) {
-                    return Err(Error::Field {
-                        field: "--steps".into(),
-                        message: format!("{steps} is outside [1, 10000]"),
-                    });
-                }
-                certify_bench::certify(sizes, seeds, *steps)
-            })
-            .map(|rows| print_rows(&rows, *json, certify_bench::format_rows)),
-        Command::Bench {
-            which: BenchCommand::Finish { json, sizes, gap },
-        } => check_sizes(sizes)
-            .and_then(|()| {
-                if !(gap.is_finite() && (1e-16..=1e-2).contains(gap)) {
-                    return Err(Error::Field {
-                        field: "--gap".into(),
-                        message: format!("{gap} is outside [1e-16, 1e-2]"),
-                    });
-                }
-                finish_bench::finish(sizes, *gap)
-            })
-            .map(|rows| print_rows(&rows, *json, finish_bench::format_rows)),
-        Command::Bench {
-            which:
-                BenchCommand::Clusters {
-                    json,
-                    sizes,
-                    uncertified,
-                },
-        } => check_sizes(sizes)
-            .and_then(|()| clusters_bench::clusters(sizes, !*uncertified))
-            .map(|rows| print_rows(&rows, *json, clusters_bench::format_rows)),
+        Command::Bench { which } => bench_command(which, host),
         Command::Stress {
             cases,
             seed,
@@ -682,5 +599,103 @@ fn dispatch(command: &Command, host: &Host<'_>) -> Result<bool, Error> {
                 true
             },
         ),
+    }
+}
+
+/// `run --plot`: the path validated as the scene's own plot path (the picture is then drawn
+/// here, with the command's flags, not by the run).
+fn check_plot_path(scene: &mut Scene, plot: &Path) -> Result<(), Error> {
+    scene.outputs.plot = plot.display().to_string();
+    scene.validate()?;
+    scene.outputs.plot.clear();
+    Ok(())
+}
+
+/// `run --plot`: draws the run's answer into `plot`, with arrows and a logarithmic scale as
+/// asked.
+fn draw(outcome: &crate::Outcome, plot: &Path, arrows: bool, log_force: bool) -> Result<(), Error> {
+    let options = crate::report::plot::PlotOptions {
+        arrows,
+        log_force,
+        ..crate::report::plot::PlotOptions::default()
+    };
+    let drawing = crate::report::plot::drawing_of(outcome, &options);
+    crate::report::plot::write_svg(&plot.display().to_string(), &drawing)
+}
+
+/// An answer left uncertified says so on stderr too, whatever the output.
+fn warn_uncertified(report: &crate::Report) {
+    let warning = report
+        .solver
+        .as_ref()
+        .filter(|_| report.status.has_answer())
+        .and_then(|s| s.certificate.warning());
+    if let Some(warning) = warning {
+        eprintln!("granet: warning: {warning}");
+    }
+}
+
+/// `export`: writes the scene's QP to `out` and tells its shape.
+fn export_command(scene: &Scene, out: &Path) -> Result<bool, Error> {
+    let problem = export::export(scene, out)?;
+    println!(
+        "{}: {} rows, {} unknowns, {} entries of R, kappa {:.3e}, length scale {:.3e}",
+        out.display(),
+        problem.shape[0],
+        problem.shape[1],
+        problem.values.len(),
+        problem.kappa,
+        problem.length_scale
+    );
+    Ok(true)
+}
+
+/// `bench`: runs the benchmark asked for and prints its rows.
+fn bench_command(which: &BenchCommand, host: &Host<'_>) -> Result<bool, Error> {
+    match which {
+        BenchCommand::Accuracy {
+            json,
+            sizes,
+            methods,
+            scenes,
+            plot,
+        } => bench_accuracy(&host.program, *json, sizes, methods, scenes, plot.as_ref()),
+        BenchCommand::Ordering { json, sizes } => check_sizes(sizes)
+            .and_then(|()| ordering_bench::ordering(sizes))
+            .map(|rows| print_rows(&rows, *json, ordering_bench::format_rows)),
+        BenchCommand::Certify {
+            json,
+            sizes,
+            seeds,
+            steps,
+        } => check_sizes(sizes)
+            .and_then(|()| {
+                if !(1..=10_000).contains(steps) {
+                    return Err(Error::Field {
+                        field: "--steps".into(),
+                        message: format!("{steps} is outside [1, 10000]"),
+                    });
+                }
+                certify_bench::certify(sizes, seeds, *steps)
+            })
+            .map(|rows| print_rows(&rows, *json, certify_bench::format_rows)),
+        BenchCommand::Finish { json, sizes, gap } => check_sizes(sizes)
+            .and_then(|()| {
+                if !(gap.is_finite() && (1e-16..=1e-2).contains(gap)) {
+                    return Err(Error::Field {
+                        field: "--gap".into(),
+                        message: format!("{gap} is outside [1e-16, 1e-2]"),
+                    });
+                }
+                finish_bench::finish(sizes, *gap)
+            })
+            .map(|rows| print_rows(&rows, *json, finish_bench::format_rows)),
+        BenchCommand::Clusters {
+            json,
+            sizes,
+            uncertified,
+        } => check_sizes(sizes)
+            .and_then(|()| clusters_bench::clusters(sizes, !*uncertified))
+            .map(|rows| print_rows(&rows, *json, clusters_bench::format_rows)),
     }
 }
