@@ -775,89 +775,158 @@ fn contacts_missing(
 fn compare_with_spade(built: &Built, tolerance: f64) -> Check {
     let centres = &built.packing.centres;
     let graph = &built.graph;
-    let n = centres.len();
-    if n < 2 {
+    if centres.len() < 2 {
         return holds(
             json!({}),
             "fewer than two particles: the Delaunay graph is empty".into(),
         );
     }
-    let points: Vec<_> = centres
-        .iter()
-        .map(|p| spade::Point2::new(p.x, p.y))
-        .collect();
-    let Ok(dt) = DelaunayTriangulation::<spade::Point2<f64>>::bulk_load_stable(points) else {
-        return undecided(
-            "spade cannot triangulate the centres (coordinates out of its range)".into(),
-        );
+    let spade = match SpadeDelaunay::of(centres) {
+        Ok(spade) => spade,
+        Err(cannot) => return cannot,
     };
-    let pos = |i: usize| centres[i];
-    let mut dt_edges: HashSet<[usize; 2]> = HashSet::with_capacity(3 * n);
-    let mut tie_edges: HashSet<[usize; 2]> = HashSet::new();
-    for e in dt.undirected_edges() {
-        let d = e.as_directed();
-        let (a, b) = (d.from().fix().index(), d.to().fix().index());
-        let key = [a.min(b), a.max(b)];
-        dt_edges.insert(key);
-        if let (Some(c), Some(w)) = (d.opposite_vertex(), d.rev().opposite_vertex()) {
-            let (c, w) = (c.fix().index(), w.fix().index());
-            if incircle(&pos(a), &pos(b), &pos(c), &pos(w)) == 0 {
-                tie_edges.insert(key);
+    let missing = spade.missing_from(graph);
+    let (extra, extra_ties) = spade.extra_in(graph);
+    let factor = 1.0 + tolerance.max(0.0);
+    let r = &built.packing.radii;
+    let contact =
+        |k: &[usize; 2]| (centres[k[0]] - centres[k[1]]).norm() <= (r[k[0]] + r[k[1]]) * factor;
+    let extra_contacts: Vec<[usize; 2]> = extra.iter().copied().filter(|k| contact(k)).collect();
+    let not_delaunay = contacts_missing(built, tolerance, |i, j| spade.edges.contains(&[i, j]));
+    delaunay_verdict(
+        graph,
+        &spade,
+        Differences {
+            missing,
+            extra,
+            extra_ties,
+            extra_contacts,
+            not_delaunay,
+        },
+    )
+}
+
+/// spade's Delaunay triangulation of the centres, its edges and the edges whose quadrilateral
+/// is cocircular (either diagonal is Delaunay).
+struct SpadeDelaunay {
+    /// The triangulation.
+    dt: DelaunayTriangulation<spade::Point2<f64>>,
+    /// Its edges `[low, high]`.
+    edges: HashSet<[usize; 2]>,
+    /// Its edges whose two triangles are cocircular (exact `incircle`).
+    ties: HashSet<[usize; 2]>,
+}
+
+impl SpadeDelaunay {
+    /// The triangulation of `centres`, or the undecided check when spade cannot make it.
+    fn of(centres: &[Point2<f64>]) -> Result<Self, Check> {
+        let points: Vec<_> = centres
+            .iter()
+            .map(|p| spade::Point2::new(p.x, p.y))
+            .collect();
+        let Ok(dt) = DelaunayTriangulation::<spade::Point2<f64>>::bulk_load_stable(points) else {
+            return Err(undecided(
+                "spade cannot triangulate the centres (coordinates out of its range)".into(),
+            ));
+        };
+        let mut edges: HashSet<[usize; 2]> = HashSet::with_capacity(3 * centres.len());
+        let mut ties: HashSet<[usize; 2]> = HashSet::new();
+        for e in dt.undirected_edges() {
+            let d = e.as_directed();
+            let (a, b) = (d.from().fix().index(), d.to().fix().index());
+            let key = [a.min(b), a.max(b)];
+            edges.insert(key);
+            if let (Some(c), Some(w)) = (d.opposite_vertex(), d.rev().opposite_vertex()) {
+                let (c, w) = (c.fix().index(), w.fix().index());
+                if incircle(&centres[a], &centres[b], &centres[c], &centres[w]) == 0 {
+                    ties.insert(key);
+                }
             }
         }
+        Ok(SpadeDelaunay { dt, edges, ties })
     }
-    let missing: Vec<[usize; 2]> = {
-        let mut m: Vec<_> = dt_edges
+
+    /// The Delaunay edges missing from `graph` that no cocircular tie excuses, sorted.
+    fn missing_from(&self, graph: &ContactGraph) -> Vec<[usize; 2]> {
+        let mut m: Vec<_> = self
+            .edges
             .iter()
             .copied()
-            .filter(|k| graph.edge_id(k[0], k[1]).is_none() && !tie_edges.contains(k))
+            .filter(|k| graph.edge_id(k[0], k[1]).is_none() && !self.ties.contains(k))
             .collect();
         m.sort_unstable();
         m
-    };
-    let mut extra = Vec::new();
-    let mut extra_ties = 0;
-    for &[a, b] in graph.edges() {
-        if dt_edges.contains(&[a, b]) {
-            continue;
+    }
+
+    /// The edges of `graph` that are not Delaunay, and how many others are Delaunay by a tie.
+    fn extra_in(&self, graph: &ContactGraph) -> (Vec<[usize; 2]>, usize) {
+        let mut extra = Vec::new();
+        let mut extra_ties = 0;
+        for &[a, b] in graph.edges() {
+            if self.edges.contains(&[a, b]) {
+                continue;
+            }
+            if self.crosses_ties_only(a, b) {
+                extra_ties += 1;
+            } else {
+                extra.push([a, b]);
+            }
         }
-        let mut tie = true;
+        (extra, extra_ties)
+    }
+
+    /// Whether the segment from `a` to `b` crosses only tie edges and meets no vertex but its
+    /// ends: then it is the other diagonal of cocircular points, Delaunay too.
+    fn crosses_ties_only(&self, a: usize, b: usize) -> bool {
         for x in LineIntersectionIterator::new_from_handles(
-            &dt,
+            &self.dt,
             FixedVertexHandle::from_index(a),
             FixedVertexHandle::from_index(b),
         ) {
-            match x {
+            let tie = match x {
                 Intersection::EdgeIntersection(e) => {
                     let (p, q) = (e.from().fix().index(), e.to().fix().index());
-                    if !tie_edges.contains(&[p.min(q), p.max(q)]) {
-                        tie = false;
-                    }
+                    self.ties.contains(&[p.min(q), p.max(q)])
                 }
                 Intersection::VertexIntersection(v) => {
                     let v = v.fix().index();
-                    if v != a && v != b {
-                        tie = false;
-                    }
+                    v == a || v == b
                 }
-                Intersection::EdgeOverlap(_) => tie = false,
-            }
+                Intersection::EdgeOverlap(_) => false,
+            };
             if !tie {
-                break;
+                return false;
             }
         }
-        if tie {
-            extra_ties += 1;
-        } else {
-            extra.push([a, b]);
-        }
+        true
     }
-    let factor = 1.0 + tolerance.max(0.0);
-    let r = &built.packing.radii;
-    let contact = |k: &[usize; 2]| (pos(k[0]) - pos(k[1])).norm() <= (r[k[0]] + r[k[1]]) * factor;
-    let extra_contacts: Vec<[usize; 2]> = extra.iter().copied().filter(|k| contact(k)).collect();
-    let not_delaunay = contacts_missing(built, tolerance, |i, j| dt_edges.contains(&[i, j]));
-    let dt_count = dt_edges.len();
+}
+
+/// Where Γ and the Delaunay graph differ.
+struct Differences {
+    /// Delaunay edges missing from Γ.
+    missing: Vec<[usize; 2]>,
+    /// Edges of Γ that are not Delaunay.
+    extra: Vec<[usize; 2]>,
+    /// Edges of Γ that are Delaunay by a cocircular tie.
+    extra_ties: usize,
+    /// The extra edges between touching disks.
+    extra_contacts: Vec<[usize; 2]>,
+    /// Touching pairs that are not Delaunay edges.
+    not_delaunay: Vec<[usize; 2]>,
+}
+
+/// The check: holds when Γ has exactly the Delaunay edges, fails with the differences
+/// otherwise.
+fn delaunay_verdict(graph: &ContactGraph, spade: &SpadeDelaunay, diff: Differences) -> Check {
+    let Differences {
+        missing,
+        extra,
+        extra_ties,
+        extra_contacts,
+        not_delaunay,
+    } = diff;
+    let dt_count = spade.edges.len();
     let same_size = graph.edge_count() == dt_count;
     let ok = missing.is_empty() && extra.is_empty() && same_size;
     let witness = json!({
@@ -868,13 +937,13 @@ fn compare_with_spade(built: &Built, tolerance: f64) -> Check {
         "contacts_not_delaunay": list(&not_delaunay, LIST_LIMIT),
         "contacts_not_delaunay_count": not_delaunay.len(),
         "delaunay_edges": dt_count, "edges": graph.edge_count(),
-        "tie_count": tie_edges.len() + extra_ties,
+        "tie_count": spade.ties.len() + extra_ties,
     });
     let note = missing_note(&not_delaunay);
     if ok {
         return holds(
             witness,
-            format!("Γ has exactly the edges of a Delaunay triangulation (spade, exact predicates){}{note}", tie_note(tie_edges.len())),
+            format!("Γ has exactly the edges of a Delaunay triangulation (spade, exact predicates){}{note}", tie_note(spade.ties.len())),
         );
     }
     let mut reasons = Vec::new();
