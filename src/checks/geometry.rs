@@ -298,83 +298,124 @@ pub(crate) fn for_close_pairs(
     if !(cell > 0.0 && cell.is_finite()) {
         return;
     }
-    let (mut lo_x, mut lo_y, mut hi_x, mut hi_y) = (
-        f64::INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for p in points {
-        lo_x = lo_x.min(p.x);
-        lo_y = lo_y.min(p.y);
-        hi_x = hi_x.max(p.x);
-        hi_y = hi_y.max(p.y);
-    }
-    // Saturating casts: absurd extents put everything in few cells, slow but safe.
-    let key = |p: &Point2<f64>| {
-        (
-            ((p.x - lo_x) / cell).floor() as i64,
-            ((p.y - lo_y) / cell).floor() as i64,
-        )
-    };
-    let (kx, ky) = key(&Point2::new(hi_x, hi_y));
+    let grid = Grid::of(points, cell);
+    let (kx, ky) = grid.key(&Point2::new(grid.hi[0], grid.hi[1]));
     let (wx, wy) = (kx.saturating_add(1), ky.saturating_add(1));
     if wx > 0 && wy > 0 && (wx as f64) * (wy as f64) <= 4.0 * n as f64 + 16.0 {
-        let (wx, wy) = (wx as usize, wy as usize);
-        let mut start = vec![0u32; wx * wy + 1];
-        let cells: Vec<usize> = points
-            .iter()
-            .map(|p| {
-                let (a, b) = key(p);
-                (b as usize).min(wy - 1) * wx + (a as usize).min(wx - 1)
-            })
-            .collect();
-        for &c in &cells {
-            start[c + 1] += 1;
+        dense_close_pairs(points, &grid, (wx as usize, wy as usize), &mut f);
+    } else {
+        sparse_close_pairs(points, &grid, &mut f);
+    }
+}
+
+/// The cells of [`for_close_pairs`]: `cell` wide, from the points' lower left corner.
+struct Grid {
+    /// The points' lower left corner.
+    lo: [f64; 2],
+    /// Their upper right corner.
+    hi: [f64; 2],
+    /// A cell's side.
+    cell: f64,
+}
+
+impl Grid {
+    /// The grid of cells `cell` wide over `points`.
+    fn of(points: &[Point2<f64>], cell: f64) -> Self {
+        let (mut lo_x, mut lo_y, mut hi_x, mut hi_y) = (
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for p in points {
+            lo_x = lo_x.min(p.x);
+            lo_y = lo_y.min(p.y);
+            hi_x = hi_x.max(p.x);
+            hi_y = hi_y.max(p.y);
         }
-        for c in 0..wx * wy {
-            start[c + 1] += start[c];
+        Grid {
+            lo: [lo_x, lo_y],
+            hi: [hi_x, hi_y],
+            cell,
         }
-        let mut fill = start.clone();
-        let mut members = vec![0u32; n];
-        for (i, &c) in cells.iter().enumerate() {
-            members[fill[c] as usize] = i as u32;
-            fill[c] += 1;
-        }
-        let bucket = |x: usize, y: usize| {
-            &members[start[y * wx + x] as usize..start[y * wx + x + 1] as usize]
-        };
-        for y in 0..wy {
-            for x in 0..wx {
-                let here = bucket(x, y);
-                if here.is_empty() {
+    }
+
+    /// The cell of `p`. Saturating casts: absurd extents put everything in few cells, slow
+    /// but safe.
+    fn key(&self, p: &Point2<f64>) -> (i64, i64) {
+        (
+            ((p.x - self.lo[0]) / self.cell).floor() as i64,
+            ((p.y - self.lo[1]) / self.cell).floor() as i64,
+        )
+    }
+}
+
+/// The close pairs on a grid of `wx × wy` cells (at most about `4N`), bucketed by a counting
+/// sort: each cell against itself and its four neighbours "after" it.
+fn dense_close_pairs(
+    points: &[Point2<f64>],
+    grid: &Grid,
+    (wx, wy): (usize, usize),
+    f: &mut impl FnMut(usize, usize, f64),
+) {
+    let cell = grid.cell;
+    let mut start = vec![0u32; wx * wy + 1];
+    let cells: Vec<usize> = points
+        .iter()
+        .map(|p| {
+            let (a, b) = grid.key(p);
+            (b as usize).min(wy - 1) * wx + (a as usize).min(wx - 1)
+        })
+        .collect();
+    for &c in &cells {
+        start[c + 1] += 1;
+    }
+    for c in 0..wx * wy {
+        start[c + 1] += start[c];
+    }
+    let mut fill = start.clone();
+    let mut members = vec![0u32; points.len()];
+    for (i, &c) in cells.iter().enumerate() {
+        members[fill[c] as usize] = i as u32;
+        fill[c] += 1;
+    }
+    let bucket =
+        |x: usize, y: usize| &members[start[y * wx + x] as usize..start[y * wx + x + 1] as usize];
+    for y in 0..wy {
+        for x in 0..wx {
+            let here = bucket(x, y);
+            if here.is_empty() {
+                continue;
+            }
+            for (k, &i) in here.iter().enumerate() {
+                for &j in &here[k + 1..] {
+                    emit(points, cell, i as usize, j as usize, f);
+                }
+            }
+            for (dx, dy) in [(1i64, -1i64), (1, 0), (1, 1), (0, 1)] {
+                let (ox, oy) = (x as i64 + dx, y as i64 + dy);
+                if ox < 0 || oy < 0 || ox >= wx as i64 || oy >= wy as i64 {
                     continue;
                 }
-                for (k, &i) in here.iter().enumerate() {
-                    for &j in &here[k + 1..] {
-                        emit(points, cell, i as usize, j as usize, &mut f);
-                    }
-                }
-                for (dx, dy) in [(1i64, -1i64), (1, 0), (1, 1), (0, 1)] {
-                    let (ox, oy) = (x as i64 + dx, y as i64 + dy);
-                    if ox < 0 || oy < 0 || ox >= wx as i64 || oy >= wy as i64 {
-                        continue;
-                    }
-                    for &i in here {
-                        for &j in bucket(ox as usize, oy as usize) {
-                            emit(points, cell, i as usize, j as usize, &mut f);
-                        }
+                for &i in here {
+                    for &j in bucket(ox as usize, oy as usize) {
+                        emit(points, cell, i as usize, j as usize, f);
                     }
                 }
             }
         }
-        return;
     }
+}
+
+/// The close pairs when the grid has too many cells to allocate: the points sorted by cell,
+/// each occupied cell against itself and its four neighbours "after" it, found by binary search.
+fn sparse_close_pairs(points: &[Point2<f64>], grid: &Grid, f: &mut impl FnMut(usize, usize, f64)) {
+    let cell = grid.cell;
     let mut order: Vec<(i64, i64, u32)> = points
         .iter()
         .enumerate()
         .map(|(i, p)| {
-            let (a, b) = key(p);
+            let (a, b) = grid.key(p);
             (a, b, i as u32)
         })
         .collect();
@@ -395,14 +436,14 @@ pub(crate) fn for_close_pairs(
         // Pairs within the cell, then with the four neighbours "after" it.
         for (k, &(_, _, i)) in here.iter().enumerate() {
             for &(_, _, j) in &here[k + 1..] {
-                emit(points, cell, i as usize, j as usize, &mut f);
+                emit(points, cell, i as usize, j as usize, f);
             }
         }
         for (dx, dy) in [(1, -1), (1, 0), (1, 1), (0, 1)] {
             let other = find(cx.saturating_add(dx), cy.saturating_add(dy));
             for &(_, _, i) in here {
                 for &(_, _, j) in other {
-                    emit(points, cell, i as usize, j as usize, &mut f);
+                    emit(points, cell, i as usize, j as usize, f);
                 }
             }
         }
