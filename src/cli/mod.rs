@@ -16,7 +16,6 @@ mod certify_bench;
 mod clusters_bench;
 mod export;
 mod finish_bench;
-mod ipm_bench;
 mod ordering_bench;
 mod progress;
 mod viewers;
@@ -295,23 +294,6 @@ enum BenchCommand {
         /// The duality gap of the first finish.
         #[arg(long, default_value_t = 1e-8)]
         gap: f64,
-    },
-    /// The interior point's iterations under variants of its start, a continuation in `d` and
-    /// proximal terms, alone and certified (docs/performance.md).
-    Ipm {
-        /// Print the rows as JSON.
-        #[arg(long)]
-        json: bool,
-        /// Particle counts (comma-separated).
-        #[arg(long, value_delimiter = ',', default_value = "10000")]
-        sizes: Vec<usize>,
-        /// Variants (comma-separated): baseline, mehrotra, scale=X, continuation=K, dual=ρ,
-        /// dual-moving=ρ, primal=ρ_x/κ.
-        #[arg(long, value_delimiter = ',', default_value = "baseline,mehrotra")]
-        variants: Vec<String>,
-        /// The interior point alone only (no certified solve).
-        #[arg(long)]
-        alone: bool,
     },
     /// The rigid-cluster decomposition of the solid network against the solve it follows.
     Clusters {
@@ -635,23 +617,6 @@ fn dispatch(command: &Command, host: &Host<'_>) -> Result<bool, Error> {
                 finish_bench::finish(sizes, *gap)
             })
             .map(|rows| print_rows(&rows, *json, finish_bench::format_rows)),
-        Command::Bench {
-            which:
-                BenchCommand::Ipm {
-                    json,
-                    sizes,
-                    variants,
-                    alone,
-                },
-        } => check_sizes(sizes)
-            .and_then(|()| {
-                let variants = variants
-                    .iter()
-                    .map(|v| ipm_bench::Variant::parse(v))
-                    .collect::<Result<Vec<_>, _>>()?;
-                ipm_bench::ipm(sizes, &variants, *alone)
-            })
-            .map(|rows| print_rows(&rows, *json, ipm_bench::format_rows)),
         Command::Bench {
             which:
                 BenchCommand::Clusters {

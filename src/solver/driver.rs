@@ -156,7 +156,6 @@ fn interior_point(
 ) -> Solution {
     let tolerance = settings.tolerance;
     let mut phases = Vec::new();
-    let mut point = Iterate::cold(problem, &settings.ipm, factorizer);
     let mut run_from = |point: &mut Iterate, kind: PhaseKind, cap: u32, phases: &mut Vec<Phase>| {
         let started = Instant::now();
         let ipm_settings = super::settings::IpmSettings {
@@ -180,6 +179,7 @@ fn interior_point(
         ));
         run
     };
+    let mut point = Iterate::start(problem, 1.0);
     let mut run = run_from(
         &mut point,
         PhaseKind::InteriorPoint,
@@ -517,7 +517,7 @@ impl<'a> Certified<'a> {
     /// The interior point, a projection after each decade of the gap.
     fn interior_point(&mut self) -> Next {
         let (problem, settings) = (self.problem, self.settings);
-        let mut point = Iterate::cold(problem, &settings.ipm, self.factorizer);
+        let mut point = Iterate::start(problem, 1.0);
         let mut kind = PhaseKind::InteriorPoint;
         let mut rescaled = false;
         let mut gap = settings.certify.first_gap.min(settings.tolerance);

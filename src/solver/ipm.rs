@@ -32,7 +32,7 @@
 //! residuals.
 
 use super::normal::Factorizer;
-use super::settings::{IpmSettings, Start, Stop, StopReason};
+use super::settings::{IpmSettings, Stop, StopReason};
 use super::types::{inf_norm as inf, stationarity_scale};
 use crate::problem::Problem;
 
@@ -62,61 +62,6 @@ impl Iterate {
             s,
             lambda: vec![scale; problem.rows.len()],
         }
-    }
-
-    /// The start [`IpmSettings::start`] asks for.
-    pub fn cold(problem: &Problem, settings: &IpmSettings, factorizer: &mut Factorizer) -> Self {
-        match settings.start {
-            Start::Scaled(scale) => Self::start(problem, scale),
-            Start::Mehrotra => {
-                Self::mehrotra(problem, factorizer).unwrap_or_else(|| Self::start(problem, 1.0))
-            }
-        }
-    }
-
-    /// Mehrotra's start: `z` minimizing `f(θ) + 1/2|θ|²` and `λ` the least-norm solution of
-    /// `Rᵀλ = Rᵀ(κθ - δ)`, both from one factorization of `(1 + κ)RᵀR`; then `s = θ` and `λ`
-    /// shifted to be positive and balanced so that neither product dominates. `None` when the
-    /// factorization fails.
-    pub fn mehrotra(problem: &Problem, factorizer: &mut Factorizer) -> Option<Self> {
-        let m = problem.rows.len();
-        let kappa = problem.kappa;
-        let (llt, _) = factorizer.factor(&vec![1.0 + kappa; m]).ok()?;
-        let delta = &problem.delta_scaled;
-        let rows: Vec<f64> = (0..m)
-            .map(|r| delta[r] - (1.0 + kappa) * problem.a_scaled[r])
-            .collect();
-        let z = llt.solve(&problem.rt_mul(&rows));
-        let theta = problem.theta(&z);
-        let g: Vec<f64> = (0..m).map(|r| kappa * theta[r] - delta[r]).collect();
-        let y: Vec<f64> = llt
-            .solve(&problem.rt_mul(&g))
-            .iter()
-            .map(|v| v * (1.0 + kappa))
-            .collect();
-        factorizer.recycle(llt);
-        let mut s = theta;
-        let mut lambda = problem.r_mul(&y);
-        if !s.iter().chain(&lambda).all(|v| v.is_finite()) {
-            return None;
-        }
-        let shift = |v: &mut Vec<f64>| {
-            let low = v.iter().copied().fold(f64::INFINITY, f64::min);
-            let by = (-1.5 * low).max(0.0);
-            v.iter_mut().for_each(|x| *x += by);
-        };
-        shift(&mut s);
-        shift(&mut lambda);
-        let product: f64 = s.iter().zip(&lambda).map(|(a, b)| a * b).sum();
-        let (sum_s, sum_l) = (s.iter().sum::<f64>(), lambda.iter().sum::<f64>());
-        let (by_s, by_l) = (
-            0.5 * product / sum_l.max(f64::MIN_POSITIVE),
-            0.5 * product / sum_s.max(f64::MIN_POSITIVE),
-        );
-        let floor = 1e-8;
-        s.iter_mut().for_each(|x| *x = (*x + by_s).max(floor));
-        lambda.iter_mut().for_each(|x| *x = (*x + by_l).max(floor));
-        Some(Iterate { z, s, lambda })
     }
 
     /// A start on the central path's level `mu` near a given `(z, λ)` (the previous load
@@ -272,12 +217,10 @@ pub fn run(
     let m = problem.rows.len();
     let nz = problem.unknowns();
     let kappa = problem.kappa;
-    let mut rho = settings.regularization;
+    let rho = settings.regularization;
     let delta = &problem.delta_scaled;
     let zero = vec![0.0; if reference.is_none() { m } else { 0 }];
-    let fixed = reference.unwrap_or(&zero);
-    let moving = settings.moving_reference && rho > 0.0;
-    let rho_x = settings.primal_regularization * kappa;
+    let reference = reference.unwrap_or(&zero);
     let Iterate { z, s, lambda } = point;
     let floor = targets.residual.max(settings.residual_floor);
     let end;
@@ -292,7 +235,6 @@ pub fn run(
     loop {
         pass += 1;
         let theta = problem.theta(z);
-        let reference: &[f64] = if moving { lambda } else { fixed };
         if targets
             .feasible
             .is_some_and(|tolerance| violation(&theta) <= tolerance)
@@ -377,23 +319,12 @@ pub fn run(
             break;
         }
         iterations += 1;
-        // A moving reference keeps ρ at most μ, so that the proximal step shrinks with the gap.
-        if moving {
-            rho = settings.regularization.min(mu);
-        }
         // W = λ/(s + ρλ); the matrix weights κ + W.
         let denominators: Vec<f64> = (0..m).map(|r| s[r] + rho * lambda[r]).collect();
         let w: Vec<f64> = (0..m).map(|r| lambda[r] / denominators[r]).collect();
         let weights: Vec<f64> = w.iter().map(|w| kappa + w).collect();
-        let factored = if rho_x > 0.0 {
-            factorizer
-                .factor_shifted(&weights, rho_x)
-                .or_else(|_| factorizer.factor(&weights).map(|(llt, _)| llt))
-        } else {
-            factorizer.factor(&weights).map(|(llt, _)| llt)
-        };
-        let llt = match factored {
-            Ok(llt) => llt,
+        let llt = match factorizer.factor(&weights) {
+            Ok((llt, _)) => llt,
             Err(_) => {
                 end = IpmEnd::Breakdown;
                 break;

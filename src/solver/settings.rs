@@ -165,25 +165,6 @@ pub struct IpmSettings {
     pub diverged: f64,
     /// The weight `ρ` of the proximal term on the multipliers (0: none).
     pub regularization: f64,
-    /// Whether the multipliers' reference `λ̄` is the current iterate at every iteration
-    /// (the proximal point moves with the iterates) instead of zero.
-    pub moving_reference: bool,
-    /// The weight `ρ_x`, in units of `κ`, of a primal proximal term `ρ_x/2 |z - z̄|²` whose
-    /// reference `z̄` is the current iterate (0: none); it adds `ρ_x I` to the normal matrix.
-    pub primal_regularization: f64,
-    /// The start when nothing is known of the answer.
-    pub start: Start,
-}
-
-/// The interior point's start without a previous answer.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Start {
-    /// `z = 0`, `s = max(θ(0), 0) + scale`, `λ = scale`.
-    Scaled(f64),
-    /// Mehrotra's: least-squares `z` and least-norm `λ` from one factorization of `RᵀR`,
-    /// shifted to be positive and balanced.
-    Mehrotra,
 }
 
 impl Default for IpmSettings {
@@ -198,9 +179,6 @@ impl Default for IpmSettings {
             gap_floor: 0.1,
             diverged: 1e12,
             regularization: 0.0,
-            moving_reference: false,
-            primal_regularization: 0.0,
-            start: Start::Scaled(1.0),
         }
     }
 }
