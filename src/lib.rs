@@ -72,6 +72,7 @@
 #![forbid(unsafe_code)]
 
 mod analysis;
+mod bands;
 mod boundary;
 mod build;
 mod checks;
@@ -82,6 +83,7 @@ pub mod error;
 #[cfg(feature = "proptest")]
 pub mod fuzz;
 mod graph;
+mod load_path;
 pub mod output;
 mod packing;
 mod pebble;
@@ -127,6 +129,14 @@ pub mod unstable {
     /// Contact graphs: Delaunay, touching pairs, given edges.
     pub mod graph {
         pub use crate::graph::*;
+    }
+    /// The load path with the geometry updated.
+    pub mod load_path {
+        pub use crate::load_path::*;
+    }
+    /// Micro-bands of broken contacts.
+    pub mod bands {
+        pub use crate::bands::*;
     }
     /// Disk packings and their generators.
     pub mod packing {

@@ -221,6 +221,9 @@ pub struct Report {
     /// The load steps, when `[effects] steps > 1`; the answer above is the last step's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub steps: Option<Vec<LoadStep>>,
+    /// The load path, with `[effects] geometry = "updated"`: one record a step.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub path: Option<Vec<PathStep>>,
     /// Notes on tolerances that decided something about the input (for example the boundary
     /// feasibility tolerance accepting a wall motion that shortens a boundary edge by rounding).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -348,6 +351,114 @@ impl Report {
             .map(|s| format!("{} {:.3}s", s.name, s.seconds))
             .collect();
         out += &format!("stages     {}\n", stages.join(", "));
+        out += &self.path_table();
+        out
+    }
+}
+
+/// One step of a load path with the geometry updated (`[effects] geometry = "updated"`): the
+/// contact network, the forces and the measured interpenetration after the step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PathStep {
+    /// 1-based step number.
+    pub step: usize,
+    /// Fraction of the wall motion the walls are at.
+    pub fraction: f64,
+    /// How the step's solve ended.
+    pub status: Status,
+    /// Contacts of the graph the step was solved on.
+    pub contacts: usize,
+    /// Solid contacts.
+    pub solid: usize,
+    /// Broken contacts.
+    pub broken: usize,
+    /// Undecided contacts (an uncertified step).
+    pub undecided: usize,
+    /// Contacts made before this step: pairs the contact rule found at the previous step's end.
+    pub made: usize,
+    /// Broken contacts that left the graph before this step, beyond the rule's reach.
+    pub lost: usize,
+    /// The energy `Q` at the step's answer (absent without one).
+    pub energy: Option<f64>,
+    /// The force the contacts exert on each boundary group, `[fx, fy]`, by group name.
+    pub wall_forces: BTreeMap<String, [f64; 2]>,
+    /// The mean contact stress `σ = (1/A) Σ_e f_e L_e q_e q_eᵀ` (tension positive) over the
+    /// contacts not within one group, at the configuration after the step.
+    pub stress: [[f64; 2]; 2],
+    /// `A`: the area of the convex hull of the centres after the step.
+    pub area: f64,
+    /// Theorem 5.1's verdict at the step (`null` when undecided contacts leave it open).
+    pub theorem_holds: Option<bool>,
+    /// Whether the step's answer is certified.
+    pub certified: bool,
+    /// The certificate's `ε` (certified solves).
+    pub epsilon: Option<f64>,
+    /// The largest interpenetration after the step: how far below its contact distance a
+    /// contact of the step came once the particles moved by the step's displacements (the
+    /// constraint is linearized, so this is of the second order of the increment).
+    pub max_overlap: f64,
+    /// The largest difference between a contact's exact elongation after the step and the
+    /// linearized one the step solved for: the second-order error of the increment.
+    pub linearization_error: f64,
+    /// Interior particles with no contact in the step's graph (they move along free directions).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rattlers: Vec<usize>,
+    /// Whether the normal matrix kept the previous step's symbolic analysis.
+    pub symbolic_reused: bool,
+    /// Numeric factorizations of the step's solve.
+    pub factorizations: Option<usize>,
+    /// Seconds of the step (solve and update).
+    pub seconds: f64,
+    /// The broken contacts grouped into connected bands (`docs/load-path.md`).
+    #[serde(default)]
+    pub bands: Vec<Band>,
+}
+
+/// A micro-band: broken contacts connected through shared particles, with its extent.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Band {
+    /// Broken contacts in the band.
+    pub size: usize,
+    /// Particles the band touches.
+    pub particles: usize,
+    /// Extent of the band's contact midpoints along its principal axis.
+    pub length: f64,
+    /// Extent across it.
+    pub width: f64,
+    /// Angle of the principal axis from the x axis, degrees in `(-90, 90]`.
+    pub orientation: f64,
+}
+
+impl Report {
+    /// The load path as a table, one line a step (empty without a path).
+    pub fn path_table(&self) -> String {
+        let Some(path) = &self.path else {
+            return String::new();
+        };
+        let mut out = String::from(
+            "path       step fraction  solid broken  made  lost             energy  max_overlap  \
+             lin_error  bands  certified\n",
+        );
+        for p in path {
+            out += &format!(
+                "           {:>4} {:>8.4} {:>6} {:>6} {:>5} {:>5} {:>18} {:>12.3e} {:>10.3e} {:>6}  {}\n",
+                p.step,
+                p.fraction,
+                p.solid,
+                p.broken,
+                p.made,
+                p.lost,
+                p.energy.map_or("-".to_string(), |e| format!("{e:.11e}")),
+                p.max_overlap,
+                p.linearization_error,
+                p.bands.len(),
+                if p.certified {
+                    format!("yes ({:.1e})", p.epsilon.unwrap_or(0.0))
+                } else {
+                    format!("no ({})", p.status.word())
+                }
+            );
+        }
         out
     }
 }

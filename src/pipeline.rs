@@ -106,6 +106,7 @@ fn base_report(scene: &Scene, built: &Built, status: Status) -> Report {
         free_directions: Vec::new(),
         peak_memory_bytes: None,
         steps: None,
+        path: None,
         warnings: built
             .boundary
             .feasibility_warnings(&built.packing, &built.graph),
@@ -187,7 +188,16 @@ pub fn run_detailed_until(
         ..Settings::from_scene(&scene.solve)
     };
     let mut stepped = Vec::new();
-    let (solution, parts) = if scene.effects.impenetrability && scene.effects.steps > 1 {
+    let mut walk = None;
+    let (solution, parts) = if scene.effects.geometry == crate::scene::Geometry::Updated {
+        let fractions: Vec<f64> = (1..=scene.effects.steps)
+            .map(|k| k as f64 / scene.effects.steps as f64)
+            .collect();
+        let w = crate::load_path::walk(scene, &built, &settings, &fractions)?;
+        let answer = (w.solution.clone(), w.parts.clone());
+        walk = Some(w);
+        answer
+    } else if scene.effects.impenetrability && scene.effects.steps > 1 {
         let keep = scene.outputs.contacts;
         let (solution, parts, steps, earlier) =
             solve_in_steps(&problem, &settings, scene.effects.steps, keep);
@@ -212,6 +222,14 @@ pub fn run_detailed_until(
     for (name, seconds) in parts {
         timer.record(name, seconds);
     }
+    // Along an updated load path the answer is the last step's, on its graph.
+    let (built, problem) = match &mut walk {
+        Some(w) => {
+            load_steps = Some(std::mem::take(&mut w.steps));
+            (w.built.clone(), w.problem.clone())
+        }
+        None => (built, problem),
+    };
     let displacements = problem.displacements(&built.boundary, &solution.z);
     let outputs = &scene.outputs;
     // A solution, or the best point of a solve stopped early (reported as such).
@@ -280,6 +298,7 @@ pub fn run_detailed_until(
     };
     let mut report = base_report(scene, &built, solution.status);
     report.steps = load_steps;
+    report.path = walk.map(|w| w.path);
     report.hypotheses = hypotheses.map(|mut h| {
         if solved {
             h.insert(
@@ -473,7 +492,7 @@ pub fn run_detailed_until(
 }
 
 /// The sub-stage a solve is timed under: `solve.exact`, `solve.ipm` or `solve.clarabel`.
-fn stage_name(settings: &Settings) -> &'static str {
+pub(crate) fn stage_name(settings: &Settings) -> &'static str {
     match settings.method {
         SolveMethod::Certified => "solve.exact",
         SolveMethod::Clarabel => "solve.clarabel",
@@ -556,7 +575,7 @@ fn solve_in_steps(
 
 /// The reaction `μ` of every edge from the multipliers `λ̃` of the rows: a zero multiplier is
 /// a zero reaction even where the factor overflows (`d` near the smallest double).
-fn reactions_of(problem: &Problem, lambda: &[f64]) -> Vec<f64> {
+pub(crate) fn reactions_of(problem: &Problem, lambda: &[f64]) -> Vec<f64> {
     let factor = problem.reaction_factor();
     problem
         .row_of_edge
@@ -717,7 +736,11 @@ fn model_warnings(
 }
 
 /// Runs `f`, recording its seconds under `name`.
-fn timed<T>(parts: &mut Vec<(&'static str, f64)>, name: &'static str, f: impl FnOnce() -> T) -> T {
+pub(crate) fn timed<T>(
+    parts: &mut Vec<(&'static str, f64)>,
+    name: &'static str,
+    f: impl FnOnce() -> T,
+) -> T {
     log::info!("{name}: started");
     let started = Instant::now();
     let out = f();

@@ -422,6 +422,7 @@ impl PyOutcome {
             "hypotheses": r.hypotheses,
             "rigid_clusters": r.rigid_clusters,
             "warnings": r.warnings,
+            "path": r.path,
         })
         .to_string()
     }

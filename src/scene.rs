@@ -334,6 +334,72 @@ pub struct Effects {
     /// steps show how the contact network evolves and what warm starts save). In `[1, 10000]`.
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub steps: usize,
+    /// Where the steps are solved: at the reference geometry (`fixed`) or each at the
+    /// geometry the previous steps left (`updated`, a quasi-static load path, docs/load-path.md).
+    #[serde(default, skip_serializing_if = "Geometry::is_fixed")]
+    pub geometry: Geometry,
+    /// The pre-stress `δ` a contact made along an updated load path carries.
+    #[serde(default, skip_serializing_if = "NewContactPrestress::is_default")]
+    pub new_contact_prestress: NewContactPrestress,
+}
+
+/// `[effects] geometry`: the geometry each load step is linearized at.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Geometry {
+    /// Every step at the reference configuration: the linear model of the paper.
+    #[default]
+    Fixed,
+    /// Each step at the configuration the previous steps left, the contacts found again.
+    Updated,
+}
+
+impl Geometry {
+    fn is_fixed(&self) -> bool {
+        *self == Geometry::Fixed
+    }
+}
+
+/// `[effects] new_contact_prestress`: a number `δ` in `[0, 1]`, or `"mean"` for the mean `δ` of
+/// the reference contacts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum NewContactPrestress {
+    /// This `δ` (`d_e = d δ`).
+    Value(f64),
+    /// A named rule.
+    Named(PrestressRule),
+}
+
+/// The named rules of [`NewContactPrestress`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PrestressRule {
+    /// The mean `δ` of the reference contacts.
+    Mean,
+}
+
+impl Default for NewContactPrestress {
+    fn default() -> Self {
+        NewContactPrestress::Named(PrestressRule::Mean)
+    }
+}
+
+impl NewContactPrestress {
+    fn is_default(&self) -> bool {
+        *self == NewContactPrestress::default()
+    }
+
+    /// The `δ` of a new contact, given the reference contacts' `δ`.
+    pub fn delta(&self, reference: &[f64]) -> f64 {
+        match self {
+            NewContactPrestress::Value(v) => *v,
+            NewContactPrestress::Named(PrestressRule::Mean) if reference.is_empty() => 0.75,
+            NewContactPrestress::Named(PrestressRule::Mean) => {
+                reference.iter().sum::<f64>() / reference.len() as f64
+            }
+        }
+    }
 }
 
 fn one() -> usize {
@@ -354,6 +420,8 @@ impl Default for Effects {
             impenetrability: true,
             prestress: true,
             steps: 1,
+            geometry: Geometry::Fixed,
+            new_contact_prestress: NewContactPrestress::default(),
         }
     }
 }
@@ -744,6 +812,7 @@ impl Scene {
                 format!("{} is outside [1, 10000]", self.effects.steps),
             ));
         }
+        crate::load_path::validate(&self.effects)?;
         match (&self.packing.particles, &self.packing.generator) {
             (Some(_), Some(_)) => {
                 return Err(Error::field(

@@ -293,6 +293,34 @@ impl Factorizer {
         }
     }
 
+    /// Takes the values of `problem`, the same contacts at a new geometry (an updated load
+    /// step): the symbolic analysis is kept when the pattern is unchanged, and redone on first
+    /// use otherwise. Returns whether it was kept.
+    pub fn refresh(&mut self, problem: &Problem) -> bool {
+        let inverse = self.forward.as_ref().map(|forward| {
+            let mut inverse = vec![0; forward.len()];
+            for (k, &u) in forward.iter().enumerate() {
+                inverse[u] = k;
+            }
+            inverse
+        });
+        let mut matrix = NormalMatrix::new(problem, inverse.as_deref());
+        let same = inverse
+            .as_ref()
+            .is_none_or(|i| i.len() == problem.unknowns())
+            && matrix.col_ptr == self.matrix.col_ptr
+            && matrix.row_idx == self.matrix.row_idx;
+        if same {
+            matrix.pinned = self.matrix.pinned;
+            self.matrix = matrix;
+        } else {
+            let count = self.count;
+            *self = Factorizer::with_ordering(problem, self.ordering);
+            self.count = count;
+        }
+        same
+    }
+
     /// The symbolic analysis (done on first use).
     fn symbolic(&mut self) -> Result<Arc<SymbolicCholesky<usize>>, String> {
         if self.symbolic.is_none() {

@@ -1,0 +1,586 @@
+//! The quasi-static load path with the geometry updated (`[effects] geometry = "updated"`).
+//!
+//! The walls move in finite rigid increments (each group's rotation a true rotation about its
+//! centre): a step is solved for the tangent of its increment at the walls' current place, and
+//! the walls are then put where the finite motion takes them, so that they follow it exactly
+//! and never drift. Every step solves the equilibrium at the configuration the previous steps left,
+//! with impenetrability linearized there: `θ_e = t_e + Δt_e >= 0`, `t_e = |x_j - x_i| - ℓ_e`
+//! the elongation accumulated from the reference (`ℓ_e` the contact distance: the reference
+//! distance for a reference contact, the sum of radii for a contact made on the way). The
+//! spring keeps its reference, so the energy keeps its meaning along the path. After the step
+//! the particles move by its displacements and the scene's contact rule finds the contacts
+//! again: a pair it finds is made, a broken contact it no longer finds is lost.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use nalgebra::{Point2, Vector2};
+
+use crate::analysis::{self, ContactState, State, Thresholds};
+use crate::boundary::Boundary;
+use crate::build::Built;
+use crate::error::{Error, Result};
+use crate::graph::{self, ContactGraph};
+use crate::output::{LoadStep, PathStep};
+use crate::packing::Packing;
+use crate::problem::Problem;
+use crate::scene::{ContactRule, Effects, Geometry, NewContactPrestress, Scene};
+use crate::solver::normal::Factorizer;
+use crate::solver::{self, Settings, Solution};
+
+/// Checks the load-path keys of `[effects]`.
+pub fn validate(effects: &Effects) -> Result<()> {
+    if effects.geometry == Geometry::Updated && !effects.impenetrability {
+        return Err(Error::field(
+            "effects.geometry",
+            "\"updated\" needs impenetrability = true: without the constraint there are no \
+             contacts to find again",
+        ));
+    }
+    if let NewContactPrestress::Value(v) = effects.new_contact_prestress {
+        if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+            return Err(Error::field(
+                "effects.new_contact_prestress",
+                format!("{v} is outside [0, 1] (or give \"mean\")"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A load path walked: the per-step records and the last step's answer, shaped as the answer
+/// of one linear problem so that the report is made as for any other run.
+#[derive(Debug, Clone)]
+pub struct Walk {
+    /// The reference packing with the graph of the last step solved and the walls' total
+    /// displacements as prescribed ones.
+    pub built: Built,
+    /// The last step's problem (its directions those of the geometry it was solved at).
+    pub problem: Problem,
+    /// The last step's solution, with `z` the total interior displacement (scaled).
+    pub solution: Solution,
+    /// Sub-stage seconds summed over the steps.
+    pub parts: Vec<(&'static str, f64)>,
+    /// The solver's record of each step.
+    pub steps: Vec<LoadStep>,
+    /// The path's record of each step.
+    pub path: Vec<PathStep>,
+    /// The centres after the last step.
+    pub positions: Vec<Point2<f64>>,
+}
+
+/// Where the walls are at `fraction` of their motion: `x* + f c + Rot(f α)(x⁰ - x*)`, a true
+/// rotation (clockwise for `α > 0`, whose linearization is the scene's `α K (x - x*)`).
+pub fn wall_positions(
+    boundary: &Boundary,
+    reference: &[Point2<f64>],
+    fraction: f64,
+) -> Vec<Option<Point2<f64>>> {
+    let mut out = vec![None; reference.len()];
+    for group in &boundary.groups {
+        let (s, c) = (fraction * group.rotate).sin_cos();
+        for &i in &group.members {
+            let v = reference[i] - group.about;
+            let turned = Vector2::new(c * v.x + s * v.y, -s * v.x + c * v.y);
+            out[i] = Some(group.about + fraction * group.translate + turned);
+        }
+    }
+    out
+}
+
+/// The contact-state thresholds of an answer: exact when certified.
+fn thresholds_of(solution: &Solution) -> Thresholds {
+    if solution.solid.is_some() {
+        Thresholds::exact()
+    } else {
+        Thresholds::for_tolerance(solution.tolerance)
+    }
+}
+
+/// Walks the load path through the wall positions at `fractions` of the scene's motion (in
+/// order; `k/K` for `[effects] steps = K`, any sequence for other paths, a reversed one
+/// included). Fails, naming the step and particles, when the walls pass through each other.
+pub fn walk(scene: &Scene, built: &Built, settings: &Settings, fractions: &[f64]) -> Result<Walk> {
+    if fractions.is_empty() {
+        return Err(Error::field(
+            "effects.steps",
+            "a load path needs at least one step",
+        ));
+    }
+    let reference = built.assemble(scene);
+    let scale = reference.scale;
+    let d = scene.model.d;
+    let radii = built.packing.radii.clone();
+    let new_delta = scene.effects.new_contact_prestress.delta(&built.delta);
+    let mut x = built.packing.centres.clone();
+    let mut graph = built.graph.clone();
+    let mut rest: Vec<f64> = graph
+        .edges()
+        .iter()
+        .map(|&[i, j]| (x[j] - x[i]).norm())
+        .collect();
+    let mut delta = built.delta.clone();
+    let mut z_total = vec![0.0; reference.unknowns()];
+    let mut factorizer: Option<Factorizer> = None;
+    // The previous step's increment and multipliers, while the graph stays the same.
+    let mut warm_start: Option<(Vec<f64>, Vec<f64>)> = None;
+    let (mut made, mut lost) = (0usize, 0usize);
+    let mut parts: Vec<(&'static str, f64)> = Vec::new();
+    let mut steps = Vec::with_capacity(fractions.len());
+    let mut path = Vec::with_capacity(fractions.len());
+    let name = crate::pipeline::stage_name(settings);
+    let mut last: Option<(Problem, Solution, ContactGraph, Vec<f64>)> = None;
+    let mut walls_now: Vec<Option<Point2<f64>>> = vec![None; x.len()];
+    let mut previous_fraction = 0.0;
+    for (k, &fraction) in fractions.iter().enumerate() {
+        let step = k + 1;
+        log::info!("load path: step {step} of {}", fractions.len());
+        let started = Instant::now();
+        let walls = wall_positions(&built.boundary, &built.packing.centres, fraction);
+        let mut boundary = built.boundary.clone();
+        let increment = fraction - previous_fraction;
+        for group in &boundary.groups {
+            // The tangent of the finite increment at the walls' current place: the step is
+            // solved for it, and the walls are then put where the finite motion takes them.
+            let centre = group.about + previous_fraction * group.translate;
+            for &i in &group.members {
+                boundary.prescribed[i] = increment
+                    * (group.translate
+                        + group.rotate * crate::boundary::quarter_turn(x[i] - centre));
+            }
+        }
+        let packing = Packing {
+            centres: x.clone(),
+            radii: radii.clone(),
+            lattice: None,
+        };
+        let mut problem = Problem::assemble(
+            &packing,
+            &graph,
+            &boundary,
+            &delta,
+            &scene.model,
+            &scene.effects,
+        );
+        at_scale(&mut problem, scale, &delta);
+        for (e, &[i, j]) in graph.edges().iter().enumerate() {
+            let current = (x[j] - x[i]).norm() - rest[e];
+            match problem.row_of_edge[e] {
+                Some(_) => problem.a[e] += current,
+                None if boundary.group_of[i] == boundary.group_of[j] => problem.a[e] = 0.0,
+                None => {
+                    let (yi, yj) = (walls[i].unwrap_or(x[i]), walls[j].unwrap_or(x[j]));
+                    let moved = (yj - yi).norm() - rest[e];
+                    let tolerance = problem.a_tolerance[e].max(1e-12 * rest[e]);
+                    if moved < -tolerance {
+                        let group = |p: usize| {
+                            boundary.group_of[p].map_or("-", |g| boundary.groups[g].name.as_str())
+                        };
+                        return Err(Error::field(
+                            "groups",
+                            format!(
+                                "at load step {step} (fraction {fraction}) the walls {} and {} \
+                                 make particles {i} and {j} interpenetrate by {:.3e}: the wall \
+                                 motion passes the walls through each other",
+                                group(i),
+                                group(j),
+                                -moved
+                            ),
+                        ));
+                    }
+                    // The step's linearized elongation, as on the rows; a finite rotation
+                    // can leave it below zero by the second order while the distance holds.
+                    let linear = current + problem.a[e];
+                    problem.a[e] = linear.max(moved.min(0.0));
+                }
+            }
+        }
+        problem.a_scaled = problem
+            .rows
+            .iter()
+            .map(|r| problem.a[r.edge] / scale)
+            .collect();
+        let reused = match factorizer.as_mut() {
+            Some(f) => f.refresh(&problem),
+            None => {
+                factorizer = Some(Factorizer::new(&problem));
+                false
+            }
+        };
+        let factorizer = factorizer.as_mut().expect("set above");
+        let warm = warm_start
+            .as_ref()
+            .filter(|_| settings.certified())
+            .map(|(z, lambda)| solver::Warm { z, lambda });
+        let solution = crate::pipeline::timed(&mut parts, name, || {
+            solver::solve(&problem, settings, warm, factorizer)
+        });
+        let certificate = solution.certificate.as_ref();
+        steps.push(LoadStep {
+            step,
+            fraction,
+            seconds: started.elapsed().as_secs_f64(),
+            solver: solution.method,
+            iterations: solution.iterations,
+            factorizations: certificate.map(|c| c.factorizations),
+            verified: certificate.map(|c| c.verified),
+            epsilon: certificate.map(|c| c.epsilon),
+            active: certificate.map(|c| c.active),
+            status: solution.status,
+        });
+        let rattlers: Vec<usize> = boundary
+            .interior
+            .iter()
+            .copied()
+            .filter(|&i| graph.incident(i).is_empty())
+            .collect();
+        let mut record = PathStep {
+            step,
+            fraction,
+            status: solution.status,
+            contacts: graph.edge_count(),
+            solid: 0,
+            broken: 0,
+            undecided: 0,
+            made,
+            lost,
+            energy: None,
+            wall_forces: BTreeMap::new(),
+            stress: [[0.0; 2]; 2],
+            area: hull_area(&x),
+            theorem_holds: None,
+            certified: solution.solid.is_some(),
+            epsilon: certificate.map(|c| c.epsilon),
+            max_overlap: 0.0,
+            linearization_error: 0.0,
+            rattlers,
+            symbolic_reused: reused,
+            factorizations: certificate.map(|c| c.factorizations),
+            seconds: 0.0,
+            bands: Vec::new(),
+        };
+        if !solution.status.has_answer() || solution.z.len() != z_total.len() {
+            record.seconds = started.elapsed().as_secs_f64();
+            path.push(record);
+            last = Some((problem, solution, graph.clone(), delta.clone()));
+            walls_now = walls;
+            break;
+        }
+        let u = problem.displacements(&boundary, &solution.z);
+        let states = analysis::contact_states(
+            &problem,
+            &graph,
+            &boundary.group_of,
+            &solution,
+            &u,
+            &thresholds_of(&solution),
+        );
+        let elongations = problem.elongations(&solution.theta);
+        let reactions = crate::pipeline::reactions_of(&problem, &solution.lambda);
+        record.energy = Some(problem.energy(&elongations));
+        record.theorem_holds = analysis::theorem(&problem, &graph, &boundary, &states).holds;
+        // The step's displacements applied: the interior by the solution, the walls to place.
+        for (i, xi) in x.iter_mut().enumerate() {
+            match (boundary.column[i], walls[i]) {
+                (Some(c), _) => {
+                    *xi += Vector2::new(solution.z[2 * c], solution.z[2 * c + 1]) * scale
+                }
+                (None, Some(y)) => *xi = y,
+                (None, None) => {}
+            }
+        }
+        for (t, z) in z_total.iter_mut().zip(&solution.z) {
+            *t += z;
+        }
+        let mut broken_edges = Vec::new();
+        let mut sigma = [[0.0; 2]; 2];
+        for (e, &[i, j]) in graph.edges().iter().enumerate() {
+            match states[e].state {
+                State::Solid => record.solid += 1,
+                State::Broken => {
+                    record.broken += 1;
+                    broken_edges.push([i, j]);
+                }
+                State::Undecided => record.undecided += 1,
+                State::Overlap | State::InGroup => {}
+            }
+            if states[e].state == State::InGroup {
+                continue;
+            }
+            let branch = x[j] - x[i];
+            let length = branch.norm();
+            record.max_overlap = record.max_overlap.max(rest[e] - length);
+            if problem.row_of_edge[e].is_some() {
+                let exact = length - rest[e];
+                record.linearization_error = record
+                    .linearization_error
+                    .max((exact - elongations[e]).abs());
+            }
+            // f_e = ∂L/∂θ_e: the spring's d⁻³(θ_e - d_e) less the reaction μ_e.
+            let force = ((elongations[e] - problem.target[e]) / d) / (d * d) - reactions[e];
+            let q = branch / length;
+            for (a, row) in sigma.iter_mut().enumerate() {
+                for (b, entry) in row.iter_mut().enumerate() {
+                    *entry += force * length * q[a] * q[b];
+                }
+            }
+            // The force on the i end is +f q, on the j end -f q (q from i to j).
+            let pq = problem.directions[e] * force;
+            for (end, sign) in [(i, 1.0), (j, -1.0)] {
+                let other = if end == i { j } else { i };
+                if let Some(g) = boundary.group_of[end] {
+                    if boundary.group_of[other] != Some(g) {
+                        let entry = record
+                            .wall_forces
+                            .entry(boundary.groups[g].name.clone())
+                            .or_insert([0.0; 2]);
+                        entry[0] += sign * pq.x;
+                        entry[1] += sign * pq.y;
+                    }
+                }
+            }
+        }
+        for g in &boundary.groups {
+            record.wall_forces.entry(g.name.clone()).or_insert([0.0; 2]);
+        }
+        record.max_overlap = record
+            .max_overlap
+            .max(unconstrained_overlap(&x, &radii, &graph));
+        record.area = hull_area(&x);
+        if record.area > 0.0 {
+            for row in sigma.iter_mut() {
+                for v in row.iter_mut() {
+                    *v /= record.area;
+                }
+            }
+        }
+        record.stress = sigma;
+        record.bands = crate::bands::bands(&x, &broken_edges);
+        let is_last = step == fractions.len();
+        if is_last {
+            record.seconds = started.elapsed().as_secs_f64();
+            path.push(record);
+            last = Some((problem, solution, graph.clone(), delta.clone()));
+            walls_now = walls;
+            break;
+        }
+        // The contacts found again at the new configuration.
+        let (next, change) = regraph(scene, &graph, &states, &x, &radii, &boundary);
+        made = change.0;
+        lost = change.1;
+        if made + lost > 0 {
+            let mut next_rest = Vec::with_capacity(next.edge_count());
+            let mut next_delta = Vec::with_capacity(next.edge_count());
+            for &[i, j] in next.edges() {
+                match graph.edge_id(i, j) {
+                    Some(e) => {
+                        next_rest.push(rest[e]);
+                        next_delta.push(delta[e]);
+                    }
+                    None => {
+                        next_rest.push((radii[i] + radii[j]).min((x[j] - x[i]).norm()));
+                        next_delta.push(new_delta);
+                    }
+                }
+            }
+            graph = next;
+            rest = next_rest;
+            delta = next_delta;
+            warm_start = None;
+        } else {
+            warm_start = Some((solution.z.clone(), solution.lambda.clone()));
+        }
+        record.seconds = started.elapsed().as_secs_f64();
+        path.push(record);
+        walls_now = walls;
+        previous_fraction = fraction;
+    }
+    let (problem, mut solution, graph, delta) = last.expect("at least one step");
+    let mut summed: Vec<(&'static str, f64)> = Vec::new();
+    for (name, seconds) in parts {
+        match summed.iter_mut().find(|(n, _)| *n == name) {
+            Some(entry) => entry.1 += seconds,
+            None => summed.push((name, seconds)),
+        }
+    }
+    let parts = summed;
+    solution.z = z_total;
+    let mut boundary = built.boundary.clone();
+    for (i, w) in walls_now.iter().enumerate() {
+        if let Some(y) = w {
+            boundary.prescribed[i] = y - built.packing.centres[i];
+        }
+    }
+    Ok(Walk {
+        built: Built {
+            packing: built.packing.clone(),
+            graph,
+            boundary,
+            delta,
+        },
+        problem,
+        solution,
+        parts,
+        steps,
+        path,
+        positions: x,
+    })
+}
+
+/// The problem's scaled data at the length scale `scale` (the full wall motion's, so that the
+/// steps' answers are comparable and warm-start one another), as `Problem::assemble` forms it.
+fn at_scale(problem: &mut Problem, scale: f64, delta: &[f64]) {
+    problem.scale = scale;
+    if problem.prestress {
+        let (kappa, factor) = if scale <= problem.d {
+            (scale / problem.d, 1.0)
+        } else {
+            (1.0, problem.d / scale)
+        };
+        problem.kappa = kappa;
+        problem.delta_scaled = problem
+            .rows
+            .iter()
+            .map(|r| delta[r.edge] * factor)
+            .collect();
+    }
+}
+
+/// The graph of the next step: the contacts the scene's rule finds at `x`, and every current
+/// contact that is not broken (solid and undecided ones, and those within one group). Returns
+/// it with the counts of contacts made and lost.
+fn regraph(
+    scene: &Scene,
+    graph: &ContactGraph,
+    states: &[ContactState],
+    x: &[Point2<f64>],
+    radii: &[f64],
+    boundary: &Boundary,
+) -> (ContactGraph, (usize, usize)) {
+    let found = match scene.contacts.rule {
+        ContactRule::Delaunay => graph::delaunay(x),
+        ContactRule::Touching => graph::touching(
+            &Packing {
+                centres: x.to_vec(),
+                radii: radii.to_vec(),
+                lattice: None,
+            },
+            scene.contacts.tolerance,
+        ),
+        ContactRule::Explicit => return (graph.clone(), (0, 0)),
+    };
+    let mut edges = Vec::with_capacity(found.edge_count() + 8);
+    let mut lost = 0;
+    for (e, &[i, j]) in graph.edges().iter().enumerate() {
+        if states[e].state != State::Broken || found.edge_id(i, j).is_some() {
+            edges.push([i, j]);
+        } else {
+            lost += 1;
+        }
+    }
+    let mut made = 0;
+    for &[i, j] in found.edges() {
+        let rigid = boundary.group_of[i].is_some() && boundary.group_of[i] == boundary.group_of[j];
+        if graph.edge_id(i, j).is_none() && !rigid {
+            edges.push([i, j]);
+            made += 1;
+        }
+    }
+    if made + lost == 0 {
+        return (graph.clone(), (0, 0));
+    }
+    (ContactGraph::from_edges(x.len(), edges), (made, lost))
+}
+
+/// The largest overlap `a_i + a_j - |x_j - x_i|` of two disks that are not a contact of
+/// `graph` (zero when none overlap): what the step's constraints did not see.
+fn unconstrained_overlap(x: &[Point2<f64>], radii: &[f64], graph: &ContactGraph) -> f64 {
+    let packing = Packing {
+        centres: x.to_vec(),
+        radii: radii.to_vec(),
+        lattice: None,
+    };
+    let near = graph::touching(&packing, 0.0);
+    near.edges()
+        .iter()
+        .filter(|&&[i, j]| graph.edge_id(i, j).is_none())
+        .map(|&[i, j]| radii[i] + radii[j] - (x[j] - x[i]).norm())
+        .fold(0.0, f64::max)
+}
+
+/// The area of the convex hull of `points` (Andrew's monotone chain).
+fn hull_area(points: &[Point2<f64>]) -> f64 {
+    let mut p: Vec<Point2<f64>> = points.to_vec();
+    p.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    if p.len() < 3 {
+        return 0.0;
+    }
+    let cross = |o: &Point2<f64>, a: &Point2<f64>, b: &Point2<f64>| {
+        (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x)
+    };
+    let mut hull: Vec<Point2<f64>> = Vec::with_capacity(2 * p.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &Point2<f64>>> = if pass == 0 {
+            Box::new(p.iter())
+        } else {
+            Box::new(p.iter().rev())
+        };
+        for q in iter {
+            while hull.len() >= start + 2
+                && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], q) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(*q);
+        }
+        hull.pop();
+    }
+    let n = hull.len();
+    (0..n)
+        .map(|k| {
+            let (a, b) = (hull[k], hull[(k + 1) % n]);
+            a.x * b.y - b.x * a.y
+        })
+        .sum::<f64>()
+        .abs()
+        * 0.5
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_hull_of_a_square_with_an_inner_point_has_its_area() {
+        let pts = [
+            Point2::new(0.0, 0.0),
+            Point2::new(2.0, 0.0),
+            Point2::new(2.0, 3.0),
+            Point2::new(0.0, 3.0),
+            Point2::new(1.0, 1.0),
+        ];
+        assert!((hull_area(&pts) - 6.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_full_turn_in_steps_is_a_true_rotation() {
+        use crate::boundary::Group;
+        let boundary = Boundary {
+            groups: vec![Group {
+                name: "g".into(),
+                members: vec![0],
+                translate: Vector2::new(0.0, 0.0),
+                rotate: std::f64::consts::FRAC_PI_2,
+                about: Point2::new(0.0, 0.0),
+            }],
+            group_of: vec![Some(0)],
+            prescribed: vec![Vector2::zeros()],
+            interior: vec![],
+            column: vec![None],
+        };
+        // A clockwise quarter turn takes (1, 0) to (0, -1), at the same distance.
+        let y = wall_positions(&boundary, &[Point2::new(1.0, 0.0)], 1.0)[0].unwrap();
+        assert!((y - Point2::new(0.0, -1.0)).norm() < 1e-15);
+    }
+}
