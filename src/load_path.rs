@@ -7,7 +7,9 @@
 //! with impenetrability linearized there: `θ_e = t_e + Δt_e >= 0`, `t_e = |x_j - x_i| - ℓ_e`
 //! the elongation accumulated from the reference (`ℓ_e` the contact distance: the reference
 //! distance for a reference contact, the sum of radii for a contact made on the way). The
-//! spring keeps its reference, so the energy keeps its meaning along the path. After the step
+//! spring keeps its reference, so the energy keeps its meaning along the path; a contact made
+//! with a gap `g₀` has its spring at rest there (target `d δ + g₀`), so that it neither pulls
+//! the pair together nor pushes it harder than the pre-stress. After the step
 //! the particles move by its displacements and the scene's contact rule finds the contacts
 //! again: a pair it finds is made, a broken contact it no longer finds is lost.
 
@@ -120,6 +122,9 @@ pub fn walk(scene: &Scene, built: &Built, settings: &Settings, fractions: &[f64]
         .map(|&[i, j]| (x[j] - x[i]).norm())
         .collect();
     let mut delta = built.delta.clone();
+    // The gap a contact had when it was made: its spring is at rest there (zero for the
+    // reference contacts), while its impenetrability counts from the contact distance.
+    let mut slack = vec![0.0; graph.edge_count()];
     let mut z_total = vec![0.0; reference.unknowns()];
     let mut factorizer: Option<Factorizer> = None;
     // The previous step's increment and multipliers, while the graph stays the same.
@@ -162,7 +167,7 @@ pub fn walk(scene: &Scene, built: &Built, settings: &Settings, fractions: &[f64]
             &scene.model,
             &scene.effects,
         );
-        at_scale(&mut problem, scale, &delta);
+        at_scale(&mut problem, scale, &delta, &slack);
         for (e, &[i, j]) in graph.edges().iter().enumerate() {
             let current = (x[j] - x[i]).norm() - rest[e];
             match problem.row_of_edge[e] {
@@ -371,21 +376,27 @@ pub fn walk(scene: &Scene, built: &Built, settings: &Settings, fractions: &[f64]
         if made + lost > 0 {
             let mut next_rest = Vec::with_capacity(next.edge_count());
             let mut next_delta = Vec::with_capacity(next.edge_count());
+            let mut next_slack = Vec::with_capacity(next.edge_count());
             for &[i, j] in next.edges() {
                 match graph.edge_id(i, j) {
                     Some(e) => {
                         next_rest.push(rest[e]);
                         next_delta.push(delta[e]);
+                        next_slack.push(slack[e]);
                     }
                     None => {
-                        next_rest.push((radii[i] + radii[j]).min((x[j] - x[i]).norm()));
+                        let distance = (x[j] - x[i]).norm();
+                        let contact = (radii[i] + radii[j]).min(distance);
+                        next_rest.push(contact);
                         next_delta.push(new_delta);
+                        next_slack.push(distance - contact);
                     }
                 }
             }
             graph = next;
             rest = next_rest;
             delta = next_delta;
+            slack = next_slack;
             warm_start = None;
         } else {
             warm_start = Some((solution.z.clone(), solution.lambda.clone()));
@@ -428,9 +439,13 @@ pub fn walk(scene: &Scene, built: &Built, settings: &Settings, fractions: &[f64]
 }
 
 /// The problem's scaled data at the length scale `scale` (the full wall motion's, so that the
-/// steps' answers are comparable and warm-start one another), as `Problem::assemble` forms it.
-fn at_scale(problem: &mut Problem, scale: f64, delta: &[f64]) {
+/// steps' answers are comparable and warm-start one another), as `Problem::assemble` forms it,
+/// with each spring's target moved by its `slack` (the gap at which a contact was made).
+fn at_scale(problem: &mut Problem, scale: f64, delta: &[f64], slack: &[f64]) {
     problem.scale = scale;
+    for (t, g) in problem.target.iter_mut().zip(slack) {
+        *t += g;
+    }
     if problem.prestress {
         let (kappa, factor) = if scale <= problem.d {
             (scale / problem.d, 1.0)
@@ -438,11 +453,14 @@ fn at_scale(problem: &mut Problem, scale: f64, delta: &[f64]) {
             (1.0, problem.d / scale)
         };
         problem.kappa = kappa;
+        let d = problem.d;
         problem.delta_scaled = problem
             .rows
             .iter()
-            .map(|r| delta[r.edge] * factor)
+            .map(|r| (delta[r.edge] + slack[r.edge] / d) * factor)
             .collect();
+    } else {
+        problem.delta_scaled = problem.rows.iter().map(|r| slack[r.edge] / scale).collect();
     }
 }
 

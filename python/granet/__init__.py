@@ -1178,12 +1178,94 @@ class Result:
 
     # -- tables -------------------------------------------------------------------------------
 
+    @property
+    def path(self) -> dict[str, Any]:
+        """The load path of ``[effects] geometry = "updated"``, one entry a step.
+
+        Returns
+        -------
+        dict
+            numpy arrays of one value a step: ``step``, ``fraction``, ``contacts``,
+            ``solid``, ``broken``, ``undecided``, ``made``, ``lost``, ``energy`` (NaN where a
+            step has no answer), ``area``, ``max_overlap``, ``linearization_error``,
+            ``epsilon`` (NaN where uncertified), ``certified``, ``theorem_holds`` (NaN where
+            undecided), ``symbolic_reused``, ``seconds``; ``stress`` of shape (K, 2, 2);
+            ``wall_forces``, a dict from group name to an array of shape (K, 2); ``bands``
+            and ``rattlers``, lists (one a step) of the step's bands (dicts) and rattler ids;
+            ``status``, the steps' status words.
+
+        Raises
+        ------
+        NotComputedError
+            When the scene's geometry is ``"fixed"``.
+
+        Examples
+        --------
+        >>> scene = Scene.hex(6, 6, lift=0.02, effects={"geometry": "updated", "steps": 3})
+        >>> path = scene.solve().path
+        >>> path["fraction"].tolist(), bool(path["certified"].all())
+        ([0.3333333333333333, 0.6666666666666666, 1.0], True)
+        >>> path["stress"].shape, sorted(path["wall_forces"])
+        ((3, 2, 2), ['bottom', 'left', 'right', 'top'])
+        """
+        raw: Optional[list[dict[str, Any]]] = self._meta.get("path")
+        if raw is None:
+            raise NotComputedError(
+                'path: not computed; set [effects] geometry = "updated" (with steps = K)'
+            )
+
+        def column(key: str, dtype: Any = float) -> NDArray[Any]:
+            values = [np.nan if p[key] is None else p[key] for p in raw]
+            return np.asarray(values, dtype=dtype)
+
+        out: dict[str, Any] = {
+            key: column(key, np.int64)
+            for key in ("step", "contacts", "solid", "broken", "undecided", "made", "lost")
+        }
+        for key in ("fraction", "energy", "area", "max_overlap", "linearization_error",
+                    "epsilon", "seconds", "theorem_holds"):
+            out[key] = column(key)
+        out["certified"] = column("certified", bool)
+        out["symbolic_reused"] = column("symbolic_reused", bool)
+        out["stress"] = np.asarray([p["stress"] for p in raw], dtype=float).reshape(-1, 2, 2)
+        names = sorted({g for p in raw for g in p["wall_forces"]})
+        out["wall_forces"] = {
+            g: np.asarray([p["wall_forces"].get(g, [np.nan, np.nan]) for p in raw], dtype=float)
+            for g in names
+        }
+        out["bands"] = [list(p.get("bands", [])) for p in raw]
+        out["rattlers"] = [list(p.get("rattlers", [])) for p in raw]
+        out["status"] = [p["status"] for p in raw]
+        return out
+
+    def _path_table(self, pd: Any) -> Any:
+        path = self.path
+        frame = pd.DataFrame({
+            key: path[key]
+            for key in ("step", "fraction", "contacts", "solid", "broken", "undecided", "made",
+                        "lost", "energy", "area", "max_overlap", "linearization_error",
+                        "certified", "epsilon", "symbolic_reused", "seconds")
+        })
+        frame["theorem_holds"] = pd.array(
+            [None if np.isnan(v) else bool(v) for v in path["theorem_holds"]], dtype="boolean"
+        )
+        frame["sxx"] = path["stress"][:, 0, 0]
+        frame["sxy"] = path["stress"][:, 0, 1]
+        frame["syy"] = path["stress"][:, 1, 1]
+        for g, f in path["wall_forces"].items():
+            frame[f"fx_{g}"] = f[:, 0]
+            frame[f"fy_{g}"] = f[:, 1]
+        frame["bands"] = [len(b) for b in path["bands"]]
+        frame["largest_band"] = [max((b["size"] for b in bs), default=0) for bs in path["bands"]]
+        frame["status"] = pd.Categorical(path["status"])
+        return frame
+
     def to_pandas(self, kind: str = "contacts") -> pandas.DataFrame:
         """The result as a table: one row per contact, or one row per particle.
 
         Parameters
         ----------
-        kind : {"contacts", "particles"}
+        kind : {"contacts", "particles", "path"}
             ``"contacts"``: a row per contact in canonical edge order (the row's index is the
             edge's), columns ``i``, ``j``, ``state``, ``motion``, ``elongation``, ``reaction``,
             ``tangential``, ``margin``, ``delta``, ``gap`` (the distance between the two disks'
@@ -1193,7 +1275,10 @@ class Result:
             ``boundary_i``/``boundary_j`` (whether it is a wall particle). ``"particles"``: a
             row per particle id, columns ``id``, ``x``, ``y``, ``radius``, ``ux``, ``uy``,
             ``group``, ``interior``, ``cluster`` (the largest rigid cluster it is in, missing
-            where none) and ``rattler`` (missing when clusters were not computed).
+            where none) and ``rattler`` (missing when clusters were not computed). ``"path"``
+            (``[effects] geometry = "updated"``): a row per load step, the scalars of
+            :attr:`path`, the stress as ``sxx``, ``sxy``, ``syy``, the wall forces as
+            ``fx_GROUP``, ``fy_GROUP``, and ``bands``, ``largest_band`` (counts).
 
         Returns
         -------
@@ -1235,7 +1320,11 @@ class Result:
             return self._contacts_table(pd)
         if kind == "particles":
             return self._particles_table(pd)
-        raise ValueError(f"to_pandas: kind = {kind!r} is neither 'contacts' nor 'particles'")
+        if kind == "path":
+            return self._path_table(pd)
+        raise ValueError(
+            f"to_pandas: kind = {kind!r} is neither 'contacts', 'particles' nor 'path'"
+        )
 
     def _solution(self, name: str, count: int) -> NDArray[Any]:
         """A solution array, or NaN without a solution."""
