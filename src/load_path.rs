@@ -99,10 +99,35 @@ fn thresholds_of(solution: &Solution) -> Thresholds {
     }
 }
 
+/// How a load path is walked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PathSettings {
+    /// Start each step from the previous one's answer while the graph is unchanged (the
+    /// default); `false` solves every step cold, keeping the symbolic analysis all the same.
+    pub warm_start: bool,
+}
+
+impl Default for PathSettings {
+    fn default() -> Self {
+        PathSettings { warm_start: true }
+    }
+}
+
 /// Walks the load path through the wall positions at `fractions` of the scene's motion (in
 /// order; `k/K` for `[effects] steps = K`, any sequence for other paths, a reversed one
 /// included). Fails, naming the step and particles, when the walls pass through each other.
 pub fn walk(scene: &Scene, built: &Built, settings: &Settings, fractions: &[f64]) -> Result<Walk> {
+    walk_with(scene, built, settings, fractions, &PathSettings::default())
+}
+
+/// [`walk`] with the path's own settings.
+pub fn walk_with(
+    scene: &Scene,
+    built: &Built,
+    settings: &Settings,
+    fractions: &[f64],
+    path_settings: &PathSettings,
+) -> Result<Walk> {
     if fractions.is_empty() {
         return Err(Error::field(
             "effects.steps",
@@ -215,7 +240,7 @@ pub fn walk(scene: &Scene, built: &Built, settings: &Settings, fractions: &[f64]
         let factorizer = factorizer.as_mut().expect("set above");
         let warm = warm_start
             .as_ref()
-            .filter(|_| settings.certified())
+            .filter(|_| settings.certified() && path_settings.warm_start)
             .map(|(z, lambda)| solver::Warm { z, lambda });
         let solution = crate::pipeline::timed(&mut parts, name, || {
             solver::solve(&problem, settings, warm, factorizer)

@@ -17,6 +17,7 @@ mod clusters_bench;
 mod export;
 mod finish_bench;
 mod ordering_bench;
+mod path_bench;
 mod progress;
 mod viewers;
 
@@ -294,6 +295,18 @@ enum BenchCommand {
         /// The duality gap of the first finish.
         #[arg(long, default_value_t = 1e-8)]
         gap: f64,
+    },
+    /// A load path with the geometry updated against as many cold solves (docs/load-path.md).
+    Path {
+        /// Print the rows as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Particle counts (comma-separated).
+        #[arg(long, value_delimiter = ',', default_value = "10000")]
+        sizes: Vec<usize>,
+        /// Load steps.
+        #[arg(long, default_value_t = 100)]
+        steps: usize,
     },
     /// The rigid-cluster decomposition of the solid network against the solve it follows.
     Clusters {
@@ -617,6 +630,19 @@ fn dispatch(command: &Command, host: &Host<'_>) -> Result<bool, Error> {
                 finish_bench::finish(sizes, *gap)
             })
             .map(|rows| print_rows(&rows, *json, finish_bench::format_rows)),
+        Command::Bench {
+            which: BenchCommand::Path { json, sizes, steps },
+        } => check_sizes(sizes)
+            .and_then(|()| {
+                if !(1..=10_000).contains(steps) {
+                    return Err(Error::Field {
+                        field: "--steps".into(),
+                        message: format!("{steps} is outside [1, 10000]"),
+                    });
+                }
+                path_bench::path(sizes, *steps)
+            })
+            .map(|rows| print_rows(&rows, *json, path_bench::format_rows)),
         Command::Bench {
             which:
                 BenchCommand::Clusters {
