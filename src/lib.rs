@@ -122,6 +122,14 @@ pub mod unstable {
     pub mod graph {
         pub use crate::model::graph::*;
     }
+    /// The load path with the geometry updated.
+    pub mod load_path {
+        pub use crate::pipeline::load_path::*;
+    }
+    /// Micro-bands of broken contacts.
+    pub mod bands {
+        pub use crate::analysis::bands::*;
+    }
     /// Disk packings and their generators.
     pub mod packing {
         pub use crate::model::packing::*;

@@ -17,6 +17,7 @@ mod clusters_bench;
 mod export;
 mod finish_bench;
 mod ordering_bench;
+mod path_bench;
 mod progress;
 mod table;
 mod viewers;
@@ -302,6 +303,18 @@ enum BenchCommand {
         #[arg(long, default_value_t = 1e-8)]
         gap: f64,
     },
+    /// A load path with the geometry updated against as many cold solves (docs/load-path.md).
+    Path {
+        /// Print the rows as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Particle counts (comma-separated).
+        #[arg(long, value_delimiter = ',', default_value = "10000")]
+        sizes: Vec<usize>,
+        /// Load steps.
+        #[arg(long, default_value_t = 100)]
+        steps: usize,
+    },
     /// The rigid-cluster decomposition of the solid network against the solve it follows.
     Clusters {
         /// Print the rows as JSON.
@@ -365,6 +378,17 @@ fn check_sizes(sizes: &[usize]) -> Result<(), Error> {
         return Err(Error::Field {
             field: "--sizes".into(),
             message: "each size must be at least 16".into(),
+        });
+    }
+    Ok(())
+}
+
+/// The benches' `--steps`: in `[1, 10000]`, as `[effects] steps`.
+fn check_steps(steps: usize) -> Result<(), Error> {
+    if !(1..=10_000).contains(&steps) {
+        return Err(Error::Field {
+            field: "--steps".into(),
+            message: format!("{steps} is outside [1, 10000]"),
         });
     }
     Ok(())
@@ -669,15 +693,8 @@ fn bench_command(which: &BenchCommand, host: &Host<'_>) -> Result<bool, Error> {
             seeds,
             steps,
         } => check_sizes(sizes)
-            .and_then(|()| {
-                if !(1..=10_000).contains(steps) {
-                    return Err(Error::Field {
-                        field: "--steps".into(),
-                        message: format!("{steps} is outside [1, 10000]"),
-                    });
-                }
-                certify_bench::certify(sizes, seeds, *steps)
-            })
+            .and_then(|()| check_steps(*steps))
+            .and_then(|()| certify_bench::certify(sizes, seeds, *steps))
             .map(|rows| print_rows(&rows, *json, certify_bench::format_rows)),
         BenchCommand::Finish { json, sizes, gap } => check_sizes(sizes)
             .and_then(|()| {
@@ -690,6 +707,10 @@ fn bench_command(which: &BenchCommand, host: &Host<'_>) -> Result<bool, Error> {
                 finish_bench::finish(sizes, *gap)
             })
             .map(|rows| print_rows(&rows, *json, finish_bench::format_rows)),
+        BenchCommand::Path { json, sizes, steps } => check_sizes(sizes)
+            .and_then(|()| check_steps(*steps))
+            .and_then(|()| path_bench::path(sizes, *steps))
+            .map(|rows| print_rows(&rows, *json, path_bench::format_rows)),
         BenchCommand::Clusters {
             json,
             sizes,

@@ -49,6 +49,7 @@ pub(super) fn base(scene: &Scene, built: &Built, status: Status) -> Report {
         free_directions: Vec::new(),
         peak_memory_bytes: None,
         steps: None,
+        path: None,
         warnings: built
             .boundary
             .feasibility_warnings(&built.packing, &built.graph),
@@ -68,6 +69,7 @@ pub(super) fn report(
     let solution = &solved.solution;
     let mut report = base(scene, built, solution.status);
     report.steps = solved.steps.clone();
+    report.path = solved.path.clone();
     report.message = status_message(built, problem, solution);
     if let Some(warning) = solution
         .certificate
@@ -314,7 +316,7 @@ fn rows(u: &[Vector2<f64>]) -> Vec<[f64; 2]> {
 
 /// The reaction `μ` of every edge from the multipliers `λ̃` of the rows: a zero multiplier is
 /// a zero reaction even where the factor overflows (`d` near the smallest double).
-fn reactions_of(problem: &Problem, lambda: &[f64]) -> Vec<f64> {
+pub(super) fn reactions_of(problem: &Problem, lambda: &[f64]) -> Vec<f64> {
     let factor = problem.reaction_factor();
     problem
         .row_of_edge

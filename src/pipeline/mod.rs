@@ -4,7 +4,8 @@
 //!
 //! [`run_detailed_until`] reads as that arrow list: one function per stage, each taking the
 //! typed output of the ones before. The solve stage is in [`solve`], the analysis in
-//! [`analyse`], the report's fields in [`compose`].
+//! [`analyse`], the report's fields in [`compose`]; [`load_path`] walks an updated load path
+//! as the solve stage.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -19,6 +20,7 @@ use crate::solver::{self, Settings, Status};
 
 mod analyse;
 mod compose;
+pub mod load_path;
 mod solve;
 
 /// The boundary-feasibility tolerance under its former name; the check is now per edge
@@ -136,7 +138,12 @@ pub fn run_detailed_until(scene: &Scene, interrupt: Option<Arc<AtomicBool>>) -> 
         stop: solver::settings::Stop::after(scene.solve.time_limit, interrupt),
         ..Settings::from_scene(&scene.solve)
     };
-    let solved = solve::solve(scene, &problem, &settings, &mut timer);
+    let mut solved = solve::solve(scene, &built, &problem, &settings, &mut timer)?;
+    // Along an updated load path the answer is the last step's, on its graph.
+    let (built, problem) = match solved.walked.take() {
+        Some(last) => (last.built, last.problem),
+        None => (built, problem),
+    };
     let analysed = analyse::analyse(scene, &built, &problem, &solved.solution, &mut timer);
     let mut report = compose::report(scene, &built, &problem, &settings, &solved, &analysed);
     report.hypotheses = hypotheses.map(|h| compose::after_solve(h, &built, &analysed));

@@ -3,10 +3,12 @@
 
 use std::time::Instant;
 
-use super::{timed, Timer};
+use super::{load_path, timed, Timer};
+use crate::error::Result;
+use crate::model::build::Built;
 use crate::model::problem::Problem;
-use crate::model::scene::Scene;
-use crate::report::output::LoadStep;
+use crate::model::scene::{Geometry, Scene};
+use crate::report::output::{LoadStep, PathStep};
 use crate::solver::normal::Factorizer;
 use crate::solver::settings::SolveMethod;
 use crate::solver::{self, Settings, Solution, Status};
@@ -21,12 +23,47 @@ pub struct Solved {
     /// The earlier steps' solutions with their fractions of the motion, kept when the contact
     /// rows are asked for (for files with one frame a step).
     pub earlier: Vec<(f64, Solution)>,
+    /// The load path's record of each step (`[effects] geometry = "updated"`).
+    pub path: Option<Vec<PathStep>>,
+    /// Along an updated load path: the last step's geometry and problem, which the answer is
+    /// analysed on (taken by the pipeline).
+    pub walked: Option<LastStep>,
+}
+
+/// The geometry and problem of an updated load path's last step.
+#[derive(Debug, Clone)]
+pub struct LastStep {
+    /// The reference packing with the last step's graph and the walls' total motion.
+    pub built: Built,
+    /// The last step's problem.
+    pub problem: Problem,
 }
 
 /// Solves the scene's problem as `[effects]` asks, recording the stage and its sub-stages.
-pub fn solve(scene: &Scene, problem: &Problem, settings: &Settings, timer: &mut Timer) -> Solved {
+pub fn solve(
+    scene: &Scene,
+    built: &Built,
+    problem: &Problem,
+    settings: &Settings,
+    timer: &mut Timer,
+) -> Result<Solved> {
     let mut parts = Vec::new();
-    let solved = if scene.effects.impenetrability && scene.effects.steps > 1 {
+    let solved = if scene.effects.geometry == Geometry::Updated {
+        let steps = scene.effects.steps;
+        let fractions: Vec<f64> = (1..=steps).map(|k| k as f64 / steps as f64).collect();
+        let walk = load_path::walk(scene, built, settings, &fractions)?;
+        parts = walk.parts;
+        Solved {
+            solution: walk.solution,
+            steps: Some(walk.steps),
+            earlier: Vec::new(),
+            path: Some(walk.path),
+            walked: Some(LastStep {
+                built: walk.built,
+                problem: walk.problem,
+            }),
+        }
+    } else if scene.effects.impenetrability && scene.effects.steps > 1 {
         in_steps(
             problem,
             settings,
@@ -48,15 +85,17 @@ pub fn solve(scene: &Scene, problem: &Problem, settings: &Settings, timer: &mut 
             solution,
             steps: None,
             earlier: Vec::new(),
+            path: None,
+            walked: None,
         }
     };
     timer.lap("solve");
     timer.record(parts);
-    solved
+    Ok(solved)
 }
 
 /// The sub-stage a solve is timed under: `solve.exact`, `solve.ipm` or `solve.clarabel`.
-fn stage_name(settings: &Settings) -> &'static str {
+pub(super) fn stage_name(settings: &Settings) -> &'static str {
     match settings.method {
         SolveMethod::Certified => "solve.exact",
         SolveMethod::Clarabel => "solve.clarabel",
@@ -120,6 +159,8 @@ fn in_steps(
         solution: last.expect("steps >= 1"),
         steps: Some(records),
         earlier,
+        path: None,
+        walked: None,
     }
 }
 
