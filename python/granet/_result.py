@@ -493,7 +493,8 @@ class Result:
             numpy arrays of one value a step: ``step``, ``fraction``, ``contacts``,
             ``solid``, ``broken``, ``undecided``, ``made``, ``lost``, ``energy`` (NaN where a
             step has no answer), ``area``, ``max_overlap``, ``linearization_error``,
-            ``epsilon`` (NaN where uncertified), ``certified``, ``theorem_holds`` (NaN where
+            ``epsilon`` (NaN where uncertified), ``factorizations`` (of the certification, NaN
+            where none), ``certified``, ``theorem_holds`` (NaN where
             undecided), ``symbolic_reused``, ``seconds``; ``stress`` of shape (K, 2, 2);
             ``wall_forces``, a dict from group name to an array of shape (K, 2); ``bands``
             and ``rattlers``, lists (one a step) of the step's bands (dicts) and rattler ids;
@@ -528,7 +529,7 @@ class Result:
             for key in ("step", "contacts", "solid", "broken", "undecided", "made", "lost")
         }
         for key in ("fraction", "energy", "area", "max_overlap", "linearization_error",
-                    "epsilon", "seconds", "theorem_holds"):
+                    "epsilon", "seconds", "theorem_holds", "factorizations"):
             out[key] = column(key)
         out["certified"] = column("certified", bool)
         out["symbolic_reused"] = column("symbolic_reused", bool)

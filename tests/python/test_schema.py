@@ -33,6 +33,9 @@ RECORDS: dict[type, str] = {
     granet.FreeDirection: "FreeDirection",
 }
 
+# Records Python reads as the dicts and arrays of ``Result.path``: the test below runs a path.
+PATH_RECORDS = ("PathStep", "Band")
+
 # Each enum and the schema's closed set of words it holds.
 ENUMS: dict[type[enum.Enum], str] = {
     granet.Status: "Status",
@@ -64,6 +67,7 @@ REPORT: dict[str, str] = {
     "order_parameter": "order_parameter", "rigid_clusters": "rigid_clusters",
     "unique": "unique", "free_directions": "free_directions",
     "peak_memory_bytes": "peak_memory_bytes", "steps": "steps", "warnings": "warnings",
+    "path": "path",
 }
 
 
@@ -76,7 +80,8 @@ def words(name: str) -> set[str]:
 
 
 def test_every_schema_type_is_read_by_python() -> None:
-    read = set(RECORDS.values()) | set(ENUMS.values()) | set(ARRAYS) | {"Hypothesis"}
+    read = (set(RECORDS.values()) | set(ENUMS.values()) | set(ARRAYS) | set(PATH_RECORDS)
+            | {"Hypothesis"})
     assert set(DEFS) == read, (
         f"schema types Python does not read: {sorted(set(DEFS) - read)}; "
         f"mapped but not in the schema: {sorted(read - set(DEFS))}"
@@ -135,3 +140,15 @@ def test_a_result_reads_its_steps_and_free_directions() -> None:
     assert result.steps[-1].fraction == 1.0 and result.steps[-1].verified
     assert result.unique is True and result.free_directions == ()
     assert granet.Scene.hex(6, 6, lift=0.02).solve().steps == ()
+
+
+def test_the_path_holds_every_key_of_a_path_step() -> None:
+    scene = granet.Scene.hex(
+        6, 6, jitter=0.05, seed=1, lift=0.02, effects={"geometry": "updated", "steps": 2}
+    )
+    path = scene.solve().path
+    assert set(path) == set(DEFS["PathStep"]["properties"])
+    bands = [band for step in path["bands"] for band in step]
+    assert bands, "the scene breaks contacts into bands"
+    for band in bands:
+        assert set(band) == set(DEFS["Band"]["properties"])
