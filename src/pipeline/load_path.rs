@@ -114,89 +114,175 @@ pub fn walk_with(
             "a load path needs at least one step",
         ));
     }
-    let reference = built.assemble(scene);
-    let scale = reference.scale;
-    let d = scene.model.d;
-    let radii = built.packing.radii.clone();
-    let new_delta = scene.effects.new_contact_prestress.delta(&built.delta);
-    let mut x = built.packing.centres.clone();
-    let mut graph = built.graph.clone();
-    let mut rest: Vec<f64> = graph
-        .edges()
-        .iter()
-        .map(|&[i, j]| (x[j] - x[i]).norm())
-        .collect();
-    let mut delta = built.delta.clone();
-    // The gap a contact had when it was made: its spring is at rest there (zero for the
-    // reference contacts), while its impenetrability counts from the contact distance.
-    let mut slack = vec![0.0; graph.edge_count()];
-    let mut z_total = vec![0.0; reference.unknowns()];
-    let mut factorizer: Option<Factorizer> = None;
-    // The previous step's increment and multipliers, while the graph stays the same.
-    let mut warm_start: Option<(Vec<f64>, Vec<f64>)> = None;
-    let (mut made, mut lost) = (0usize, 0usize);
-    let mut parts: Vec<(&'static str, f64)> = Vec::new();
-    let mut steps = Vec::with_capacity(fractions.len());
-    let mut path = Vec::with_capacity(fractions.len());
+    let mut state = PathState::start(scene, built);
+    let mut walked = Walked::default();
     let name = super::solve::stage_name(settings);
-    let mut last: Option<(Problem, Solution, ContactGraph, Vec<f64>)> = None;
-    let mut walls_now: Vec<Option<Point2<f64>>> = vec![None; x.len()];
     let mut previous_fraction = 0.0;
     for (k, &fraction) in fractions.iter().enumerate() {
         let step = k + 1;
         log::info!("load path: step {step} of {}", fractions.len());
         let started = Instant::now();
         let walls = wall_positions(&built.boundary, &built.packing.centres, fraction);
+        let boundary = state.tangent_boundary(built, previous_fraction, fraction);
+        let problem = state.step_problem(scene, &boundary, &walls, step, fraction)?;
+        let reused = state.refresh_factorizer(&problem);
+        let factorizer = state.factorizer.as_mut().expect("refreshed above");
+        let warm = state
+            .warm_start
+            .as_ref()
+            .filter(|_| settings.certified() && path_settings.warm_start)
+            .map(|(z, lambda)| solver::Warm { z, lambda });
+        let solution = super::timed(&mut walked.parts, name, || {
+            solver::solve(&problem, settings, warm, factorizer)
+        });
+        walked
+            .steps
+            .push(load_step(step, fraction, started, &solution));
+        let mut record = state.record(step, fraction, &boundary, &solution, reused);
+        let answered = solution.status.has_answer() && solution.z.len() == state.z_total.len();
+        if !answered || step == fractions.len() {
+            if answered {
+                state.advance(&problem, &boundary, &walls, &solution, &mut record);
+            }
+            record.seconds = started.elapsed().as_secs_f64();
+            walked.path.push(record);
+            walked.last = Some((problem, solution, state.graph.clone(), state.delta.clone()));
+            walked.walls = walls;
+            break;
+        }
+        let states = state.advance(&problem, &boundary, &walls, &solution, &mut record);
+        state.find_contacts_again(scene, &states, &boundary, &solution);
+        record.seconds = started.elapsed().as_secs_f64();
+        walked.path.push(record);
+        walked.walls = walls;
+        previous_fraction = fraction;
+    }
+    Ok(walked.into_walk(built, state))
+}
+
+/// What a load path carries from step to step: the configuration, the contact graph with each
+/// contact's spring, the accumulated answer, and what the next solve starts from.
+struct PathState {
+    /// The length scale of the full wall motion (every step is scaled by it).
+    scale: f64,
+    /// The pre-stress scale `d`.
+    d: f64,
+    radii: Vec<f64>,
+    /// The `δ` of a contact made on the way.
+    new_delta: f64,
+    /// The current centres.
+    x: Vec<Point2<f64>>,
+    graph: ContactGraph,
+    /// Each contact's distance `ℓ_e`.
+    rest: Vec<f64>,
+    delta: Vec<f64>,
+    /// The gap a contact had when it was made: its spring is at rest there (zero for the
+    /// reference contacts), while its impenetrability counts from the contact distance.
+    slack: Vec<f64>,
+    /// The interior displacement summed over the steps (scaled).
+    z_total: Vec<f64>,
+    factorizer: Option<Factorizer>,
+    /// The previous step's increment and multipliers, while the graph stays the same.
+    warm_start: Option<(Vec<f64>, Vec<f64>)>,
+    /// Contacts made and lost when the contacts were last found again.
+    made: usize,
+    lost: usize,
+}
+
+/// What the walk has recorded so far.
+#[derive(Default)]
+struct Walked {
+    parts: Vec<(&'static str, f64)>,
+    steps: Vec<LoadStep>,
+    path: Vec<PathStep>,
+    /// The last step's problem, solution, graph and pre-stress.
+    last: Option<(Problem, Solution, ContactGraph, Vec<f64>)>,
+    /// Where the walls are after the last step.
+    walls: Vec<Option<Point2<f64>>>,
+}
+
+impl PathState {
+    /// The reference configuration and graph, every spring at its reference.
+    fn start(scene: &Scene, built: &Built) -> Self {
+        let reference = built.assemble(scene);
+        let x = built.packing.centres.clone();
+        let graph = built.graph.clone();
+        let rest = graph
+            .edges()
+            .iter()
+            .map(|&[i, j]| (x[j] - x[i]).norm())
+            .collect();
+        PathState {
+            scale: reference.scale,
+            d: scene.model.d,
+            radii: built.packing.radii.clone(),
+            new_delta: scene.effects.new_contact_prestress.delta(&built.delta),
+            slack: vec![0.0; graph.edge_count()],
+            z_total: vec![0.0; reference.unknowns()],
+            x,
+            graph,
+            rest,
+            delta: built.delta.clone(),
+            factorizer: None,
+            warm_start: None,
+            made: 0,
+            lost: 0,
+        }
+    }
+
+    /// The boundary with each wall's prescribed motion the tangent of its finite increment
+    /// from `previous` to `fraction` at the walls' current place: the step is solved for it,
+    /// and the walls are then put where the finite motion takes them.
+    fn tangent_boundary(&self, built: &Built, previous: f64, fraction: f64) -> Boundary {
         let mut boundary = built.boundary.clone();
-        let increment = fraction - previous_fraction;
+        let increment = fraction - previous;
         for group in &boundary.groups {
-            // The tangent of the finite increment at the walls' current place: the step is
-            // solved for it, and the walls are then put where the finite motion takes them.
-            let centre = group.about + previous_fraction * group.translate;
+            let centre = group.about + previous * group.translate;
             for &i in &group.members {
                 boundary.prescribed[i] = increment
                     * (group.translate
-                        + group.rotate * crate::model::boundary::quarter_turn(x[i] - centre));
+                        + group.rotate * crate::model::boundary::quarter_turn(self.x[i] - centre));
             }
         }
+        boundary
+    }
+
+    /// The step's problem at the current configuration, impenetrability linearized there; an
+    /// error when the walls at their new place make two of their particles interpenetrate.
+    fn step_problem(
+        &self,
+        scene: &Scene,
+        boundary: &Boundary,
+        walls: &[Option<Point2<f64>>],
+        step: usize,
+        fraction: f64,
+    ) -> Result<Problem> {
         let packing = Packing {
-            centres: x.clone(),
-            radii: radii.clone(),
+            centres: self.x.clone(),
+            radii: self.radii.clone(),
             lattice: None,
         };
         let mut problem = Problem::assemble(
             &packing,
-            &graph,
-            &boundary,
-            &delta,
+            &self.graph,
+            boundary,
+            &self.delta,
             &scene.model,
             &scene.effects,
         );
-        at_scale(&mut problem, scale, &delta, &slack);
-        for (e, &[i, j]) in graph.edges().iter().enumerate() {
-            let current = (x[j] - x[i]).norm() - rest[e];
+        at_scale(&mut problem, self.scale, &self.delta, &self.slack);
+        let x = &self.x;
+        for (e, &[i, j]) in self.graph.edges().iter().enumerate() {
+            let current = (x[j] - x[i]).norm() - self.rest[e];
             match problem.row_of_edge[e] {
                 Some(_) => problem.a[e] += current,
                 None if boundary.group_of[i] == boundary.group_of[j] => problem.a[e] = 0.0,
                 None => {
                     let (yi, yj) = (walls[i].unwrap_or(x[i]), walls[j].unwrap_or(x[j]));
-                    let moved = (yj - yi).norm() - rest[e];
-                    let tolerance = problem.a_tolerance[e].max(1e-12 * rest[e]);
+                    let moved = (yj - yi).norm() - self.rest[e];
+                    let tolerance = problem.a_tolerance[e].max(1e-12 * self.rest[e]);
                     if moved < -tolerance {
-                        let group = |p: usize| {
-                            boundary.group_of[p].map_or("-", |g| boundary.groups[g].name.as_str())
-                        };
-                        return Err(Error::field(
-                            "groups",
-                            format!(
-                                "at load step {step} (fraction {fraction}) the walls {} and {} \
-                                 make particles {i} and {j} interpenetrate by {:.3e}: the wall \
-                                 motion passes the walls through each other",
-                                group(i),
-                                group(j),
-                                -moved
-                            ),
-                        ));
+                        return Err(walls_meet(boundary, step, fraction, [i, j], -moved));
                     }
                     // The step's linearized elongation, as on the rows; a finite rotation
                     // can leave it below zero by the second order while the distance holds.
@@ -208,56 +294,53 @@ pub fn walk_with(
         problem.a_scaled = problem
             .rows
             .iter()
-            .map(|r| problem.a[r.edge] / scale)
+            .map(|r| problem.a[r.edge] / self.scale)
             .collect();
-        let reused = match factorizer.as_mut() {
-            Some(f) => f.refresh(&problem),
+        Ok(problem)
+    }
+
+    /// The factorizer for `problem`: its symbolic analysis kept when the pattern holds
+    /// (`true`), redone otherwise.
+    fn refresh_factorizer(&mut self, problem: &Problem) -> bool {
+        match self.factorizer.as_mut() {
+            Some(f) => f.refresh(problem),
             None => {
-                factorizer = Some(Factorizer::new(&problem));
+                self.factorizer = Some(Factorizer::new(problem));
                 false
             }
-        };
-        let factorizer = factorizer.as_mut().expect("set above");
-        let warm = warm_start
-            .as_ref()
-            .filter(|_| settings.certified() && path_settings.warm_start)
-            .map(|(z, lambda)| solver::Warm { z, lambda });
-        let solution = super::timed(&mut parts, name, || {
-            solver::solve(&problem, settings, warm, factorizer)
-        });
+        }
+    }
+
+    /// The step's record before its answer is measured.
+    fn record(
+        &self,
+        step: usize,
+        fraction: f64,
+        boundary: &Boundary,
+        solution: &Solution,
+        reused: bool,
+    ) -> PathStep {
         let certificate = solution.certificate.as_ref();
-        steps.push(LoadStep {
-            step,
-            fraction,
-            seconds: started.elapsed().as_secs_f64(),
-            solver: solution.method,
-            iterations: solution.iterations,
-            factorizations: certificate.map(|c| c.factorizations),
-            verified: certificate.map(|c| c.verified),
-            epsilon: certificate.map(|c| c.epsilon),
-            active: certificate.map(|c| c.active),
-            status: solution.status,
-        });
-        let rattlers: Vec<usize> = boundary
+        let rattlers = boundary
             .interior
             .iter()
             .copied()
-            .filter(|&i| graph.incident(i).is_empty())
+            .filter(|&i| self.graph.incident(i).is_empty())
             .collect();
-        let mut record = PathStep {
+        PathStep {
             step,
             fraction,
             status: solution.status,
-            contacts: graph.edge_count(),
+            contacts: self.graph.edge_count(),
             solid: 0,
             broken: 0,
             undecided: 0,
-            made,
-            lost,
+            made: self.made,
+            lost: self.lost,
             energy: None,
             wall_forces: BTreeMap::new(),
             stress: [[0.0; 2]; 2],
-            area: hull_area(&x),
+            area: hull_area(&self.x),
             theorem_holds: None,
             certified: solution.solid.is_some(),
             epsilon: certificate.map(|c| c.epsilon),
@@ -268,43 +351,63 @@ pub fn walk_with(
             factorizations: certificate.map(|c| c.factorizations),
             seconds: 0.0,
             bands: Vec::new(),
-        };
-        if !solution.status.has_answer() || solution.z.len() != z_total.len() {
-            record.seconds = started.elapsed().as_secs_f64();
-            path.push(record);
-            last = Some((problem, solution, graph.clone(), delta.clone()));
-            walls_now = walls;
-            break;
         }
-        let u = problem.displacements(&boundary, &solution.z);
+    }
+
+    /// Applies the step's answer (the interior by the solution, the walls to their place) and
+    /// measures it into `record`; returns the contact states.
+    fn advance(
+        &mut self,
+        problem: &Problem,
+        boundary: &Boundary,
+        walls: &[Option<Point2<f64>>],
+        solution: &Solution,
+        record: &mut PathStep,
+    ) -> Vec<ContactState> {
+        let u = problem.displacements(boundary, &solution.z);
         let states = analysis::contact_states(
-            &problem,
-            &graph,
+            problem,
+            &self.graph,
             &boundary.group_of,
-            &solution,
+            solution,
             &u,
-            &thresholds_of(&solution),
+            &thresholds_of(solution),
         );
         let elongations = problem.elongations(&solution.theta);
-        let reactions = super::compose::reactions_of(&problem, &solution.lambda);
         record.energy = Some(problem.energy(&elongations));
-        record.theorem_holds = analysis::theorem(&problem, &graph, &boundary, &states).holds;
-        // The step's displacements applied: the interior by the solution, the walls to place.
-        for (i, xi) in x.iter_mut().enumerate() {
+        record.theorem_holds = analysis::theorem(problem, &self.graph, boundary, &states).holds;
+        for (i, xi) in self.x.iter_mut().enumerate() {
             match (boundary.column[i], walls[i]) {
                 (Some(c), _) => {
-                    *xi += Vector2::new(solution.z[2 * c], solution.z[2 * c + 1]) * scale
+                    *xi += Vector2::new(solution.z[2 * c], solution.z[2 * c + 1]) * self.scale
                 }
                 (None, Some(y)) => *xi = y,
                 (None, None) => {}
             }
         }
-        for (t, z) in z_total.iter_mut().zip(&solution.z) {
+        for (t, z) in self.z_total.iter_mut().zip(&solution.z) {
             *t += z;
         }
+        self.measure(problem, boundary, solution, &states, &elongations, record);
+        states
+    }
+
+    /// The step's counts, forces, stress, overlap, linearization error and bands, measured at
+    /// the moved configuration.
+    fn measure(
+        &self,
+        problem: &Problem,
+        boundary: &Boundary,
+        solution: &Solution,
+        states: &[ContactState],
+        elongations: &[f64],
+        record: &mut PathStep,
+    ) {
+        let (x, d) = (&self.x, self.d);
+        let reactions = super::compose::reactions_of(problem, &solution.lambda);
         let mut broken_edges = Vec::new();
         let mut sigma = [[0.0; 2]; 2];
-        for (e, &[i, j]) in graph.edges().iter().enumerate() {
+        for (e, &[i, j]) in self.graph.edges().iter().enumerate() {
             match states[e].state {
                 State::Solid => record.solid += 1,
                 State::Broken => {
@@ -319,9 +422,9 @@ pub fn walk_with(
             }
             let branch = x[j] - x[i];
             let length = branch.norm();
-            record.max_overlap = record.max_overlap.max(rest[e] - length);
+            record.max_overlap = record.max_overlap.max(self.rest[e] - length);
             if problem.row_of_edge[e].is_some() {
-                let exact = length - rest[e];
+                let exact = length - self.rest[e];
                 record.linearization_error = record
                     .linearization_error
                     .max((exact - elongations[e]).abs());
@@ -334,29 +437,16 @@ pub fn walk_with(
                     *entry += force * length * q[a] * q[b];
                 }
             }
-            // The force on the i end is +f q, on the j end -f q (q from i to j).
-            let pq = problem.directions[e] * force;
-            for (end, sign) in [(i, 1.0), (j, -1.0)] {
-                let other = if end == i { j } else { i };
-                if let Some(g) = boundary.group_of[end] {
-                    if boundary.group_of[other] != Some(g) {
-                        let entry = record
-                            .wall_forces
-                            .entry(boundary.groups[g].name.clone())
-                            .or_insert([0.0; 2]);
-                        entry[0] += sign * pq.x;
-                        entry[1] += sign * pq.y;
-                    }
-                }
-            }
+            add_wall_force(record, boundary, [i, j], problem.directions[e] * force);
         }
         for g in &boundary.groups {
             record.wall_forces.entry(g.name.clone()).or_insert([0.0; 2]);
         }
-        record.max_overlap = record
-            .max_overlap
-            .max(unconstrained_overlap(&x, &radii, &graph));
-        record.area = hull_area(&x);
+        record.max_overlap =
+            record
+                .max_overlap
+                .max(unconstrained_overlap(x, &self.radii, &self.graph));
+        record.area = hull_area(x);
         if record.area > 0.0 {
             for row in sigma.iter_mut() {
                 for v in row.iter_mut() {
@@ -365,82 +455,151 @@ pub fn walk_with(
             }
         }
         record.stress = sigma;
-        record.bands = crate::analysis::bands::bands(&x, &broken_edges);
-        let is_last = step == fractions.len();
-        if is_last {
-            record.seconds = started.elapsed().as_secs_f64();
-            path.push(record);
-            last = Some((problem, solution, graph.clone(), delta.clone()));
-            walls_now = walls;
-            break;
+        record.bands = crate::analysis::bands::bands(x, &broken_edges);
+    }
+
+    /// The contacts found again at the new configuration: a contact kept keeps its spring, a
+    /// contact made gets the sum of radii as its distance and its spring at rest at its gap.
+    /// The next step starts warm only when the graph is unchanged.
+    fn find_contacts_again(
+        &mut self,
+        scene: &Scene,
+        states: &[ContactState],
+        boundary: &Boundary,
+        solution: &Solution,
+    ) {
+        let (next, (made, lost)) =
+            regraph(scene, &self.graph, states, &self.x, &self.radii, boundary);
+        self.made = made;
+        self.lost = lost;
+        if made + lost == 0 {
+            self.warm_start = Some((solution.z.clone(), solution.lambda.clone()));
+            return;
         }
-        // The contacts found again at the new configuration.
-        let (next, change) = regraph(scene, &graph, &states, &x, &radii, &boundary);
-        made = change.0;
-        lost = change.1;
-        if made + lost > 0 {
-            let mut next_rest = Vec::with_capacity(next.edge_count());
-            let mut next_delta = Vec::with_capacity(next.edge_count());
-            let mut next_slack = Vec::with_capacity(next.edge_count());
-            for &[i, j] in next.edges() {
-                match graph.edge_id(i, j) {
-                    Some(e) => {
-                        next_rest.push(rest[e]);
-                        next_delta.push(delta[e]);
-                        next_slack.push(slack[e]);
-                    }
-                    None => {
-                        let distance = (x[j] - x[i]).norm();
-                        let contact = (radii[i] + radii[j]).min(distance);
-                        next_rest.push(contact);
-                        next_delta.push(new_delta);
-                        next_slack.push(distance - contact);
-                    }
+        let mut rest = Vec::with_capacity(next.edge_count());
+        let mut delta = Vec::with_capacity(next.edge_count());
+        let mut slack = Vec::with_capacity(next.edge_count());
+        for &[i, j] in next.edges() {
+            match self.graph.edge_id(i, j) {
+                Some(e) => {
+                    rest.push(self.rest[e]);
+                    delta.push(self.delta[e]);
+                    slack.push(self.slack[e]);
+                }
+                None => {
+                    let distance = (self.x[j] - self.x[i]).norm();
+                    let contact = (self.radii[i] + self.radii[j]).min(distance);
+                    rest.push(contact);
+                    delta.push(self.new_delta);
+                    slack.push(distance - contact);
                 }
             }
-            graph = next;
-            rest = next_rest;
-            delta = next_delta;
-            slack = next_slack;
-            warm_start = None;
-        } else {
-            warm_start = Some((solution.z.clone(), solution.lambda.clone()));
         }
-        record.seconds = started.elapsed().as_secs_f64();
-        path.push(record);
-        walls_now = walls;
-        previous_fraction = fraction;
+        self.graph = next;
+        self.rest = rest;
+        self.delta = delta;
+        self.slack = slack;
+        self.warm_start = None;
     }
-    let (problem, mut solution, graph, delta) = last.expect("at least one step");
-    let mut summed: Vec<(&'static str, f64)> = Vec::new();
-    for (name, seconds) in parts {
-        match summed.iter_mut().find(|(n, _)| *n == name) {
-            Some(entry) => entry.1 += seconds,
-            None => summed.push((name, seconds)),
+}
+
+impl Walked {
+    /// The walk as the answer of one problem: the last step's problem and graph, the total
+    /// interior displacement, the walls' total motion as prescribed, the sub-stage seconds
+    /// summed over the steps.
+    fn into_walk(self, built: &Built, state: PathState) -> Walk {
+        let (problem, mut solution, graph, delta) = self.last.expect("at least one step");
+        let mut parts: Vec<(&'static str, f64)> = Vec::new();
+        for (name, seconds) in self.parts {
+            match parts.iter_mut().find(|(n, _)| *n == name) {
+                Some(entry) => entry.1 += seconds,
+                None => parts.push((name, seconds)),
+            }
+        }
+        solution.z = state.z_total;
+        let mut boundary = built.boundary.clone();
+        for (i, w) in self.walls.iter().enumerate() {
+            if let Some(y) = w {
+                boundary.prescribed[i] = y - built.packing.centres[i];
+            }
+        }
+        Walk {
+            built: Built {
+                packing: built.packing.clone(),
+                graph,
+                boundary,
+                delta,
+            },
+            problem,
+            solution,
+            parts,
+            steps: self.steps,
+            path: self.path,
+            positions: state.x,
         }
     }
-    let parts = summed;
-    solution.z = z_total;
-    let mut boundary = built.boundary.clone();
-    for (i, w) in walls_now.iter().enumerate() {
-        if let Some(y) = w {
-            boundary.prescribed[i] = y - built.packing.centres[i];
+}
+
+/// The solver's record of one step.
+fn load_step(step: usize, fraction: f64, started: Instant, solution: &Solution) -> LoadStep {
+    let certificate = solution.certificate.as_ref();
+    LoadStep {
+        step,
+        fraction,
+        seconds: started.elapsed().as_secs_f64(),
+        solver: solution.method,
+        iterations: solution.iterations,
+        factorizations: certificate.map(|c| c.factorizations),
+        verified: certificate.map(|c| c.verified),
+        epsilon: certificate.map(|c| c.epsilon),
+        active: certificate.map(|c| c.active),
+        status: solution.status,
+    }
+}
+
+/// The force `f q` of a contact on the walls it touches: `+f q` on the `i` end, `-f q` on the
+/// `j` end (`q` from `i` to `j`), none between two particles of one group.
+fn add_wall_force(
+    record: &mut PathStep,
+    boundary: &Boundary,
+    [i, j]: [usize; 2],
+    pq: Vector2<f64>,
+) {
+    for (end, sign) in [(i, 1.0), (j, -1.0)] {
+        let other = if end == i { j } else { i };
+        if let Some(g) = boundary.group_of[end] {
+            if boundary.group_of[other] != Some(g) {
+                let entry = record
+                    .wall_forces
+                    .entry(boundary.groups[g].name.clone())
+                    .or_insert([0.0; 2]);
+                entry[0] += sign * pq.x;
+                entry[1] += sign * pq.y;
+            }
         }
     }
-    Ok(Walk {
-        built: Built {
-            packing: built.packing.clone(),
-            graph,
-            boundary,
-            delta,
-        },
-        problem,
-        solution,
-        parts,
-        steps,
-        path,
-        positions: x,
-    })
+}
+
+/// The error of walls that, at their place of load step `step`, make particles `i` and `j`
+/// interpenetrate by `depth`.
+fn walls_meet(
+    boundary: &Boundary,
+    step: usize,
+    fraction: f64,
+    [i, j]: [usize; 2],
+    depth: f64,
+) -> Error {
+    let group = |p: usize| boundary.group_of[p].map_or("-", |g| boundary.groups[g].name.as_str());
+    Error::field(
+        "groups",
+        format!(
+            "at load step {step} (fraction {fraction}) the walls {} and {} make particles {i} \
+             and {j} interpenetrate by {depth:.3e}: the wall motion passes the walls through \
+             each other",
+            group(i),
+            group(j),
+        ),
+    )
 }
 
 /// The problem's scaled data at the length scale `scale` (the full wall motion's, so that the
