@@ -108,11 +108,13 @@ __all__ = [
     "__version__",
     "load_problem",
     "plot",
+    "plot_path",
     "plot_save",
     "result_schema",
     "sweep",
 ]
 
 from granet.plot import plot  # noqa: E402  (the function shadows the submodule's name)
+from granet.plot import plot_path  # noqa: E402
 from granet.plot import save as plot_save  # noqa: E402
 from granet.sweeps import sweep  # noqa: E402  (imports neither dask nor pandas until called)

@@ -18,7 +18,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from granet import Result
 
-__all__ = ["plot", "save"]
+__all__ = ["plot", "plot_path", "save"]
 
 
 def plot(
@@ -193,6 +193,125 @@ def plot(
         ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.06), fontsize=8,
                   ncol=min(len(handles), 4), frameon=False)
     return ax
+
+
+def _hull_area(points: Any) -> float:
+    """The area of the convex hull of 2D points (Andrew's monotone chain), as the core's."""
+    pts = sorted({(float(x), float(y)) for x, y in np.asarray(points, dtype=float)})
+    if len(pts) < 3:
+        return 0.0
+
+    def chain(seq: list[tuple[float, float]]) -> list[tuple[float, float]]:
+        out: list[tuple[float, float]] = []
+        for p in seq:
+            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1])
+                                     - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])) <= 0:
+                out.pop()
+            out.append(p)
+        return out[:-1]
+
+    hull = chain(pts) + chain(pts[::-1])
+    xs, ys = np.array([h[0] for h in hull]), np.array([h[1] for h in hull])
+    return float(0.5 * abs(np.dot(xs, np.roll(ys, -1)) - np.dot(ys, np.roll(xs, -1))))
+
+
+def plot_path(
+    result: Result,
+    ax: Optional[Sequence[Axes]] = None,
+    *,
+    wall: Optional[str] = None,
+    strain: Optional[float] = None,
+    title: Optional[str] = None,
+) -> tuple[Axes, Axes]:
+    """Draw the curves of an updated load path: stress against strain, and the dilatancy.
+
+    The left panel is the mean contact stress ``sxx``, ``syy``, ``sxy`` of each step
+    (``result.path["stress"]``), or with `wall` the force ``fx``, ``fy`` the contacts exert on
+    that boundary group; the right panel is the relative area change ``A / A0 - 1`` of the
+    convex hull of the centres, ``A0`` the reference's. Both are against the fraction of the
+    wall motion, or with `strain` against ``strain * fraction`` (the strain of the whole
+    motion times the fraction reached), starting from the reference at 0.
+
+    Parameters
+    ----------
+    result : Result
+        A result of ``[effects] geometry = "updated"``.
+    ax : pair of matplotlib.axes.Axes, optional
+        The two panels; a new figure with two side by side when omitted.
+    wall : str, optional
+        A boundary group whose force is drawn instead of the stress.
+    strain : float, optional
+        The strain of the whole wall motion; the horizontal axis is then the strain.
+    title : str, optional
+        The figure's title; default: the scene's name.
+
+    Returns
+    -------
+    (matplotlib.axes.Axes, matplotlib.axes.Axes)
+        The stress (or force) panel and the dilatancy panel.
+
+    Raises
+    ------
+    NotComputedError
+        When the result has no load path (``[effects] geometry = "fixed"``).
+    ValueError
+        For a `wall` that is not a boundary group, or two axes not given.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import granet
+    >>> scene = granet.Scene.hex(6, 6, lift=0.02, effects={"geometry": "updated", "steps": 3})
+    >>> stress, dilatancy = granet.plot_path(scene.solve())
+    >>> [text.get_text() for text in stress.get_legend().get_texts()]
+    ['sxx', 'syy', 'sxy']
+    >>> dilatancy.get_xlabel()
+    'fraction of the wall motion'
+    """
+    import matplotlib.pyplot as plt
+
+    path = result.path
+    if wall is not None and wall not in path["wall_forces"]:
+        raise ValueError(f"wall: {wall!r} is not a boundary group "
+                         f"(the groups are {sorted(path['wall_forces'])})")
+    if ax is None:
+        fig, pair = plt.subplots(1, 2, figsize=(11, 4.5))
+        panels = (pair[0], pair[1])
+    else:
+        if len(ax) != 2:
+            raise ValueError(f"ax: {len(ax)} axes given for the two panels")
+        panels = (ax[0], ax[1])
+    left, right = panels
+    scale = 1.0 if strain is None else float(strain)
+    x = np.concatenate([[0.0], scale * path["fraction"]])
+    xlabel = "fraction of the wall motion" if strain is None else "strain"
+    if wall is None:
+        s = path["stress"]
+        for label, values in (("sxx", s[:, 0, 0]), ("syy", s[:, 1, 1]), ("sxy", s[:, 0, 1])):
+            left.plot(x[1:], values, marker="o", ms=3, label=label)
+        left.set_ylabel("mean contact stress (tension positive)")
+    else:
+        f = path["wall_forces"][wall]
+        for k, label in enumerate(("fx", "fy")):
+            left.plot(x[1:], f[:, k], marker="o", ms=3, label=f"{label} on {wall}")
+        left.set_ylabel(f"force of the contacts on {wall}")
+    left.axhline(0.0, color="0.7", lw=0.6, zorder=0)
+    left.set_xlabel(xlabel)
+    left.legend(fontsize=8)
+    reference = _hull_area(result.centres)
+    dilatancy = path["area"] / reference - 1.0 if reference > 0 else path["area"] * np.nan
+    right.plot(x, np.concatenate([[0.0], dilatancy]), marker="o", ms=3, color="tab:purple",
+               label="A / A0 - 1")
+    right.axhline(0.0, color="0.7", lw=0.6, zorder=0)
+    right.set_xlabel(xlabel)
+    right.set_ylabel("relative area change")
+    right.legend(fontsize=8)
+    name = result._meta.get("name")
+    heading = title if title is not None else name
+    if heading:
+        left.figure.suptitle(heading, fontsize=10)
+    return left, right
 
 
 def save(result: Result, path: str, dpi: int = 150, **options: Any) -> None:
