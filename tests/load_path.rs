@@ -270,3 +270,49 @@ fn a_particle_without_contacts_is_a_reported_rattler() {
     let u = u_of(&outcome.report)[interior];
     assert_eq!(u, [0.0, 0.0]);
 }
+
+/// With `[outputs] hypotheses` every step says which geometric hypotheses fail at its geometry
+/// (with one step, those of the reference report), and with `[outputs] percolates` whether one
+/// rigid cluster joins the two walls (at the last step, the report's answer).
+#[test]
+fn each_step_checks_the_geometric_hypotheses_and_percolation() {
+    use granet::output::Hypothesis;
+    let geometric = [
+        Hypothesis::Triangulation,
+        Hypothesis::Delaunay,
+        Hypothesis::A3Gaps,
+        Hypothesis::GenericPrestress,
+    ];
+    let mut scene = small_box(8, 8);
+    scene.outputs.hypotheses = true;
+    scene.outputs.percolates = Some(["bottom".into(), "top".into()]);
+    for steps in [1, 4] {
+        let outcome = solve(&updated(scene.clone(), steps));
+        let path = path_of(&outcome);
+        assert_eq!(path.len(), steps);
+        for p in path {
+            let failed = p.failed_hypotheses.as_ref().expect("checked at every step");
+            assert!(failed.iter().all(|h| geometric.contains(h)), "{failed:?}");
+            assert!(p.percolates.is_some(), "step {}", p.step);
+        }
+        let clusters = outcome.report.rigid_clusters.as_ref().expect("asked for");
+        let last = path.last().unwrap();
+        assert_eq!(
+            last.percolates,
+            clusters.percolates.as_ref().map(|p| p.holds)
+        );
+        if steps == 1 {
+            let reference = outcome.report.hypotheses.as_ref().unwrap().failed();
+            let expected: Vec<Hypothesis> = geometric
+                .into_iter()
+                .filter(|h| reference.contains(h))
+                .collect();
+            assert_eq!(last.failed_hypotheses.as_deref(), Some(&expected[..]));
+        }
+    }
+    // Not asked: neither is recorded.
+    let plain = solve(&updated(small_box(8, 8), 2));
+    assert!(path_of(&plain)
+        .iter()
+        .all(|p| p.failed_hypotheses.is_none() && p.percolates.is_none()));
+}

@@ -498,7 +498,10 @@ class Result:
             undecided), ``symbolic_reused``, ``seconds``; ``stress`` of shape (K, 2, 2);
             ``wall_forces``, a dict from group name to an array of shape (K, 2); ``bands``
             and ``rattlers``, lists (one a step) of the step's bands (dicts) and rattler ids;
-            ``status``, the steps' status words.
+            ``status``, the steps' status words; ``failed_hypotheses``, one list a step of
+            the geometric hypotheses that fail at the step (``None`` unless
+            ``[outputs] hypotheses``); ``percolates``, 1.0 where one rigid cluster joins the
+            two groups of ``[outputs] percolates``, 0.0 where none does (NaN when not asked).
 
         Raises
         ------
@@ -542,6 +545,13 @@ class Result:
         out["bands"] = [list(p.get("bands", [])) for p in raw]
         out["rattlers"] = [list(p.get("rattlers", [])) for p in raw]
         out["status"] = [p["status"] for p in raw]
+        out["failed_hypotheses"] = [
+            None if p.get("failed_hypotheses") is None else list(p["failed_hypotheses"])
+            for p in raw
+        ]
+        out["percolates"] = np.asarray(
+            [np.nan if p.get("percolates") is None else float(p["percolates"]) for p in raw]
+        )
         return out
 
     def _path_table(self, pd: Any) -> Any:
@@ -564,6 +574,12 @@ class Result:
         frame["bands"] = [len(b) for b in path["bands"]]
         frame["largest_band"] = [max((b["size"] for b in bs), default=0) for bs in path["bands"]]
         frame["status"] = pd.Categorical(path["status"])
+        frame["percolates"] = pd.array(
+            [None if np.isnan(v) else bool(v) for v in path["percolates"]], dtype="boolean"
+        )
+        frame["failed_hypotheses"] = [
+            None if f is None else ",".join(f) for f in path["failed_hypotheses"]
+        ]
         return frame
 
     def to_pandas(self, kind: str = "contacts") -> pandas.DataFrame:

@@ -127,6 +127,32 @@ pub fn hypotheses(built: &Built, scene: &Scene) -> Hypotheses {
     }
 }
 
+/// The hypotheses decided from the geometry and graph alone (`triangulation`, `delaunay`,
+/// `a3_gaps`, `generic_prestress`, each linear in `E`) that fail on `built`: what an updated
+/// load path checks at every step, where the full report would cost factorizations a step.
+pub fn geometric_failures(built: &Built, scene: &Scene) -> Vec<Hypothesis> {
+    let emb = planar::Embedding::new(&built.packing.centres, &built.graph);
+    [
+        (
+            Hypothesis::Triangulation,
+            planar::triangulation(built, &emb),
+        ),
+        (
+            Hypothesis::Delaunay,
+            planar::delaunay(built, &emb, scene.contacts.tolerance),
+        ),
+        (Hypothesis::A3Gaps, geometry::a3_gaps(built)),
+        (
+            Hypothesis::GenericPrestress,
+            geometry::generic_prestress(built),
+        ),
+    ]
+    .into_iter()
+    .filter(|(_, check)| check.holds == Some(false))
+    .map(|(name, _)| name)
+    .collect()
+}
+
 /// Runs one check, telling its verdict and seconds for `-v` (at N = 10⁶ A1's feasibility takes
 /// minutes).
 fn timed(name: Hypothesis, check: impl FnOnce() -> Check) -> Check {

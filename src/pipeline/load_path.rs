@@ -19,6 +19,7 @@ use std::time::Instant;
 use nalgebra::{Point2, Vector2};
 
 use crate::analysis::{self, ContactState, State, Thresholds};
+use crate::checks::Hypothesis;
 use crate::error::{Error, Result};
 use crate::model::boundary::Boundary;
 use crate::model::build::Built;
@@ -125,6 +126,10 @@ pub fn walk_with(
         let walls = wall_positions(&built.boundary, &built.packing.centres, fraction);
         let boundary = state.tangent_boundary(built, previous_fraction, fraction);
         let problem = state.step_problem(scene, &boundary, &walls, step, fraction)?;
+        let failed_hypotheses = scene
+            .outputs
+            .hypotheses
+            .then(|| state.failed_hypotheses(scene, &boundary));
         let reused = state.refresh_factorizer(&problem);
         let factorizer = state.factorizer.as_mut().expect("refreshed above");
         let warm = state
@@ -139,10 +144,12 @@ pub fn walk_with(
             .steps
             .push(load_step(step, fraction, started, &solution));
         let mut record = state.record(step, fraction, &boundary, &solution, reused);
+        record.failed_hypotheses = failed_hypotheses;
         let answered = solution.status.has_answer() && solution.z.len() == state.z_total.len();
         if !answered || step == fractions.len() {
             if answered {
-                state.advance(&problem, &boundary, &walls, &solution, &mut record);
+                let states = state.advance(&problem, &boundary, &walls, &solution, &mut record);
+                record.percolates = state.percolates(scene, &problem, &boundary, &states);
             }
             record.seconds = started.elapsed().as_secs_f64();
             walked.path.push(record);
@@ -151,6 +158,7 @@ pub fn walk_with(
             break;
         }
         let states = state.advance(&problem, &boundary, &walls, &solution, &mut record);
+        record.percolates = state.percolates(scene, &problem, &boundary, &states);
         state.find_contacts_again(scene, &states, &boundary, &solution);
         record.seconds = started.elapsed().as_secs_f64();
         walked.path.push(record);
@@ -299,6 +307,37 @@ impl PathState {
         Ok(problem)
     }
 
+    /// The geometric hypotheses that fail on the current configuration and graph, the walls'
+    /// prescribed motion the step's (`checks::geometric_failures`).
+    fn failed_hypotheses(&self, scene: &Scene, boundary: &Boundary) -> Vec<Hypothesis> {
+        let built = Built {
+            packing: Packing {
+                centres: self.x.clone(),
+                radii: self.radii.clone(),
+                lattice: None,
+            },
+            graph: self.graph.clone(),
+            boundary: boundary.clone(),
+            delta: self.delta.clone(),
+        };
+        crate::checks::geometric_failures(&built, scene)
+    }
+
+    /// Whether one rigid cluster of the step's solid contacts joins the two groups of
+    /// `[outputs] percolates` (`None` when not asked).
+    fn percolates(
+        &self,
+        scene: &Scene,
+        problem: &Problem,
+        boundary: &Boundary,
+        states: &[ContactState],
+    ) -> Option<bool> {
+        let pair = scene.outputs.percolates.as_ref()?;
+        let clusters =
+            analysis::clusters::rigid_clusters(problem, &self.graph, boundary, states, Some(pair));
+        clusters.percolates.map(|p| p.holds)
+    }
+
     /// The factorizer for `problem`: its symbolic analysis kept when the pattern holds
     /// (`true`), redone otherwise.
     fn refresh_factorizer(&mut self, problem: &Problem) -> bool {
@@ -351,6 +390,8 @@ impl PathState {
             factorizations: certificate.map(|c| c.factorizations),
             seconds: 0.0,
             bands: Vec::new(),
+            failed_hypotheses: None,
+            percolates: None,
         }
     }
 

@@ -426,6 +426,15 @@ pub struct PathStep {
     /// The broken contacts grouped into connected bands (`docs/load-path.md`).
     #[serde(default)]
     pub bands: Vec<Band>,
+    /// The geometric hypotheses (triangulation, delaunay, a3_gaps, generic_prestress) that
+    /// fail on the geometry and graph the step was solved at; absent unless
+    /// `[outputs] hypotheses`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failed_hypotheses: Option<Vec<Hypothesis>>,
+    /// Whether one rigid cluster of the step's solid contacts joins the two groups of
+    /// `[outputs] percolates` (absent unless asked, or without an answer).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub percolates: Option<bool>,
 }
 
 impl Report {

@@ -137,3 +137,20 @@ def test_bad_load_path_keys_raise_value_errors_naming_them() -> None:
         granet.Scene.hex(4, 4, lift=0.01, effects={"geometry": "sideways"}).solve()
     with pytest.raises(ValueError, match="effects.steps"):
         granet.Scene.hex(4, 4, lift=0.01, effects={"geometry": "updated", "steps": 0}).solve()
+
+
+def test_each_step_says_which_geometric_hypotheses_fail_and_whether_it_percolates() -> None:
+    scene = granet.Scene.hex(6, 6, lift=0.02, effects={"geometry": "updated", "steps": 3},
+                             outputs={"hypotheses": True, "percolates": ["bottom", "top"]})
+    result = scene.solve()
+    path = result.path
+    geometric = {"triangulation", "delaunay", "a3_gaps", "generic_prestress"}
+    assert len(path["failed_hypotheses"]) == 3
+    assert all(f is not None and set(f) <= geometric for f in path["failed_hypotheses"])
+    assert not np.isnan(path["percolates"]).any()
+    assert bool(path["percolates"][-1]) == result.rigid_clusters.percolates.holds
+    table = result.to_pandas("path")
+    assert table.percolates.tolist() == [bool(v) for v in path["percolates"]]
+    plain = granet.Scene.hex(6, 6, lift=0.02, effects={"geometry": "updated", "steps": 2}).solve()
+    assert plain.path["failed_hypotheses"] == [None, None]
+    assert np.isnan(plain.path["percolates"]).all()
