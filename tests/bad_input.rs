@@ -464,6 +464,24 @@ fn tolerances_out_of_range() {
         &base_with("tolerance = 1e-8", "tolerance = 1e-8\nmax_iter = 0"),
         &["solve.max_iter"],
     );
+    let updated = base_with(
+        "prestress = true",
+        "prestress = true\ngeometry = \"updated\"\nsteps = 4",
+    );
+    for frames in ["[0]", "[5]", "[2, 2]"] {
+        rejects(
+            &updated.replacen(
+                "contacts = true",
+                &format!("contacts = true\npath_frames = {frames}"),
+                1,
+            ),
+            &["outputs.path_frames"],
+        );
+    }
+    rejects(
+        &base_with("contacts = true", "contacts = true\npath_frames = [1]"),
+        &["outputs.path_frames", "updated"],
+    );
 }
 
 #[test]

@@ -10,6 +10,7 @@ use granet::output::PathStep;
 use granet::scene::{ContactRule, Geometry, NewContactPrestress};
 use granet::unstable::build::Built;
 use granet::unstable::load_path::walk;
+use granet::State;
 use granet::{Error, Scene, Settings};
 
 fn updated(mut scene: Scene, steps: usize) -> Scene {
@@ -315,4 +316,34 @@ fn each_step_checks_the_geometric_hypotheses_and_percolation() {
     assert!(path_of(&plain)
         .iter()
         .all(|p| p.failed_hypotheses.is_none() && p.percolates.is_none()));
+}
+
+/// `[outputs] path_frames` keeps the centres, contacts and states after the chosen steps: the
+/// last step's are the answer's, and each frame's counts are its step's.
+#[test]
+fn the_chosen_steps_keep_their_frames() {
+    let mut scene = updated(small_box(8, 8), 3);
+    scene.outputs.path_frames = vec![1, 3];
+    let outcome = solve(&scene);
+    let path = path_of(&outcome);
+    let frames = &outcome.path_frames;
+    assert_eq!(frames.iter().map(|f| f.step).collect::<Vec<_>>(), [1, 3]);
+    for f in frames {
+        let p = &path[f.step - 1];
+        assert_eq!(f.fraction, p.fraction);
+        assert_eq!((f.edges.len(), f.states.len()), (p.contacts, p.contacts));
+        let solid = f.states.iter().filter(|s| **s == State::Solid).count();
+        assert_eq!(solid, p.solid);
+    }
+    let last = &frames[1];
+    assert_eq!(last.edges, outcome.built.graph.edges());
+    let u = outcome.displacements.as_ref().unwrap();
+    for (i, c) in last.centres.iter().enumerate() {
+        let moved = outcome.built.packing.centres[i] + u[i];
+        assert!(
+            (c - moved).norm() <= 1e-10,
+            "particle {i}: {c} against {moved}"
+        );
+    }
+    assert!(solve(&updated(small_box(8, 8), 3)).path_frames.is_empty());
 }

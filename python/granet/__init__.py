@@ -109,6 +109,7 @@ __all__ = [
     "load_problem",
     "plot",
     "plot_path",
+    "plot_steps",
     "plot_save",
     "result_schema",
     "sweep",
@@ -116,5 +117,6 @@ __all__ = [
 
 from granet.plot import plot  # noqa: E402  (the function shadows the submodule's name)
 from granet.plot import plot_path  # noqa: E402
+from granet.plot import plot_steps  # noqa: E402
 from granet.plot import save as plot_save  # noqa: E402
 from granet.sweeps import sweep  # noqa: E402  (imports neither dask nor pandas until called)

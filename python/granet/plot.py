@@ -18,7 +18,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from granet import Result
 
-__all__ = ["plot", "plot_path", "save"]
+__all__ = ["plot", "plot_path", "plot_steps", "save"]
 
 
 def plot(
@@ -312,6 +312,117 @@ def plot_path(
     if heading:
         left.figure.suptitle(heading, fontsize=10)
     return left, right
+
+
+def plot_steps(
+    result: Result,
+    steps: Optional[Sequence[int]] = None,
+    axes: Optional[Sequence[Axes]] = None,
+    *,
+    disks: bool = True,
+    legend: bool = True,
+) -> list[Axes]:
+    """Draw the contact network at chosen steps of an updated load path, one panel a step.
+
+    Each panel shows the centres after the step and the contacts of the graph it was solved
+    on: solid contacts as solid lines, broken ones dashed, undecided ones dotted, contacts
+    inside one wall grey; disks of each boundary group in their ``tab10`` colour. The steps
+    are those the scene kept with ``[outputs] path_frames`` (the core keeps no other step's
+    positions).
+
+    Parameters
+    ----------
+    result : Result
+        A result of ``[effects] geometry = "updated"`` with ``[outputs] path_frames``.
+    steps : sequence of int, optional
+        The 1-based steps to draw, each one of ``path_frames``; default: all of them.
+    axes : sequence of matplotlib.axes.Axes, optional
+        One axes a step; a new figure with the panels side by side when omitted.
+    disks : bool
+        Draw the disks.
+    legend : bool
+        Add a legend of the line styles to the first panel.
+
+    Returns
+    -------
+    list of matplotlib.axes.Axes
+
+    Raises
+    ------
+    NotComputedError
+        When the result kept no step (no ``[outputs] path_frames``).
+    ValueError
+        For a step that was not kept, or as many axes as steps not given.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import granet
+    >>> scene = granet.Scene.hex(6, 6, lift=0.02, effects={"geometry": "updated", "steps": 4},
+    ...                          outputs={"path_frames": [1, 4]})
+    >>> [ax.get_title() for ax in granet.plot_steps(scene.solve())]
+    ['step 1 (fraction 0.25)', 'step 4 (fraction 1)']
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import LineCollection, PatchCollection
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Circle
+
+    from granet._errors import NotComputedError
+
+    frames = {int(f["step"]): f for f in result._core.path_frames()}
+    if not frames:
+        raise NotComputedError(
+            "path_frames: not kept; set [outputs] path_frames = [steps] along an updated "
+            'path ([effects] geometry = "updated")'
+        )
+    chosen = sorted(frames) if steps is None else [int(k) for k in steps]
+    missing = [k for k in chosen if k not in frames]
+    if missing:
+        raise ValueError(f"steps: {missing} not kept (outputs.path_frames = {sorted(frames)})")
+    if axes is None:
+        _, grid = plt.subplots(1, len(chosen), figsize=(5 * len(chosen), 5), squeeze=False)
+        panels = list(grid[0])
+    else:
+        panels = list(axes)
+        if len(panels) != len(chosen):
+            raise ValueError(f"axes: {len(panels)} axes for {len(chosen)} steps")
+    groups, radii = result.group_of, result.radii
+    palette = plt.get_cmap("tab10")
+    fills = ["0.75" if g < 0 else palette(g % 10) for g in groups]
+    styles = {"solid": ("-", "0.1", 1.6), "broken": ("--", "tab:orange", 0.8),
+              "undecided": (":", "tab:red", 0.8)}
+    for ax, k in zip(panels, chosen):
+        frame = frames[k]
+        centres, edges = frame["centres"], frame["edges"]
+        states = np.asarray(frame["states"])
+        if disks:
+            ax.add_collection(PatchCollection(
+                [Circle((x, y), r) for (x, y), r in zip(centres, radii)],
+                facecolors=fills, edgecolors="0.55", linewidths=0.4, alpha=0.45, zorder=1,
+            ))
+        segments = centres[edges] if len(edges) else np.zeros((0, 2, 2))
+        for state in ("in_group", "broken", "undecided", "solid"):
+            chosen_edges = states == state
+            if not chosen_edges.any():
+                continue
+            style, colour, width = styles.get(state, ("-", "0.6", 0.5))
+            ax.add_collection(LineCollection(
+                list(segments[chosen_edges]), colors=colour, linewidths=width,
+                linestyles=style, zorder=3 if state == "solid" else 2,
+            ))
+        pad = float(radii.max())
+        ax.set_xlim(centres[:, 0].min() - pad, centres[:, 0].max() + pad)
+        ax.set_ylim(centres[:, 1].min() - pad, centres[:, 1].max() + pad)
+        ax.set_aspect("equal")
+        ax.set_title(f"step {k} (fraction {float(frame['fraction']):g})", fontsize=10)
+    if legend and panels:
+        panels[0].legend(handles=[
+            Line2D([], [], ls=style, color=colour, lw=width, label=state)
+            for state, (style, colour, width) in styles.items()
+        ], fontsize=8, loc="upper right")
+    return panels
 
 
 def save(result: Result, path: str, dpi: int = 150, **options: Any) -> None:

@@ -626,6 +626,10 @@ pub struct Outputs {
     /// Two group names: whether one rigid cluster joins them (implies `rigid_clusters`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub percolates: Option<[String; 2]>,
+    /// Steps of an updated load path (1-based) whose centres, contacts and states are kept,
+    /// for pictures along the path (in the outcome, not the result JSON).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub path_frames: Vec<usize>,
 }
 
 impl Default for Outputs {
@@ -638,6 +642,7 @@ impl Default for Outputs {
             plot: String::new(),
             rigid_clusters: false,
             percolates: None,
+            path_frames: Vec::new(),
         }
     }
 }
@@ -817,7 +822,8 @@ impl Scene {
         }
         validate_model(&self.model)?;
         self.solve.validate()?;
-        validate_outputs(&self.outputs, &self.groups)
+        validate_outputs(&self.outputs, &self.groups)?;
+        validate_path_frames(&self.outputs.path_frames, &self.effects)
     }
 }
 
@@ -1040,6 +1046,35 @@ fn validate_outputs(outputs: &Outputs, groups: &[GroupSpec]) -> Result<()> {
         Some(pair) => validate_percolates(pair, groups),
         None => Ok(()),
     }
+}
+
+/// `outputs.path_frames`: steps of an updated load path, each in `[1, steps]`, none twice.
+fn validate_path_frames(frames: &[usize], effects: &Effects) -> Result<()> {
+    if frames.is_empty() {
+        return Ok(());
+    }
+    if effects.geometry != Geometry::Updated {
+        return Err(Error::field(
+            "outputs.path_frames",
+            "keeps steps of a load path: it needs [effects] geometry = \"updated\"",
+        ));
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for &k in frames {
+        if !(1..=effects.steps).contains(&k) {
+            return Err(Error::field(
+                "outputs.path_frames",
+                format!("step {k} is outside [1, {}] (effects.steps)", effects.steps),
+            ));
+        }
+        if !seen.insert(k) {
+            return Err(Error::field(
+                "outputs.path_frames",
+                format!("step {k} is given twice"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// `outputs.percolates`: both names are groups' labels, and they differ.

@@ -27,7 +27,7 @@ use crate::model::graph::{self, ContactGraph};
 use crate::model::packing::Packing;
 use crate::model::problem::Problem;
 use crate::model::scene::{ContactRule, Scene};
-use crate::report::output::{LoadStep, PathStep};
+use crate::report::output::{LoadStep, PathFrame, PathStep};
 use crate::solver::normal::Factorizer;
 use crate::solver::{self, Settings, Solution};
 
@@ -50,6 +50,8 @@ pub struct Walk {
     pub path: Vec<PathStep>,
     /// The centres after the last step.
     pub positions: Vec<Point2<f64>>,
+    /// The steps of `[outputs] path_frames`.
+    pub frames: Vec<PathFrame>,
 }
 
 /// Where the walls are at `fraction` of their motion: `x* + f c + Rot(f α)(x⁰ - x*)`, a true
@@ -150,6 +152,7 @@ pub fn walk_with(
             if answered {
                 let states = state.advance(&problem, &boundary, &walls, &solution, &mut record);
                 record.percolates = state.percolates(scene, &problem, &boundary, &states);
+                walked.keep_frame(scene, &state, &record, &states);
             }
             record.seconds = started.elapsed().as_secs_f64();
             walked.path.push(record);
@@ -159,6 +162,7 @@ pub fn walk_with(
         }
         let states = state.advance(&problem, &boundary, &walls, &solution, &mut record);
         record.percolates = state.percolates(scene, &problem, &boundary, &states);
+        walked.keep_frame(scene, &state, &record, &states);
         state.find_contacts_again(scene, &states, &boundary, &solution);
         record.seconds = started.elapsed().as_secs_f64();
         walked.path.push(record);
@@ -207,6 +211,8 @@ struct Walked {
     last: Option<(Problem, Solution, ContactGraph, Vec<f64>)>,
     /// Where the walls are after the last step.
     walls: Vec<Option<Point2<f64>>>,
+    /// The steps of `[outputs] path_frames` walked so far.
+    frames: Vec<PathFrame>,
 }
 
 impl PathState {
@@ -545,6 +551,26 @@ impl PathState {
 }
 
 impl Walked {
+    /// Keeps the step of `record` when `[outputs] path_frames` asks for it: the centres after
+    /// it, the graph it was solved on and the contacts' states.
+    fn keep_frame(
+        &mut self,
+        scene: &Scene,
+        state: &PathState,
+        record: &PathStep,
+        states: &[ContactState],
+    ) {
+        if scene.outputs.path_frames.contains(&record.step) {
+            self.frames.push(PathFrame {
+                step: record.step,
+                fraction: record.fraction,
+                centres: state.x.clone(),
+                edges: state.graph.edges().to_vec(),
+                states: states.iter().map(|s| s.state).collect(),
+            });
+        }
+    }
+
     /// The walk as the answer of one problem: the last step's problem and graph, the total
     /// interior displacement, the walls' total motion as prescribed, the sub-stage seconds
     /// summed over the steps.
@@ -577,6 +603,7 @@ impl Walked {
             steps: self.steps,
             path: self.path,
             positions: state.x,
+            frames: self.frames,
         }
     }
 }

@@ -160,6 +160,7 @@ pub fn run_detailed_until(scene: &Scene, interrupt: Option<Arc<AtomicBool>>) -> 
         states: analysed.states,
         displacements: Some(analysed.displacements),
         step_answers,
+        path_frames: solved.path_frames,
         report,
     })
 }

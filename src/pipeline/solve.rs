@@ -8,7 +8,7 @@ use crate::error::Result;
 use crate::model::build::Built;
 use crate::model::problem::Problem;
 use crate::model::scene::{Geometry, Scene};
-use crate::report::output::{LoadStep, PathStep};
+use crate::report::output::{LoadStep, PathFrame, PathStep};
 use crate::solver::normal::Factorizer;
 use crate::solver::settings::SolveMethod;
 use crate::solver::{self, Settings, Solution, Status};
@@ -28,6 +28,8 @@ pub struct Solved {
     /// Along an updated load path: the last step's geometry and problem, which the answer is
     /// analysed on (taken by the pipeline).
     pub walked: Option<LastStep>,
+    /// The steps of `[outputs] path_frames`.
+    pub path_frames: Vec<PathFrame>,
 }
 
 /// The geometry and problem of an updated load path's last step.
@@ -62,6 +64,7 @@ pub fn solve(
                 built: walk.built,
                 problem: walk.problem,
             }),
+            path_frames: walk.frames,
         }
     } else if scene.effects.impenetrability && scene.effects.steps > 1 {
         in_steps(
@@ -87,6 +90,7 @@ pub fn solve(
             earlier: Vec::new(),
             path: None,
             walked: None,
+            path_frames: Vec::new(),
         }
     };
     timer.lap("solve");
@@ -161,6 +165,7 @@ fn in_steps(
         earlier,
         path: None,
         walked: None,
+        path_frames: Vec::new(),
     }
 }
 

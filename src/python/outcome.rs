@@ -181,6 +181,25 @@ impl PyOutcome {
         )
     }
 
+    /// The steps of ``[outputs] path_frames``: one dict a step with ``step``, ``fraction``,
+    /// ``centres`` (N, 2), ``edges`` (E, 2) and ``states`` (E contact-state words).
+    fn path_frames<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let out = PyList::empty(py);
+        for f in &self.inner.path_frames {
+            let frame = PyDict::new(py);
+            frame.set_item("step", f.step)?;
+            frame.set_item("fraction", f.fraction)?;
+            let centres: Vec<[f64; 2]> = f.centres.iter().map(|c| [c.x, c.y]).collect();
+            frame.set_item("centres", pairs(py, &centres))?;
+            let edges: Vec<[i64; 2]> = f.edges.iter().map(|&[i, j]| [i as i64, j as i64]).collect();
+            frame.set_item("edges", pairs(py, &edges))?;
+            let words: Vec<&str> = f.states.iter().map(|s| s.word()).collect();
+            frame.set_item("states", words)?;
+            out.append(frame)?;
+        }
+        Ok(out)
+    }
+
     /// The picture of the result (see `granet::plot`): a dict of its primitives, which
     /// `granet.plot` renders with matplotlib.
     #[pyo3(signature = (clusters, arrows, arrow_scale, linewidths, log_force=false))]

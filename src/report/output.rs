@@ -166,8 +166,26 @@ pub struct Outcome {
     pub displacements: Option<Vec<nalgebra::Vector2<f64>>>,
     /// With load steps and contact rows asked for: every step's answer, the last included.
     pub step_answers: Vec<StepAnswer>,
+    /// The steps of `[outputs] path_frames` along an updated load path, in step order.
+    pub path_frames: Vec<PathFrame>,
     /// The report.
     pub report: Report,
+}
+
+/// The centres, contacts and contact states after one step of an updated load path: what a
+/// picture of the step needs, kept for the steps of `[outputs] path_frames`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathFrame {
+    /// 1-based step number.
+    pub step: usize,
+    /// Fraction of the wall motion the walls are at.
+    pub fraction: f64,
+    /// Every particle's centre after the step.
+    pub centres: Vec<nalgebra::Point2<f64>>,
+    /// The contacts the step was solved on, in canonical edge order.
+    pub edges: Vec<[usize; 2]>,
+    /// Each contact's state at the step's answer.
+    pub states: Vec<State>,
 }
 
 /// The result of a run or a check.

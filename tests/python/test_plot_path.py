@@ -1,5 +1,6 @@
 """granet.plot_path draws the curves of an updated load path: the panels' data are the path's
-arrays, the axes are labelled, and a result without a path says how to compute one."""
+arrays, the axes are labelled, and a result without a path says how to compute one;
+granet.plot_steps draws the network at the steps kept by ``[outputs] path_frames``."""
 
 from __future__ import annotations
 
@@ -62,3 +63,42 @@ def test_bad_requests(walked: granet.Result) -> None:
     plt.close(fig)
     with pytest.raises(granet.NotComputedError, match="geometry = \"updated\""):
         granet.plot_path(granet.Scene.hex(4, 4, lift=0.01).solve())
+
+
+@pytest.fixture(scope="module")
+def framed() -> granet.Result:
+    return granet.Scene.hex(6, 6, jitter=0.0, shear=0.02, lift=0.03, rule="touching",
+                            touch_tolerance=0.1, d=0.01,
+                            effects={"geometry": "updated", "steps": 4},
+                            outputs={"path_frames": [2, 4]}).solve()
+
+
+def test_the_kept_steps_are_drawn_at_their_positions(framed: granet.Result) -> None:
+    frames = framed._core.path_frames()
+    assert [f["step"] for f in frames] == [2, 4]
+    last = frames[-1]
+    np.testing.assert_allclose(last["centres"], framed.centres + framed.displacements,
+                               atol=1e-10)
+    assert list(last["states"]) == list(framed.states)
+    panels = granet.plot_steps(framed)
+    assert [ax.get_title() for ax in panels] == ["step 2 (fraction 0.5)", "step 4 (fraction 1)"]
+    for ax, frame in zip(panels, frames):
+        solid = np.asarray(frame["states"]) == "solid"
+        drawn = [c for c in ax.collections
+                 if hasattr(c, "get_segments") and len(c.get_segments()) == int(solid.sum())]
+        assert drawn, "no line collection with one segment per solid contact"
+        expected = frame["centres"][frame["edges"][solid]]
+        np.testing.assert_allclose(np.asarray(drawn[0].get_segments()), expected)
+    (one,) = granet.plot_steps(framed, steps=[4])
+    assert one.get_title() == "step 4 (fraction 1)"
+    plt.close("all")
+
+
+def test_steps_not_kept_are_clear_errors(framed: granet.Result, walked: granet.Result) -> None:
+    with pytest.raises(ValueError, match=r"steps: \[3\] not kept"):
+        granet.plot_steps(framed, steps=[3])
+    with pytest.raises(granet.NotComputedError, match="path_frames"):
+        granet.plot_steps(walked)
+    with pytest.raises(ValueError, match="outputs.path_frames"):
+        granet.Scene.hex(4, 4, lift=0.01, effects={"geometry": "updated", "steps": 2},
+                         outputs={"path_frames": [3]}).solve()
