@@ -144,7 +144,7 @@ pub fn walk_with(
         });
         walked
             .steps
-            .push(load_step(step, fraction, started, &solution));
+            .push(super::solve::record(step, fraction, started, &solution));
         let mut record = state.record(step, fraction, &boundary, &solution, reused);
         record.failed_hypotheses = failed_hypotheses;
         let answered = solution.status.has_answer() && solution.z.len() == state.z_total.len();
@@ -605,23 +605,6 @@ impl Walked {
             positions: state.x,
             frames: self.frames,
         }
-    }
-}
-
-/// The solver's record of one step.
-fn load_step(step: usize, fraction: f64, started: Instant, solution: &Solution) -> LoadStep {
-    let certificate = solution.certificate.as_ref();
-    LoadStep {
-        step,
-        fraction,
-        seconds: started.elapsed().as_secs_f64(),
-        solver: solution.method,
-        iterations: solution.iterations,
-        factorizations: certificate.map(|c| c.factorizations),
-        verified: certificate.map(|c| c.verified),
-        epsilon: certificate.map(|c| c.epsilon),
-        active: certificate.map(|c| c.active),
-        status: solution.status,
     }
 }
 

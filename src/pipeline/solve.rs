@@ -169,8 +169,8 @@ fn in_steps(
     }
 }
 
-/// The report's record of load step `k`.
-fn record(k: usize, fraction: f64, started: Instant, solution: &Solution) -> LoadStep {
+/// The report's record of load step `k`, solved since `started`.
+pub(super) fn record(k: usize, fraction: f64, started: Instant, solution: &Solution) -> LoadStep {
     let certificate = solution.certificate.as_ref();
     LoadStep {
         step: k,
