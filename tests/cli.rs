@@ -9,13 +9,6 @@ use std::process::{Command, Output};
 
 use common::*;
 
-fn granet(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_granet"))
-        .args(args)
-        .output()
-        .expect("the granet binary runs")
-}
-
 /// A scratch directory of this test binary, one per test.
 fn scratch(test: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("cli-{test}"));

@@ -2,15 +2,12 @@
 //! same campaign for the same seed, counterexamples that `granet run` replays.
 #![cfg(feature = "cli")]
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn granet(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_granet"))
-        .args(args)
-        .output()
-        .expect("the granet binary runs")
-}
+use std::path::PathBuf;
+use std::process::Output;
+
+use common::granet;
 
 fn json(out: &Output) -> serde_json::Value {
     assert_eq!(

@@ -2,14 +2,9 @@
 //! load-path keys, and `granet bench path`.
 #![cfg(feature = "cli")]
 
-use std::process::{Command, Output};
+mod common;
 
-fn granet(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_granet"))
-        .args(args)
-        .output()
-        .expect("the granet binary runs")
-}
+use common::granet;
 
 fn scene_file(name: &str, effects: &str) -> std::path::PathBuf {
     let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("load-path-cli");

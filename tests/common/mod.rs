@@ -703,3 +703,12 @@ pub fn solid_rows_rank(outcome: &Outcome) -> (usize, usize) {
     let rank = sv.iter().filter(|&&s| s > 1e-9 * max).count();
     (rank, rows.len())
 }
+
+/// Runs the `granet` binary with `args` (tests built with the `cli` feature).
+#[cfg(feature = "cli")]
+pub fn granet(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_granet"))
+        .args(args)
+        .output()
+        .expect("the granet binary runs")
+}
