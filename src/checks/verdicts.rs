@@ -116,6 +116,22 @@ impl std::fmt::Display for Hypothesis {
     }
 }
 
+/// Every name in the alphabetical order of its word, the order of the JSON keys.
+const BY_NAME: [Hypothesis; 12] = [
+    Hypothesis::A1Feasible,
+    Hypothesis::A1UnconstrainedInfeasible,
+    Hypothesis::A3Gaps,
+    Hypothesis::Anchored,
+    Hypothesis::BoundaryAdjacency,
+    Hypothesis::CellConnected,
+    Hypothesis::Delaunay,
+    Hypothesis::FullRank,
+    Hypothesis::GenericPrestress,
+    Hypothesis::NoNewContacts,
+    Hypothesis::SequentialTriangles,
+    Hypothesis::Triangulation,
+];
+
 /// Every hypothesis check of a scene, one field each. The fields are in the alphabetical
 /// order of their names, the order of the result JSON and of [`Hypotheses::iter`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -173,9 +189,7 @@ impl Hypotheses {
 
     /// Every check present, in the alphabetical order of the names.
     pub fn iter(&self) -> impl Iterator<Item = (Hypothesis, &Check)> + '_ {
-        let mut names = Hypothesis::ALL;
-        names.sort_by_key(|h| h.word());
-        names
+        BY_NAME
             .into_iter()
             .filter_map(move |h| self.get(h).map(|c| (h, c)))
     }
@@ -210,6 +224,9 @@ mod tests {
 
     #[test]
     fn words_round_trip_and_order_the_json() {
+        let mut sorted = Hypothesis::ALL;
+        sorted.sort_by_key(|h| h.word());
+        assert_eq!(sorted, BY_NAME);
         for h in Hypothesis::ALL {
             assert_eq!(Hypothesis::from_word(h.word()), Some(h));
             assert_eq!(serde_json::to_value(h).unwrap(), h.word());
