@@ -1,12 +1,11 @@
 //! The hypothesis checks of `granet::unstable::checks`: positive and negative constructed cases for every
 //! check, and randomized comparisons against independent methods (dense SVD, brute force).
 
-use std::collections::BTreeMap;
-
 use granet::output::Check;
 use granet::scene::{Delta, Effects, GroupSpec, ModelSpec};
 use granet::unstable::boundary::Boundary;
 use granet::unstable::checks::planar::{self, Embedding};
+use granet::unstable::checks::witness::{self, Witness};
 use granet::unstable::checks::{construct, geometry, regular, rigidity};
 use granet::unstable::graph::ContactGraph;
 use granet::unstable::packing::Packing;
@@ -66,8 +65,32 @@ fn emb(b: &Built) -> Embedding {
     Embedding::new(&b.packing.centres, &b.graph)
 }
 
-fn kind(c: &Check) -> &str {
-    c.witness["kind"].as_str().unwrap_or("")
+/// The `kind` words of the witnesses that have one.
+const KINDS: [&str; 14] = [
+    "too_small",
+    "overlapping_edges",
+    "disconnected",
+    "crossing",
+    "edge_through_centre",
+    "non_triangular_faces",
+    "pinched_boundary",
+    "reflex_boundary_vertex",
+    "boundary_winds",
+    "boundary_inside",
+    "not_locally_delaunay",
+    "differs_from_delaunay",
+    "not_covered",
+    "components",
+];
+
+fn kind(c: &Check) -> &'static str {
+    let word = witness_of(c)["kind"].clone();
+    KINDS.into_iter().find(|k| word == *k).unwrap_or("")
+}
+
+/// The witness as the result JSON holds it.
+fn witness_of(c: &Check) -> Value {
+    c.witness.to_json()
 }
 
 fn all(scene: &Scene) -> (Built, granet::output::Hypotheses) {
@@ -196,14 +219,14 @@ fn hex_rectangle_breaks_boundary_adjacency_a3_and_hull() {
     // (ii): the second disk of an odd row touches the left wall through one particle only.
     let c = &h["boundary_adjacency"];
     assert_eq!(c.holds, Some(false));
-    let first = &c.witness["vertices"][0];
+    let first = witness_of(c)["vertices"][0].clone();
     assert_eq!(first["boundary_neighbours"].as_array().unwrap().len(), 1);
     let v = first["vertex"].as_u64().unwrap() as usize;
     assert!(!built.boundary.is_boundary(v));
     // A3: the hull edge across an indented disk leaves a gap of (sqrt 3 - 1) a > a... = 1.46 a.
     let c = &h["a3_gaps"];
     assert_eq!(c.holds, Some(false));
-    assert!(c.witness["widest"]["gap"].as_f64().unwrap() > 0.5);
+    assert!(witness_of(c)["widest"]["gap"].as_f64().unwrap() > 0.5);
     // The indented side particles are boundary particles off the outer face.
     let c = &h["triangulation"];
     assert_eq!(c.holds, Some(false));
@@ -249,8 +272,8 @@ fn uniform_delta_on_a_perfect_lattice_is_not_generic() {
     let c = geometry::generic_prestress(&built);
     assert_eq!(c.holds, Some(false));
     // Every interior vertex of the lattice has a full hexagonal star: v_i = 0.
-    assert_eq!(c.witness["count"], 16);
-    assert!(c.witness["vertices"][0]["edge"].is_null());
+    assert_eq!(witness_of(&c)["count"], 16);
+    assert!(witness_of(&c)["vertices"][0]["edge"].is_null());
     // Jitter or random δ make it generic.
     let scene = construct::regular_scene(6, 6, 0.5, 0.0, 0, 1e4).expect("valid");
     assert_eq!(
@@ -285,8 +308,11 @@ fn prestress_parallel_to_an_edge_is_not_generic() {
     let built = raw(&pts, &edges, &[1, 2, 3, 4, 5]);
     let c = geometry::generic_prestress(&built);
     assert_eq!(c.holds, Some(false), "{c:?}");
-    assert_eq!(c.witness["vertices"][0]["vertex"], 0);
-    assert_eq!(c.witness["vertices"][0]["edge"], serde_json::json!([0, 2]));
+    assert_eq!(witness_of(&c)["vertices"][0]["vertex"], 0);
+    assert_eq!(
+        witness_of(&c)["vertices"][0]["edge"],
+        serde_json::json!([0, 2])
+    );
     // Unequal δ breaks the symmetry.
     let mut b2 = built.clone();
     b2.delta = (0..b2.graph.edge_count())
@@ -305,7 +331,7 @@ fn triangulation_witnesses() {
     let b = raw(&sq, &[[0, 1], [1, 2], [2, 3], [3, 0], [0, 2], [1, 3]], &[]);
     let c = planar::triangulation(&b, &emb(&b));
     assert_eq!((c.holds, kind(&c)), (Some(false), "crossing"), "{c:?}");
-    let pair: Vec<Value> = c.witness["edges"].as_array().unwrap().clone();
+    let pair: Vec<Value> = witness_of(&c)["edges"].as_array().unwrap().clone();
     assert!(pair.contains(&serde_json::json!([0, 2])) && pair.contains(&serde_json::json!([1, 3])));
 
     // Non-convex domain (a dart): reflex corner at vertex 1.
@@ -321,7 +347,7 @@ fn triangulation_witnesses() {
         (Some(false), "reflex_boundary_vertex"),
         "{c:?}"
     );
-    assert_eq!(c.witness["vertex"], 1);
+    assert_eq!(witness_of(&c)["vertex"], 1);
 
     // An annulus: the hole is a non-triangular bounded face.
     let ring = [
@@ -359,7 +385,7 @@ fn triangulation_witnesses() {
         (Some(false), "non_triangular_faces"),
         "{c:?}"
     );
-    let hole: Vec<u64> = c.witness["faces"][0]
+    let hole: Vec<u64> = witness_of(&c)["faces"][0]
         .as_array()
         .unwrap()
         .iter()
@@ -378,7 +404,7 @@ fn triangulation_witnesses() {
         (Some(false), "edge_through_centre"),
         "{c:?}"
     );
-    assert_eq!(c.witness["edge"], serde_json::json!([0, 2]));
+    assert_eq!(witness_of(&c)["edge"], serde_json::json!([0, 2]));
 
     // Overlapping collinear edges.
     let b = raw(&line, &[[0, 1], [0, 2], [1, 3], [2, 3], [0, 3]], &[]);
@@ -397,7 +423,7 @@ fn triangulation_witnesses() {
     );
     let c = planar::triangulation(&b, &emb(&b));
     assert_eq!((c.holds, kind(&c)), (Some(false), "disconnected"), "{c:?}");
-    assert_eq!(c.witness["vertices"], serde_json::json!([3]));
+    assert_eq!(witness_of(&c)["vertices"], serde_json::json!([3]));
 
     // Two triangles pinched at a vertex.
     let b = bowtie();
@@ -417,8 +443,8 @@ fn triangulation_witnesses() {
     let b = fig3c();
     let c = planar::triangulation(&b, &emb(&b));
     assert_eq!(c.holds, Some(true), "{c:?}");
-    assert_eq!(c.witness["triangles"], 4);
-    assert_eq!(c.witness["free_on_hull_count"], 3);
+    assert_eq!(witness_of(&c)["triangles"], 4);
+    assert_eq!(witness_of(&c)["free_on_hull_count"], 3);
 }
 
 fn bowtie() -> Built {
@@ -467,8 +493,11 @@ fn flipped_diagonal_is_not_delaunay() {
     );
     let c = planar::delaunay(&bad, &emb(&bad), 1e-6);
     assert_eq!(c.holds, Some(false), "{c:?}");
-    assert_eq!(c.witness["edges"][0]["edge"], serde_json::json!([1, 3]));
-    assert_eq!(c.witness["count"], 1);
+    assert_eq!(
+        witness_of(&c)["edges"][0]["edge"],
+        serde_json::json!([1, 3])
+    );
+    assert_eq!(witness_of(&c)["count"], 1);
 }
 
 #[test]
@@ -478,7 +507,7 @@ fn cocircular_ties_are_reported_not_failed() {
         let b = raw(&sq, &[[0, 1], [1, 2], [2, 3], [3, 0], diag], &[]);
         let c = planar::delaunay(&b, &emb(&b), 1e-6);
         assert_eq!(c.holds, Some(true), "{c:?}");
-        assert_eq!(c.witness["tie_count"], 1);
+        assert_eq!(witness_of(&c)["tie_count"], 1);
         assert!(c.detail.contains("tie"));
     }
 }
@@ -502,8 +531,8 @@ fn not_a_triangulation_is_compared_with_spade() {
     let b = raw(&pts, &edges, &[]);
     let c = planar::delaunay(&b, &emb(&b), 1e-6);
     assert_eq!(c.holds, Some(false), "{c:?}");
-    assert_eq!(c.witness["missing"], serde_json::json!([gone]));
-    assert_eq!(c.witness["extra_count"], 0);
+    assert_eq!(witness_of(&c)["missing"], serde_json::json!([gone]));
+    assert_eq!(witness_of(&c)["extra_count"], 0);
     // The touching rule on a loose hex packing misses the long Delaunay edges.
     let mut scene = hex(6, 6, 0.05, "0.75");
     scene.contacts.rule = granet::scene::ContactRule::Touching;
@@ -511,7 +540,7 @@ fn not_a_triangulation_is_compared_with_spade() {
     let built = Built::new(&scene).expect("builds");
     let c = planar::delaunay(&built, &emb(&built), 0.02);
     assert_eq!(c.holds, Some(false));
-    assert!(c.witness["missing_count"].as_u64().unwrap() > 0);
+    assert!(witness_of(&c)["missing_count"].as_u64().unwrap() > 0);
 }
 
 fn polydisperse(rule: &str) -> Scene {
@@ -535,7 +564,7 @@ fn polydisperse_contact_missing_from_delaunay_is_reported() {
     let c = planar::delaunay(&built, &emb(&built), 1e-6);
     assert_eq!(c.holds, Some(true), "{c:?}");
     assert_eq!(
-        c.witness["contacts_not_delaunay"],
+        witness_of(&c)["contacts_not_delaunay"],
         serde_json::json!([[0, 1]])
     );
     assert!(c.detail.contains("polydisperse"));
@@ -544,7 +573,10 @@ fn polydisperse_contact_missing_from_delaunay_is_reported() {
     let built = Built::new(&scene).expect("builds");
     let c = planar::delaunay(&built, &emb(&built), 1e-6);
     assert_eq!(c.holds, Some(false));
-    assert_eq!(c.witness["extra_contacts"], serde_json::json!([[0, 1]]));
+    assert_eq!(
+        witness_of(&c)["extra_contacts"],
+        serde_json::json!([[0, 1]])
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -556,24 +588,24 @@ fn fig3c_breaks_ii_iii_and_gamma_max() {
     let e = emb(&b);
     let c = regular::boundary_adjacency(&b);
     assert_eq!(c.holds, Some(false));
-    assert_eq!(c.witness["count"], 3);
+    assert_eq!(witness_of(&c)["count"], 3);
     assert_eq!(
-        c.witness["vertices"][0]["reason"],
+        witness_of(&c)["vertices"][0]["reason"],
         "boundary edges collinear"
     );
     let c = regular::cell_connected(&b, &e, 100);
     assert_eq!(c.holds, Some(false), "{c:?}");
-    assert_eq!(c.witness["X"], serde_json::json!([3, 4, 5]));
+    assert_eq!(witness_of(&c)["X"], serde_json::json!([3, 4, 5]));
     let c = regular::anchored(&b);
     assert_eq!(c.holds, Some(false));
-    assert_eq!(c.witness["unplaced"], serde_json::json!([3, 4, 5]));
+    assert_eq!(witness_of(&c)["unplaced"], serde_json::json!([3, 4, 5]));
     assert_eq!(regular::sequential_triangles(&b, &e).holds, Some(true));
     // Generically rigid; at these positions too (the midpoint triangle cannot move).
     let p = problem(&b);
     let dense = svd_rank(&p);
     let c = rigidity::full_rank(&b, &p);
     assert_eq!(c.holds, Some(dense == p.unknowns()), "{c:?}");
-    assert_eq!(c.witness["pebble"]["generically_full"], true);
+    assert_eq!(witness_of(&c)["pebble"]["generically_full"], true);
 }
 
 #[test]
@@ -582,7 +614,7 @@ fn sequential_triangles_cases() {
     let b = bowtie();
     let c = regular::sequential_triangles(&b, &emb(&b));
     assert_eq!(c.holds, Some(false), "{c:?}");
-    assert_eq!(c.witness["count"], 2);
+    assert_eq!(witness_of(&c)["count"], 2);
     // A pendant edge is in no triangle.
     let b = raw(
         &[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [2.0, 2.0]],
@@ -591,14 +623,14 @@ fn sequential_triangles_cases() {
     );
     let c = regular::sequential_triangles(&b, &emb(&b));
     assert_eq!((c.holds, kind(&c)), (Some(false), "not_covered"), "{c:?}");
-    assert_eq!(c.witness["edges"], serde_json::json!([[2, 3]]));
+    assert_eq!(witness_of(&c)["edges"], serde_json::json!([[2, 3]]));
     // A non-convex domain is not a triangulation of a convex polygon, but its triangles still
     // build it (3-cycles path).
     let dart = [[0.0, 0.0], [2.0, 1.0], [4.0, 0.0], [2.0, 3.0]];
     let b = raw(&dart, &[[0, 1], [1, 2], [2, 3], [3, 0], [1, 3]], &[]);
     let c = regular::sequential_triangles(&b, &emb(&b));
     assert_eq!(c.holds, Some(true), "{c:?}");
-    assert_eq!(c.witness["order"].as_array().unwrap().len(), 2);
+    assert_eq!(witness_of(&c)["order"].as_array().unwrap().len(), 2);
     // The seed matters: from (1, 4, 5) nothing grows, from (1, 2, 3) everything does.
     let pts = [
         [0.0, 0.0],
@@ -634,23 +666,23 @@ fn boundary_adjacency_and_anchored_on_regular_scene() {
     let b = Built::new(&scene).unwrap();
     let c = regular::anchored(&b);
     assert_eq!(c.holds, Some(true));
-    let order = c.witness["order"].as_array().unwrap();
+    let Witness::Anchored(witness::Anchored::Placed {
+        order: Some(order), ..
+    }) = &c.witness
+    else {
+        panic!("{c:?}")
+    };
     assert_eq!(order.len(), b.boundary.interior.len());
     // Each anchoring pair joins the vertex to vertices placed before it, non-collinearly.
     let mut placed: Vec<bool> = (0..b.packing.len())
         .map(|i| b.boundary.is_boundary(i))
         .collect();
     for row in order {
-        let v = row["vertex"].as_u64().unwrap() as usize;
-        let ends: Vec<usize> = row["edges"]
-            .as_array()
-            .unwrap()
+        let v = row.vertex;
+        let ends: Vec<usize> = row
+            .edges
             .iter()
-            .map(|e| {
-                let (i, j) = (
-                    e[0].as_u64().unwrap() as usize,
-                    e[1].as_u64().unwrap() as usize,
-                );
+            .map(|&[i, j]| {
                 assert!(i == v || j == v);
                 if i == v {
                     j
@@ -758,12 +790,10 @@ fn cell_connected_matches_brute_force() {
         if c.holds == Some(false) {
             no += 1;
             // The witness is a violating set by the brute-force criterion too.
-            let x: Vec<usize> = c.witness["X"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|v| v.as_u64().unwrap() as usize)
-                .collect();
+            let Witness::CellConnected(witness::CellConnected::Violation { x, .. }) = &c.witness
+            else {
+                panic!("case {case}: {c:?}")
+            };
             assert!(x.len() >= 2 && x.iter().all(|&v| !b.boundary.is_boundary(v)));
         } else {
             yes += 1;
@@ -960,9 +990,9 @@ fn full_rank_reports_disagreement_at_special_positions() {
     let p = problem(&b);
     let c = rigidity::full_rank(&b, &p);
     assert_eq!(c.holds, Some(false), "{c:?}");
-    assert_eq!(c.witness["agree"], false);
-    assert_eq!(c.witness["pebble"]["generically_full"], true);
-    assert_eq!(c.witness["numeric"]["mechanism"][0]["vertex"], 2);
+    assert_eq!(witness_of(&c)["agree"], false);
+    assert_eq!(witness_of(&c)["pebble"]["generically_full"], true);
+    assert_eq!(witness_of(&c)["numeric"]["mechanism"][0]["vertex"], 2);
     assert!(c.detail.contains("special"));
     // A pendant interior vertex: both say deficient, the game names it.
     let b = raw(
@@ -972,8 +1002,8 @@ fn full_rank_reports_disagreement_at_special_positions() {
     );
     let c = rigidity::full_rank(&b, &problem(&b));
     assert_eq!(c.holds, Some(false));
-    assert_eq!(c.witness["agree"], true);
-    assert_eq!(c.witness["pebble"]["floppy"], serde_json::json!([3]));
+    assert_eq!(witness_of(&c)["agree"], true);
+    assert_eq!(witness_of(&c)["pebble"]["floppy"], serde_json::json!([3]));
     // Positive on a regular scene, with σ_min against the dense SVD.
     let scene = construct::regular_scene(6, 5, 0.5, 0.05, 1, 1e4).unwrap();
     let b = Built::new(&scene).unwrap();
@@ -981,7 +1011,7 @@ fn full_rank_reports_disagreement_at_special_positions() {
     let c = rigidity::full_rank(&b, &p);
     assert_eq!(c.holds, Some(true));
     let s = singular_values(&p);
-    let est = c.witness["numeric"]["sigma_min"].as_f64().unwrap();
+    let est = witness_of(&c)["numeric"]["sigma_min"].as_f64().unwrap();
     let smin = *s.last().unwrap();
     assert!(
         est >= smin * (1.0 - 1e-8) && est <= 1.5 * smin,
@@ -1038,12 +1068,12 @@ fn a1_cases() {
         &mut granet::unstable::solver::normal::Factorizer::new(&feasibility),
     );
     assert!(found.is_none(), "{found:?}");
-    let edges: Vec<u64> = c.witness["farkas_edges"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_u64().unwrap())
-        .collect();
+    let Witness::A1Feasible(witness::A1Feasible {
+        farkas_edges: edges,
+    }) = &c.witness
+    else {
+        panic!("{c:?}")
+    };
     assert!(edges.contains(&0) && edges.contains(&1), "{edges:?}");
     // The same walls moving the same way: the particle must move with them exactly, so the set
     // is one point (no interior for the interior point to step into); still feasible.
@@ -1124,7 +1154,14 @@ fn a3_gap_too_wide() {
     let b = Built::new(&scene).unwrap();
     let c = geometry::a3_gaps(&b);
     assert_eq!(c.holds, Some(false), "{c:?}");
-    let edge = &c.witness["widest"]["edge"];
+    let Witness::A3Gaps(witness::A3Gaps {
+        widest: Some(widest),
+        ..
+    }) = &c.witness
+    else {
+        panic!("{c:?}")
+    };
+    let edge = serde_json::json!(widest.edge);
     let top = &scene.groups[1].particles.as_ref().unwrap();
     let (i, j) = (
         edge[0].as_u64().unwrap() as usize,
@@ -1157,8 +1194,8 @@ fn no_new_contacts_cases() {
     u[v] = 0.8 * dir;
     let c = granet::unstable::checks::no_new_contacts(&b, &u);
     assert_eq!(c.holds, Some(false), "{c:?}");
-    assert_eq!(c.witness["pair"], serde_json::json!([6, 12]));
-    assert_eq!(c.witness["already_in_reference"], false);
+    assert_eq!(witness_of(&c)["pair"], serde_json::json!([6, 12]));
+    assert_eq!(witness_of(&c)["already_in_reference"], false);
     // Bad input is undecided, not a panic.
     assert_eq!(
         granet::unstable::checks::no_new_contacts(&b, &u[..3]).holds,
@@ -1182,12 +1219,44 @@ fn every_entry_has_a_reason() {
             let c = &h[name];
             assert!(!c.detail.is_empty(), "{name}");
             if c.holds == Some(false) {
-                assert!(!c.witness.is_null(), "{name}: a false carries a witness");
+                assert!(!c.witness.is_none(), "{name}: a false carries a witness");
             }
         }
         // The JSON round-trips.
         let json = serde_json::to_string(&h).unwrap();
-        let back: BTreeMap<String, Check> = serde_json::from_str(&json).unwrap();
-        assert_eq!(back.len(), NAMES.len());
+        let back: granet::output::Hypotheses = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, h);
     }
+}
+
+/// Every witness reads back from the result JSON as the type of its hypothesis: the checks of
+/// scenes that break each hypothesis in turn survive a round trip through JSON unchanged, and
+/// each failed check carries its witness.
+#[test]
+fn witnesses_round_trip_through_json() {
+    use proptest::strategy::{Strategy, ValueTree};
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let mut failed = std::collections::BTreeSet::new();
+    for name in granet::strategies::HYPOTHESES {
+        let strategy = granet::strategies::dropping(name, 6, 1e4..=1e6).unwrap();
+        for _ in 0..4 {
+            let scene = strategy.new_tree(&mut runner).unwrap().current();
+            let Ok(built) = Built::new(&scene) else {
+                continue;
+            };
+            let mut h = granet::unstable::checks::hypotheses(&built, &scene);
+            let still = vec![Vector2::zeros(); built.packing.len()];
+            h.no_new_contacts = Some(geometry::no_new_contacts(&built, &still));
+            let json = serde_json::to_string(&h).unwrap();
+            let back: granet::output::Hypotheses = serde_json::from_str(&json).unwrap();
+            assert_eq!(back, h, "{name}: {json}");
+            for (hypothesis, c) in h.iter() {
+                if c.holds == Some(false) {
+                    failed.insert(hypothesis);
+                    assert!(!c.witness.is_none(), "{hypothesis} fails without a witness");
+                }
+            }
+        }
+    }
+    assert!(failed.len() >= 10, "{failed:?}");
 }

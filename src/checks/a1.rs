@@ -1,7 +1,6 @@
 //! A1: the unconstrained minimizer shortens some edge, and the constraint set is not empty.
 
-use serde_json::json;
-
+use crate::checks::witness::{self, Witness};
 use crate::checks::Check;
 use crate::model::problem::Problem;
 use crate::model::scene::Scene;
@@ -25,7 +24,7 @@ pub(crate) fn a1_unconstrained_with(problem: &Problem, factorizer: &mut Factoriz
     if solution.status != Status::Optimal {
         return Check {
             holds: None,
-            witness: serde_json::Value::Null,
+            witness: Witness::None,
             detail: format!(
                 "the unconstrained minimizer is not unique: {}",
                 solution.detail
@@ -47,7 +46,7 @@ pub(crate) fn a1_unconstrained_with(problem: &Problem, factorizer: &mut Factoriz
     if row == usize::MAX {
         return Check {
             holds: Some(false),
-            witness: serde_json::Value::Null,
+            witness: Witness::None,
             detail: "no edge has an interior end".into(),
         };
     }
@@ -55,7 +54,11 @@ pub(crate) fn a1_unconstrained_with(problem: &Problem, factorizer: &mut Factoriz
     let theta = min * problem.scale;
     Check {
         holds: Some(min < 0.0),
-        witness: json!({"edge": e, "elongation": theta}),
+        witness: witness::A1Unconstrained {
+            edge: e,
+            elongation: theta,
+        }
+        .into(),
         detail: format!(
             "the unconstrained minimizer's most shortened edge is {e} with elongation {theta:.3e}{}",
             if min < 0.0 { " < 0" } else { " >= 0: the constraints are inactive" }
@@ -102,7 +105,7 @@ pub(crate) fn a1_feasible_with(
             let violation = kkt_residuals(&feasibility, &theta, &vec![0.0; theta.len()]);
             return Check {
                 holds: Some(true),
-                witness: serde_json::Value::Null,
+                witness: Witness::None,
                 detail: format!(
                     "a feasible point exists (granet's interior point, {iterations} iterations; most negative elongation {:.1e} of the wall-motion scale)",
                     violation.primal
@@ -123,7 +126,7 @@ pub(crate) fn a1_feasible_with(
     match solution.status {
         Status::Optimal => Check {
             holds: Some(true),
-            witness: serde_json::Value::Null,
+            witness: Witness::None,
             detail: format!(
                 "a feasible point exists (clarabel {}, most negative elongation {:.1e} of the wall-motion scale; granet's interior point: {interior})",
                 solution.detail, solution.kkt.primal
@@ -131,14 +134,17 @@ pub(crate) fn a1_feasible_with(
         },
         Status::Infeasible => Check {
             holds: Some(false),
-            witness: json!({"farkas_edges": farkas_support(problem, &solution.lambda)}),
+            witness: witness::A1Feasible {
+                farkas_edges: farkas_support(problem, &solution.lambda),
+            }
+            .into(),
             detail: "clarabel found a certificate of infeasibility: y >= 0 with Rᵀy = 0, aᵀy < 0; \
                      the witness lists the edges where y is largest"
                 .into(),
         },
         _ => Check {
             holds: None,
-            witness: serde_json::Value::Null,
+            witness: Witness::None,
             detail: format!(
                 "the feasibility solve did not finish: {} (granet's interior point: {interior})",
                 solution.detail

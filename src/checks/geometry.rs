@@ -2,8 +2,8 @@
 //! generic pre-stress of eq. (5.16), and, after a solve, that no new contacts form.
 
 use nalgebra::{Point2, Vector2};
-use serde_json::json;
 
+use super::witness::{self, Gap, NonGeneric};
 use super::{fails, holds, list, undecided, LIST_LIMIT};
 use crate::checks::Check;
 use crate::model::build::Built;
@@ -56,21 +56,32 @@ pub fn a3_gaps(built: &Built) -> Check {
         if gap > min_r {
             bad_count += 1;
             if bad.len() < LIST_LIMIT {
-                bad.push(json!({"edge": [i, j], "gap": gap}));
+                bad.push(Gap { edge: [i, j], gap });
             }
         }
     }
     let Some((edge, gap)) = widest else {
         return holds(
-            json!({"pairs": 0}),
+            witness::A3Gaps {
+                count: None,
+                edges: None,
+                min_radius: None,
+                pairs: 0,
+                widest: None,
+            },
             "no two boundary disks are in contact: A3 holds vacuously".into(),
         );
     };
-    let base = json!({"widest": {"edge": edge, "gap": gap}, "min_radius": min_r, "pairs": pairs});
+    let mut w = witness::A3Gaps {
+        count: None,
+        edges: None,
+        min_radius: Some(min_r),
+        pairs,
+        widest: Some(Gap { edge, gap }),
+    };
     if bad_count > 0 {
-        let mut w = base;
-        w["edges"] = json!(bad);
-        w["count"] = json!(bad_count);
+        w.count = Some(bad_count);
+        w.edges = Some(bad);
         return fails(
             w,
             format!(
@@ -80,7 +91,7 @@ pub fn a3_gaps(built: &Built) -> Check {
         );
     }
     holds(
-        base,
+        w,
         format!(
             "the widest gap between boundary disks in contact after the wall motion is {gap:.4e} (edge {edge:?}), \
              at most the smallest radius {min_r:.4e}"
@@ -153,33 +164,46 @@ pub fn generic_prestress(built: &Built) -> Check {
         if margin <= GENERIC_TOLERANCE {
             bad_count += 1;
             if bad.len() < LIST_LIMIT {
-                bad.push(if rel <= GENERIC_TOLERANCE {
-                    json!({"vertex": i, "edge": null, "norm": rel})
-                } else {
-                    json!({"vertex": i, "edge": along, "sine": sine, "norm": rel})
+                bad.push(NonGeneric {
+                    edge: along,
+                    norm: rel,
+                    sine: (rel > GENERIC_TOLERANCE).then_some(sine),
+                    vertex: i,
                 });
             }
         }
     }
     let Some((margin, vertex, edge, sine, rel)) = closest else {
         return holds(
-            json!({"interior": 0}),
+            witness::GenericPrestress::Vacuous { interior: 0 },
             "no interior vertex has an edge: nothing to check".into(),
         );
     };
     if bad_count > 0 {
+        let first = bad[0].vertex;
         return fails(
-            json!({"vertices": bad, "count": bad_count, "tolerance": GENERIC_TOLERANCE}),
+            witness::GenericPrestress::Failure {
+                count: bad_count,
+                tolerance: GENERIC_TOLERANCE,
+                vertices: bad,
+            },
             format!(
                 "at {bad_count} interior vertex(es) v_i = Σ δ_ij q_ij vanishes or is parallel to an incident edge \
-                 (relative tolerance {GENERIC_TOLERANCE:e}); first: vertex {}",
-                bad[0]["vertex"]
+                 (relative tolerance {GENERIC_TOLERANCE:e}); first: vertex {first}"
             ),
         );
     }
     holds(
-        json!({"closest": {"vertex": vertex, "edge": edge, "sine": sine, "norm": rel}, "margin": margin,
-               "tolerance": GENERIC_TOLERANCE}),
+        witness::GenericPrestress::Closest {
+            closest: NonGeneric {
+                edge,
+                norm: rel,
+                sine: Some(sine),
+                vertex,
+            },
+            margin,
+            tolerance: GENERIC_TOLERANCE,
+        },
         format!(
             "at every interior vertex v_i is non-zero and not parallel to an incident edge; the closest call is vertex \
              {vertex} with margin {margin:.3e} (tolerance {GENERIC_TOLERANCE:e})"
@@ -252,8 +276,13 @@ pub fn no_new_contacts(built: &Built, displacements: &[Vector2<f64>]) -> Check {
         let reference = (built.packing.centres[i] - built.packing.centres[j]).norm() < r[i] + r[j];
         let pairs: Vec<[usize; 2]> = overlaps.iter().map(|o| o.0).collect();
         return fails(
-            json!({"pair": [i, j], "overlap": -gap, "already_in_reference": reference,
-                   "pairs": list(&pairs, LIST_LIMIT), "count": overlaps.len()}),
+            witness::NoNewContacts::Overlaps {
+                already_in_reference: reference,
+                count: overlaps.len(),
+                overlap: -gap,
+                pair: [i, j],
+                pairs: list(&pairs, LIST_LIMIT),
+            },
             format!(
                 "{} pair(s) of disks that are not in contact in Γ overlap after the deformation; the deepest is \
                  ({i}, {j}) by {:.3e}{}",
@@ -263,9 +292,8 @@ pub fn no_new_contacts(built: &Built, displacements: &[Vector2<f64>]) -> Check {
             ),
         );
     }
-    let cert = match clearance {
-        Some((pair, gap)) => json!({"closest": {"pair": pair, "clearance": gap}}),
-        None => json!({"closest": null}),
+    let cert = witness::NoNewContacts::Clear {
+        closest: clearance.map(|(pair, clearance)| witness::Clearance { clearance, pair }),
     };
     holds(
         cert,

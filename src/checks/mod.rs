@@ -22,13 +22,10 @@
 //! satisfy every hypothesis by construction, and its documentation says which hypotheses the
 //! default scene and the hex generator satisfy.
 //!
-//! Witness lists are cut at [`LIST_LIMIT`] entries (with the full count alongside); certificates
-//! that are lists (orders of triangles or vertices) are given in full up to
-//! [`CERTIFICATE_LIMIT`] entries, and otherwise as counts (the algorithms are deterministic, so
-//! the order can be recomputed).
-
-use serde::Serialize;
-use serde_json::Value;
+//! The evidence of each hypothesis has its own type in [`witness`]. Witness lists are cut at
+//! [`LIST_LIMIT`] entries (with the full count alongside); certificates that are lists (orders
+//! of triangles or vertices) are given in full up to [`CERTIFICATE_LIMIT`] entries, and
+//! otherwise as counts (the algorithms are deterministic, so the order can be recomputed).
 
 use crate::model::build::Built;
 use crate::model::problem::Problem;
@@ -43,9 +40,11 @@ pub mod predicates;
 pub mod regular;
 pub mod rigidity;
 mod verdicts;
+pub mod witness;
 
 pub use geometry::no_new_contacts;
 pub use verdicts::{Check, Hypotheses, Hypothesis};
+pub use witness::Witness;
 
 /// How many entries a witness list carries at most.
 pub const LIST_LIMIT: usize = 20;
@@ -171,19 +170,19 @@ fn timed(name: Hypothesis, check: impl FnOnce() -> Check) -> Check {
 }
 
 /// `holds: true` with a certificate.
-pub(crate) fn holds(certificate: Value, detail: String) -> Check {
+pub(crate) fn holds(certificate: impl Into<Witness>, detail: String) -> Check {
     Check {
         holds: Some(true),
-        witness: certificate,
+        witness: certificate.into(),
         detail,
     }
 }
 
 /// `holds: false` with a witness.
-pub(crate) fn fails(witness: Value, detail: String) -> Check {
+pub(crate) fn fails(witness: impl Into<Witness>, detail: String) -> Check {
     Check {
         holds: Some(false),
-        witness,
+        witness: witness.into(),
         detail,
     }
 }
@@ -192,12 +191,12 @@ pub(crate) fn fails(witness: Value, detail: String) -> Check {
 pub(crate) fn undecided(detail: String) -> Check {
     Check {
         holds: None,
-        witness: Value::Null,
+        witness: Witness::None,
         detail,
     }
 }
 
-/// The first `limit` items as JSON.
-pub(crate) fn list<T: Serialize>(items: &[T], limit: usize) -> Value {
-    serde_json::to_value(&items[..items.len().min(limit)]).unwrap_or(Value::Null)
+/// The first `limit` items.
+pub(crate) fn list<T: Clone>(items: &[T], limit: usize) -> Vec<T> {
+    items[..items.len().min(limit)].to_vec()
 }

@@ -8,7 +8,6 @@
 use std::collections::HashSet;
 
 use nalgebra::Point2;
-use serde_json::{json, Value};
 use spade::handles::FixedVertexHandle;
 use spade::{
     ConstrainedDelaunayTriangulation, DelaunayTriangulation, Intersection,
@@ -17,6 +16,7 @@ use spade::{
 
 use super::geometry::for_close_pairs;
 use super::predicates::{incircle, orient2d};
+use super::witness::{self, DelaunayComparison, NotLocallyDelaunayEdge};
 use super::{fails, holds, list, undecided, CERTIFICATE_LIMIT, LIST_LIMIT};
 use crate::checks::Check;
 use crate::model::build::Built;
@@ -24,8 +24,10 @@ use crate::model::graph::ContactGraph;
 
 const NONE: u32 = u32::MAX;
 
-/// Why Γ is not a triangulation of a convex polygon.
-#[derive(Debug, Clone, PartialEq)]
+/// Why Γ is not a triangulation of a convex polygon with the boundary on its outer face: the
+/// witness of the `triangulation` check, its `kind` the variant's name in the JSON.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Defect {
     /// Fewer than three vertices or edges, or the centres and the graph disagree in size.
     TooSmall {
@@ -35,6 +37,7 @@ pub enum Defect {
         edges: usize,
     },
     /// Two edges leave `vertex` in the same direction (they overlap).
+    #[serde(rename = "overlapping_edges")]
     Overlap {
         /// The common end.
         vertex: usize,
@@ -46,6 +49,7 @@ pub enum Defect {
         /// Number of connected components.
         components: usize,
         /// Some vertices outside the component of vertex 0.
+        #[serde(rename = "vertices")]
         outside: Vec<usize>,
     },
     /// Two edges cross.
@@ -54,6 +58,7 @@ pub enum Defect {
         edges: [[usize; 2]; 2],
     },
     /// An edge passes through the centre of a third particle.
+    #[serde(rename = "edge_through_centre")]
     ThroughVertex {
         /// The edge `[i, j]`.
         edge: [usize; 2],
@@ -66,11 +71,13 @@ pub enum Defect {
         count: usize,
     },
     /// The outer boundary visits a vertex twice (two pieces joined at one vertex).
+    #[serde(rename = "pinched_boundary")]
     Pinched {
         /// The vertex.
         vertex: usize,
     },
     /// A reflex (or backtracking) corner of the outer boundary: the domain is not convex.
+    #[serde(rename = "reflex_boundary_vertex")]
     Reflex {
         /// The corner.
         vertex: usize,
@@ -78,39 +85,21 @@ pub enum Defect {
         neighbours: [usize; 2],
     },
     /// The outer boundary winds around more than once.
+    #[serde(rename = "boundary_winds")]
     Winding {
         /// Its turning number.
         turns: usize,
     },
+    /// Γ triangulates a convex polygon, but boundary particles lie inside it.
+    BoundaryInside {
+        /// How many.
+        count: usize,
+        /// The first ones.
+        particles: Vec<usize>,
+    },
 }
 
 impl Defect {
-    /// The witness JSON of the `triangulation` check.
-    pub fn witness(&self) -> Value {
-        match self {
-            Defect::TooSmall { vertices, edges } => {
-                json!({"kind": "too_small", "vertices": vertices, "edges": edges})
-            }
-            Defect::Overlap { vertex, edges } => {
-                json!({"kind": "overlapping_edges", "vertex": vertex, "edges": edges})
-            }
-            Defect::Disconnected {
-                components,
-                outside,
-            } => json!({"kind": "disconnected", "components": components, "vertices": outside}),
-            Defect::Crossing { edges } => json!({"kind": "crossing", "edges": edges}),
-            Defect::ThroughVertex { edge } => json!({"kind": "edge_through_centre", "edge": edge}),
-            Defect::NonTriangularFaces { faces, count } => {
-                json!({"kind": "non_triangular_faces", "faces": faces, "count": count})
-            }
-            Defect::Pinched { vertex } => json!({"kind": "pinched_boundary", "vertex": vertex}),
-            Defect::Reflex { vertex, neighbours } => {
-                json!({"kind": "reflex_boundary_vertex", "vertex": vertex, "neighbours": neighbours})
-            }
-            Defect::Winding { turns } => json!({"kind": "boundary_winds", "turns": turns}),
-        }
-    }
-
     /// One sentence for the `detail` of the check.
     pub fn describe(&self) -> String {
         match self {
@@ -142,6 +131,10 @@ impl Defect {
             Defect::Winding { turns } => {
                 format!("the outer boundary winds {turns} times around Ω")
             }
+            Defect::BoundaryInside { count, particles } => format!(
+                "{count} boundary particle(s) lie inside Γ, not on its outer face (first: {})",
+                particles[0]
+            ),
         }
     }
 }
@@ -600,7 +593,7 @@ fn find_crossing(centres: &[Point2<f64>], graph: &ContactGraph) -> Option<Defect
 pub fn triangulation(built: &Built, emb: &Embedding) -> Check {
     if let Some(d) = emb.defect() {
         return fails(
-            d.witness(),
+            witness::Triangulation::Defect(d.clone()),
             format!(
                 "Γ is not a triangulation of a convex polygon: {}",
                 d.describe()
@@ -624,7 +617,10 @@ pub fn triangulation(built: &Built, emb: &Embedding) -> Check {
     let triangles = emb.triangles().len();
     if !inside.is_empty() {
         return fails(
-            json!({"kind": "boundary_inside", "particles": list(&inside, LIST_LIMIT), "count": inside.len()}),
+            witness::Triangulation::Defect(Defect::BoundaryInside {
+                count: inside.len(),
+                particles: list(&inside, LIST_LIMIT),
+            }),
             format!(
                 "Γ triangulates a convex polygon ({triangles} triangles), but {} boundary particle(s) lie inside it, \
                  not on the outer face (first: {})",
@@ -634,17 +630,15 @@ pub fn triangulation(built: &Built, emb: &Embedding) -> Check {
         );
     }
     let hull = emb.outer_cycle();
-    let mut cert = json!({
-        "triangles": triangles,
-        "hull_length": hull.len(),
-        "free_on_hull": list(&free_on_hull, LIST_LIMIT),
-        "free_on_hull_count": free_on_hull.len(),
-    });
-    if hull.len() <= CERTIFICATE_LIMIT {
-        cert["hull"] = json!(hull);
-    }
+    let cert = witness::ConvexCertificate {
+        free_on_hull: list(&free_on_hull, LIST_LIMIT),
+        free_on_hull_count: free_on_hull.len(),
+        hull: (hull.len() <= CERTIFICATE_LIMIT).then(|| hull.to_vec()),
+        hull_length: hull.len(),
+        triangles,
+    };
     holds(
-        cert,
+        witness::Triangulation::Convex(cert),
         format!(
             "Γ triangulates a convex polygon with {triangles} triangles, {} vertices on its outer face (exact \
              predicates); every boundary particle is on the outer face{}",
@@ -700,7 +694,10 @@ pub fn delaunay(built: &Built, emb: &Embedding, tolerance: f64) -> Check {
                 1 => {
                     bad_count += 1;
                     if bad.len() < LIST_LIMIT {
-                        bad.push(json!({"edge": [i, j], "opposite": [c, d]}));
+                        bad.push(NotLocallyDelaunayEdge {
+                            edge: [i, j],
+                            opposite: [c, d],
+                        });
                     }
                 }
                 0 => ties.push([i, j]),
@@ -708,19 +705,27 @@ pub fn delaunay(built: &Built, emb: &Embedding, tolerance: f64) -> Check {
             }
         }
         if bad_count > 0 {
+            let first = bad[0].edge;
             return fails(
-                json!({"kind": "not_locally_delaunay", "edges": bad, "count": bad_count}),
+                witness::Delaunay::Compared(DelaunayComparison::NotLocallyDelaunay {
+                    count: bad_count,
+                    edges: bad,
+                }),
                 format!(
                     "{bad_count} edge(s) of Γ are not locally Delaunay: the opposite vertex lies strictly inside \
-                     the circumcircle (first: {}); flipping them gives the Delaunay triangulation",
-                    bad[0]["edge"]
+                     the circumcircle (first: [{},{}]); flipping them gives the Delaunay triangulation",
+                    first[0], first[1]
                 ),
             );
         }
         let missing = contacts_missing(built, tolerance, |i, j| graph.edge_id(i, j).is_some());
         return holds(
-            json!({"ties": list(&ties, LIST_LIMIT), "tie_count": ties.len(),
-                   "contacts_not_delaunay": list(&missing, LIST_LIMIT), "contacts_not_delaunay_count": missing.len()}),
+            witness::Delaunay::LocallyDelaunay(witness::LocallyDelaunay {
+                contacts_not_delaunay: list(&missing, LIST_LIMIT),
+                contacts_not_delaunay_count: missing.len(),
+                tie_count: ties.len(),
+                ties: list(&ties, LIST_LIMIT),
+            }),
             format!(
                 "every interior edge of the triangulation Γ is locally Delaunay (exact in-circle tests), so Γ is a \
                  Delaunay triangulation{}{}",
@@ -777,13 +782,13 @@ fn compare_with_spade(built: &Built, tolerance: f64) -> Check {
     let graph = &built.graph;
     if centres.len() < 2 {
         return holds(
-            json!({}),
+            witness::Delaunay::Empty(witness::Empty {}),
             "fewer than two particles: the Delaunay graph is empty".into(),
         );
     }
     let spade = match SpadeDelaunay::of(centres) {
         Ok(spade) => spade,
-        Err(cannot) => return cannot,
+        Err(cannot) => return undecided(cannot),
     };
     let missing = spade.missing_from(graph);
     let (extra, extra_ties) = spade.extra_in(graph);
@@ -818,16 +823,16 @@ struct SpadeDelaunay {
 }
 
 impl SpadeDelaunay {
-    /// The triangulation of `centres`, or the undecided check when spade cannot make it.
-    fn of(centres: &[Point2<f64>]) -> Result<Self, Check> {
+    /// The triangulation of `centres`, or why spade cannot make it.
+    fn of(centres: &[Point2<f64>]) -> Result<Self, String> {
         let points: Vec<_> = centres
             .iter()
             .map(|p| spade::Point2::new(p.x, p.y))
             .collect();
         let Ok(dt) = DelaunayTriangulation::<spade::Point2<f64>>::bulk_load_stable(points) else {
-            return Err(undecided(
+            return Err(
                 "spade cannot triangulate the centres (coordinates out of its range)".into(),
-            ));
+            );
         };
         let mut edges: HashSet<[usize; 2]> = HashSet::with_capacity(3 * centres.len());
         let mut ties: HashSet<[usize; 2]> = HashSet::new();
@@ -929,16 +934,20 @@ fn delaunay_verdict(graph: &ContactGraph, spade: &SpadeDelaunay, diff: Differenc
     let dt_count = spade.edges.len();
     let same_size = graph.edge_count() == dt_count;
     let ok = missing.is_empty() && extra.is_empty() && same_size;
-    let witness = json!({
-        "kind": "differs_from_delaunay",
-        "missing": list(&missing, LIST_LIMIT), "missing_count": missing.len(),
-        "extra": list(&extra, LIST_LIMIT), "extra_count": extra.len(),
-        "extra_contacts": list(&extra_contacts, LIST_LIMIT),
-        "contacts_not_delaunay": list(&not_delaunay, LIST_LIMIT),
-        "contacts_not_delaunay_count": not_delaunay.len(),
-        "delaunay_edges": dt_count, "edges": graph.edge_count(),
-        "tie_count": spade.ties.len() + extra_ties,
-    });
+    let witness = witness::Delaunay::Compared(DelaunayComparison::DiffersFromDelaunay(
+        witness::Differences {
+            contacts_not_delaunay: list(&not_delaunay, LIST_LIMIT),
+            contacts_not_delaunay_count: not_delaunay.len(),
+            delaunay_edges: dt_count,
+            edges: graph.edge_count(),
+            extra: list(&extra, LIST_LIMIT),
+            extra_contacts: list(&extra_contacts, LIST_LIMIT),
+            extra_count: extra.len(),
+            missing: list(&missing, LIST_LIMIT),
+            missing_count: missing.len(),
+            tie_count: spade.ties.len() + extra_ties,
+        },
+    ));
     let note = missing_note(&not_delaunay);
     if ok {
         return holds(

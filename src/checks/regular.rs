@@ -3,10 +3,12 @@
 
 use std::collections::VecDeque;
 
-use serde_json::json;
-
 use super::planar::Embedding;
 use super::predicates::orient2d;
+use super::witness::{
+    self, Components, LoneBoundaryContact, LoneReason, OrderRule, SeedClosure, SequentialFailure,
+    TriangleOrder, VertexEdges,
+};
 use super::{fails, holds, list, undecided, CERTIFICATE_LIMIT, LIST_LIMIT};
 use crate::checks::Check;
 use crate::model::build::Built;
@@ -86,20 +88,27 @@ fn sequential_faces(emb: &Embedding) -> Check {
         // A triangulated disk has a connected dual; this is a safeguard, not an expected case.
         let lost: Vec<usize> = (0..t).filter(|&f| !seen[f]).collect();
         return fails(
-            json!({"kind": "components", "unreached_triangles": list(&lost, LIST_LIMIT), "count": lost.len()}),
+            witness::SequentialTriangles::Failure(SequentialFailure::Components(Components {
+                components: None,
+                count: lost.len(),
+                unreached_triangles: Some(list(&lost, LIST_LIMIT)),
+                vertices: None,
+            })),
             format!(
                 "{} triangles share no edge path with triangle 0",
                 lost.len()
             ),
         );
     }
-    let mut cert = json!({"triangles": t, "rule": "breadth-first over shared edges, from face 0"});
-    if t <= CERTIFICATE_LIMIT {
-        let tri: Vec<[u32; 3]> = order.iter().map(|&f| emb.triangles()[f]).collect();
-        cert["order"] = json!(tri);
-    }
+    let cert = TriangleOrder {
+        order: (t <= CERTIFICATE_LIMIT)
+            .then(|| order.iter().map(|&f| emb.triangles()[f]).collect()),
+        rule: OrderRule::BreadthFirst,
+        seed: None,
+        triangles: t,
+    };
     holds(
-        cert,
+        witness::SequentialTriangles::Order(cert),
         format!(
             "Γ is a triangulated disk: its {t} faces, in breadth-first order over shared edges, each share an \
              edge (two vertices) with the ones before"
@@ -112,7 +121,7 @@ fn sequential_faces(emb: &Embedding) -> Check {
 fn sequential_cycles(graph: &ContactGraph) -> Check {
     let mut cycles = match three_cycles(graph) {
         Ok(cycles) => cycles,
-        Err(too_long) => return too_long,
+        Err(too_long) => return undecided(too_long),
     };
     if let Some(not_covered) = not_covered(graph, &cycles) {
         return not_covered;
@@ -130,9 +139,9 @@ struct Cycles {
     work: u64,
 }
 
-/// Lists the 3-cycles of `graph` (`O(Σ deg²)`), or the undecided check once that takes more
-/// than [`SEQUENTIAL_BUDGET`] steps.
-fn three_cycles(graph: &ContactGraph) -> Result<Cycles, Check> {
+/// Lists the 3-cycles of `graph` (`O(Σ deg²)`), or says why not once that takes more than
+/// [`SEQUENTIAL_BUDGET`] steps.
+fn three_cycles(graph: &ContactGraph) -> Result<Cycles, String> {
     let mut work: u64 = 0;
     let mut tris: Vec<[u32; 3]> = Vec::new();
     let mut covered = vec![false; graph.edge_count()];
@@ -155,9 +164,9 @@ fn three_cycles(graph: &ContactGraph) -> Result<Cycles, Check> {
                 }
             }
             if work > SEQUENTIAL_BUDGET {
-                return Err(undecided(format!(
+                return Err(format!(
                     "listing the 3-cycles of Γ exceeds {SEQUENTIAL_BUDGET} steps (very high degrees)"
-                )));
+                ));
             }
         }
     }
@@ -182,8 +191,12 @@ fn not_covered(graph: &ContactGraph, cycles: &Cycles) -> Option<Check> {
         return None;
     }
     Some(fails(
-        json!({"kind": "not_covered", "edges": list(&uncovered, LIST_LIMIT), "count": uncovered.len(),
-               "isolated_vertices": list(&lonely, LIST_LIMIT), "isolated_count": lonely.len()}),
+        witness::SequentialTriangles::Failure(SequentialFailure::NotCovered {
+            count: uncovered.len(),
+            edges: list(&uncovered, LIST_LIMIT),
+            isolated_count: lonely.len(),
+            isolated_vertices: list(&lonely, LIST_LIMIT),
+        }),
         format!(
             "{} edge(s) and {} isolated vertex(es) of Γ lie in no triangle{}, so Γ is not a union of triangles",
             uncovered.len(),
@@ -356,13 +369,14 @@ impl Closure {
 
 /// The check that holds by the closure of `seed`, its triangles in `order` the certificate.
 fn closure_holds(tris: &[[u32; 3]], seed: usize, order: &[usize]) -> Check {
-    let mut cert = json!({"triangles": tris.len(), "seed": tris[seed], "rule": "3-cycles of Γ, closure from the seed"});
-    if order.len() <= CERTIFICATE_LIMIT {
-        let t: Vec<[u32; 3]> = order.iter().map(|&k| tris[k]).collect();
-        cert["order"] = json!(t);
-    }
+    let cert = TriangleOrder {
+        order: (order.len() <= CERTIFICATE_LIMIT).then(|| order.iter().map(|&k| tris[k]).collect()),
+        rule: OrderRule::Closure,
+        seed: Some(tris[seed]),
+        triangles: tris.len(),
+    };
     holds(
-        cert,
+        witness::SequentialTriangles::Order(cert),
         format!(
             "Γ is not a triangulation, but its {} 3-cycles, added from seed {:?} each when two of its vertices \
              are placed, build all of Γ",
@@ -376,13 +390,22 @@ fn closure_holds(tris: &[[u32; 3]], seed: usize, order: &[usize]) -> Check {
 /// vertices: the closures, largest first, are the witness.
 fn closures_fall_short(mut closures: Vec<(usize, usize, [u32; 3])>, needed: usize) -> Check {
     closures.sort_by_key(|c| std::cmp::Reverse(c.0));
-    let comps: Vec<serde_json::Value> = closures
+    let comps: Vec<SeedClosure> = closures
         .iter()
         .take(LIST_LIMIT)
-        .map(|&(v, t, s)| json!({"vertices": v, "triangles": t, "first": s}))
+        .map(|&(vertices, triangles, first)| SeedClosure {
+            first,
+            triangles,
+            vertices,
+        })
         .collect();
     fails(
-        json!({"kind": "components", "components": comps, "count": closures.len(), "vertices": needed}),
+        witness::SequentialTriangles::Failure(SequentialFailure::Components(Components {
+            components: Some(comps),
+            count: closures.len(),
+            unreached_triangles: None,
+            vertices: Some(needed),
+        })),
         format!(
             "no order of Γ's triangles builds it: from every seed the closure stops short (the largest reaches {} of \
              {needed} vertices; {} maximal closures)",
@@ -443,37 +466,45 @@ pub fn boundary_adjacency(built: &Built) -> Check {
         match pair {
             Some(p) => {
                 if pairs.len() < CERTIFICATE_LIMIT {
-                    pairs.push(
-                        json!({"vertex": i, "edges": [graph.edges()[p[0]], graph.edges()[p[1]]]}),
-                    );
+                    pairs.push(VertexEdges {
+                        edges: [graph.edges()[p[0]], graph.edges()[p[1]]],
+                        vertex: i,
+                    });
                 }
             }
             None => {
                 bad_count += 1;
                 if bad.len() < LIST_LIMIT {
-                    bad.push(json!({
-                        "vertex": i,
-                        "boundary_neighbours": neighbours,
-                        "reason": if neighbours.len() == 1 { "single boundary neighbour" } else { "boundary edges collinear" },
-                    }));
+                    bad.push(LoneBoundaryContact {
+                        reason: if neighbours.len() == 1 {
+                            LoneReason::Single
+                        } else {
+                            LoneReason::Collinear
+                        },
+                        boundary_neighbours: neighbours,
+                        vertex: i,
+                    });
                 }
             }
         }
     }
     if bad_count > 0 {
+        let first = bad[0].vertex;
         return fails(
-            json!({"vertices": bad, "count": bad_count}),
+            witness::BoundaryAdjacency::Failure {
+                count: bad_count,
+                vertices: bad,
+            },
             format!(
                 "{bad_count} interior vertex(es) touch the boundary by a single edge or by collinear edges only \
-                 (first: {})",
-                bad[0]["vertex"]
+                 (first: {first})"
             ),
         );
     }
-    let mut cert = json!({"adjacent_to_boundary": adjacent});
-    if adjacent <= CERTIFICATE_LIMIT {
-        cert["pairs"] = json!(pairs);
-    }
+    let cert = witness::BoundaryAdjacency::Pairs {
+        adjacent_to_boundary: adjacent,
+        pairs: (adjacent <= CERTIFICATE_LIMIT).then_some(pairs),
+    };
     holds(
         cert,
         format!(
@@ -541,7 +572,11 @@ pub fn anchored(built: &Built) -> Check {
     let unplaced: Vec<usize> = b.interior.iter().copied().filter(|&i| !placed[i]).collect();
     if !unplaced.is_empty() {
         return fails(
-            json!({"unplaced": list(&unplaced, CERTIFICATE_LIMIT), "count": unplaced.len(), "placed": order.len()}),
+            witness::Anchored::Stopped {
+                count: unplaced.len(),
+                placed: order.len(),
+                unplaced: list(&unplaced, CERTIFICATE_LIMIT),
+            },
             format!(
                 "Γ_max stops after placing {} of {} interior vertices: {} remain, none joined to the placed set by \
                  two non-collinear edges (first: {})",
@@ -552,14 +587,18 @@ pub fn anchored(built: &Built) -> Check {
             ),
         );
     }
-    let mut cert = json!({"placed": order.len()});
-    if order.len() <= CERTIFICATE_LIMIT {
-        let rows: Vec<serde_json::Value> = order
-            .iter()
-            .map(|&[v, e1, e2]| json!({"vertex": v, "edges": [graph.edges()[e1], graph.edges()[e2]]}))
-            .collect();
-        cert["order"] = json!(rows);
-    }
+    let cert = witness::Anchored::Placed {
+        order: (order.len() <= CERTIFICATE_LIMIT).then(|| {
+            order
+                .iter()
+                .map(|&[vertex, e1, e2]| VertexEdges {
+                    edges: [graph.edges()[e1], graph.edges()[e2]],
+                    vertex,
+                })
+                .collect()
+        }),
+        placed: order.len(),
+    };
     holds(
         cert,
         format!(
@@ -618,7 +657,11 @@ pub fn cell_connected(built: &Built, emb: &Embedding, limit: usize) -> Check {
     let n_int = b.interior.len();
     if n_int < 2 {
         return holds(
-            json!({"interior": n_int, "search_nodes": 0}),
+            witness::CellConnected::Searched {
+                interior: n_int,
+                quads: None,
+                search_nodes: 0,
+            },
             "fewer than two interior vertices: there is no set X to connect".into(),
         );
     }
@@ -631,7 +674,11 @@ pub fn cell_connected(built: &Built, emb: &Embedding, limit: usize) -> Check {
     let mut search = CellSearch::new(built, emb);
     match search.run() {
         Ok(None) => holds(
-            json!({"interior": n_int, "quads": search.quads.len(), "search_nodes": search.nodes}),
+            witness::CellConnected::Searched {
+                interior: n_int,
+                quads: Some(search.quads.len()),
+                search_nodes: search.nodes,
+            },
             format!(
                 "exact search ({} nodes): every connected set of at least two interior vertices has two adjacent \
                  triangles with exactly two of their vertices in it",
@@ -641,7 +688,10 @@ pub fn cell_connected(built: &Built, emb: &Embedding, limit: usize) -> Check {
         Ok(Some(x)) => {
             let ids: Vec<usize> = x.iter().map(|&v| b.interior[v as usize]).collect();
             fails(
-                json!({"X": list(&ids, CERTIFICATE_LIMIT), "size": ids.len()}),
+                witness::CellConnected::Violation {
+                    x: list(&ids, CERTIFICATE_LIMIT),
+                    size: ids.len(),
+                },
                 format!(
                     "the connected set X of {} interior vertices (first {:?}) meets every pair of adjacent triangles \
                      in 0, 1, 3 or 4 vertices: no cell connects it to the rest",

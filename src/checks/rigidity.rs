@@ -4,8 +4,8 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde_json::{json, Value};
 
+use super::witness::{self, MechanismMotion, Numeric, Pebble};
 use super::{fails, holds, list, LIST_LIMIT};
 use crate::checks::pebble::{play, Played};
 use crate::checks::Check;
@@ -306,17 +306,17 @@ pub(crate) fn full_rank_with(
     factorizer: &mut Factorizer,
 ) -> Check {
     let game = pebble_game(built);
-    let pebble = json!({
-        "generic_rank": game.generic_rank,
-        "unknowns": game.unknowns,
-        "redundant": game.redundant,
-        "generically_full": game.generically_full(),
-        "floppy": list(&game.floppy, LIST_LIMIT),
-        "floppy_count": game.floppy.len(),
-        "rigid_components": game.components.as_ref().map(|c| c.len()),
-        "largest_components": game.components.as_ref().map(|c| list(c, LIST_LIMIT)),
-        "work": game.work,
-    });
+    let pebble = Pebble {
+        floppy: list(&game.floppy, LIST_LIMIT),
+        floppy_count: game.floppy.len(),
+        generic_rank: game.generic_rank,
+        generically_full: game.generically_full(),
+        largest_components: game.components.as_ref().map(|c| list(c, LIST_LIMIT)),
+        redundant: game.redundant,
+        rigid_components: game.components.as_ref().map(|c| c.len()),
+        unknowns: game.unknowns,
+        work: game.work,
+    };
     let generic = if game.generically_full() {
         format!(
             "the pebble game finds Γ generically rigid relative to the walls (generic rank {})",
@@ -335,9 +335,14 @@ pub(crate) fn full_rank_with(
         Err(e) => {
             return Check {
                 holds: None,
-                witness: json!({"pebble": pebble}),
+                witness: witness::FullRank {
+                    agree: None,
+                    numeric: None,
+                    pebble,
+                }
+                .into(),
                 detail: format!("the numerical rank is undecided ({e}); {generic}"),
-            }
+            };
         }
     };
     let ratio = if numeric.sigma_max > 0.0 {
@@ -345,19 +350,17 @@ pub(crate) fn full_rank_with(
     } else {
         0.0
     };
-    let mut num = json!({
-        "full": numeric.full,
-        "sigma_min": numeric.sigma_min,
-        "sigma_max": numeric.sigma_max,
-        "ratio": ratio,
-        "tolerance": RANK_TOLERANCE,
-        "iterations": numeric.iterations,
-        "rows": numeric.rows,
-        "unknowns": numeric.unknowns,
-    });
-    if !numeric.full {
-        num["mechanism"] = mechanism(built, &numeric.vector);
-    }
+    let num = Numeric {
+        full: numeric.full,
+        iterations: numeric.iterations,
+        mechanism: (!numeric.full).then(|| mechanism(built, &numeric.vector)),
+        ratio,
+        rows: numeric.rows,
+        sigma_max: numeric.sigma_max,
+        sigma_min: numeric.sigma_min,
+        tolerance: RANK_TOLERANCE,
+        unknowns: numeric.unknowns,
+    };
     let agree = numeric.full == game.generically_full();
     let disagreement = match (numeric.full, game.generically_full()) {
         (false, true) => {
@@ -370,7 +373,11 @@ pub(crate) fn full_rank_with(
         }
         _ => "",
     };
-    let witness = json!({"numeric": num, "pebble": pebble, "agree": agree});
+    let witness = witness::FullRank {
+        agree: Some(agree),
+        numeric: Some(num),
+        pebble,
+    };
     let n_detail = if numeric.unknowns == 0 {
         "no interior vertex: R has no columns".to_string()
     } else {
@@ -392,7 +399,7 @@ pub(crate) fn full_rank_with(
 }
 
 /// The vertices that move most in the near-mechanism `x`.
-fn mechanism(built: &Built, x: &[f64]) -> Value {
+fn mechanism(built: &Built, x: &[f64]) -> Vec<MechanismMotion> {
     let b = &built.boundary;
     let mut moves: Vec<(usize, f64)> = b
         .interior
@@ -402,12 +409,10 @@ fn mechanism(built: &Built, x: &[f64]) -> Value {
         .collect();
     moves.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
     moves.truncate(LIST_LIMIT);
-    Value::Array(
-        moves
-            .into_iter()
-            .map(|(i, m)| json!({"vertex": i, "motion": m}))
-            .collect(),
-    )
+    moves
+        .into_iter()
+        .map(|(vertex, motion)| MechanismMotion { motion, vertex })
+        .collect()
 }
 
 #[cfg(test)]

@@ -1,19 +1,59 @@
 //! What the checks give: a [`Check`] per hypothesis, gathered in [`Hypotheses`], one field per
 //! [`Hypothesis`].
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
+
+use super::witness::{self, Witness};
 
 /// One hypothesis check: a verdict with its evidence.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Check {
     /// `true`, `false`, or `null` (undecided, with the reason in `detail`).
     pub holds: Option<bool>,
     /// For `true`: a certificate where one exists; for `false`: the vertices or edges that
-    /// break it (its keys per check in `docs/model.md`).
-    #[serde(skip_serializing_if = "serde_json::Value::is_null", default)]
-    pub witness: serde_json::Value,
+    /// break it (one type per hypothesis, in [`witness`]).
+    #[serde(skip_serializing_if = "Witness::is_none", default)]
+    pub witness: Witness,
     /// What was decided and how.
     pub detail: String,
+}
+
+/// A [`Check`] as the JSON holds it, its witness read as the type `W` of its hypothesis (the
+/// JSON alone does not say which hypothesis a witness belongs to).
+#[derive(Deserialize)]
+struct CheckOf<W> {
+    holds: Option<bool>,
+    #[serde(default = "Option::default")]
+    witness: Option<W>,
+    detail: String,
+}
+
+impl<W: Into<Witness>> From<CheckOf<W>> for Check {
+    fn from(c: CheckOf<W>) -> Check {
+        Check {
+            holds: c.holds,
+            witness: c.witness.map_or(Witness::None, Into::into),
+            detail: c.detail,
+        }
+    }
+}
+
+/// Reads a [`Check`] whose witness has the type `W`.
+fn typed<'de, W, D>(d: D) -> Result<Check, D::Error>
+where
+    W: Deserialize<'de> + Into<Witness>,
+    D: Deserializer<'de>,
+{
+    CheckOf::<W>::deserialize(d).map(Check::from)
+}
+
+/// [`typed`] for a check that may be absent.
+fn typed_opt<'de, W, D>(d: D) -> Result<Option<Check>, D::Error>
+where
+    W: Deserialize<'de> + Into<Witness>,
+    D: Deserializer<'de>,
+{
+    Option::<CheckOf<W>>::deserialize(d).map(|c| c.map(Check::from))
 }
 
 /// The name of a hypothesis of the paper, or of the standing assumption checked after a solve.
@@ -137,29 +177,44 @@ const BY_NAME: [Hypothesis; 12] = [
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Hypotheses {
     /// [`Hypothesis::A1Feasible`].
+    #[serde(deserialize_with = "typed::<witness::A1Feasible, _>")]
     pub a1_feasible: Check,
     /// [`Hypothesis::A1UnconstrainedInfeasible`].
+    #[serde(deserialize_with = "typed::<witness::A1Unconstrained, _>")]
     pub a1_unconstrained_infeasible: Check,
     /// [`Hypothesis::A3Gaps`].
+    #[serde(deserialize_with = "typed::<witness::A3Gaps, _>")]
     pub a3_gaps: Check,
     /// [`Hypothesis::Anchored`].
+    #[serde(deserialize_with = "typed::<witness::Anchored, _>")]
     pub anchored: Check,
     /// [`Hypothesis::BoundaryAdjacency`].
+    #[serde(deserialize_with = "typed::<witness::BoundaryAdjacency, _>")]
     pub boundary_adjacency: Check,
     /// [`Hypothesis::CellConnected`].
+    #[serde(deserialize_with = "typed::<witness::CellConnected, _>")]
     pub cell_connected: Check,
     /// [`Hypothesis::Delaunay`].
+    #[serde(deserialize_with = "typed::<witness::Delaunay, _>")]
     pub delaunay: Check,
     /// [`Hypothesis::FullRank`].
+    #[serde(deserialize_with = "typed::<witness::FullRank, _>")]
     pub full_rank: Check,
     /// [`Hypothesis::GenericPrestress`].
+    #[serde(deserialize_with = "typed::<witness::GenericPrestress, _>")]
     pub generic_prestress: Check,
     /// [`Hypothesis::NoNewContacts`], present once a solve has moved the particles.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "typed_opt::<witness::NoNewContacts, _>"
+    )]
     pub no_new_contacts: Option<Check>,
     /// [`Hypothesis::SequentialTriangles`].
+    #[serde(deserialize_with = "typed::<witness::SequentialTriangles, _>")]
     pub sequential_triangles: Check,
     /// [`Hypothesis::Triangulation`].
+    #[serde(deserialize_with = "typed::<witness::Triangulation, _>")]
     pub triangulation: Check,
 }
 
@@ -233,7 +288,7 @@ mod tests {
         }
         let check = |holds| Check {
             holds,
-            witness: serde_json::Value::Null,
+            witness: Witness::None,
             detail: String::new(),
         };
         let h = Hypotheses {

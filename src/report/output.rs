@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 pub use crate::analysis::bands::Band;
 use crate::analysis::{Motion, State};
-pub use crate::checks::{Check, Hypotheses, Hypothesis};
+pub use crate::checks::{Check, Hypotheses, Hypothesis, Witness};
 use crate::model::scene::QpForm;
 use crate::solver::types::{Certificate, Kkt, Method, Phase, Status};
 

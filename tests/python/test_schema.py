@@ -5,8 +5,10 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import json
 from typing import Any
 
+import jsonschema
 import pytest
 
 import granet
@@ -79,9 +81,27 @@ def words(name: str) -> set[str]:
     return {v["const"] for v in definition["oneOf"]}
 
 
+def reachable(name: str) -> set[str]:
+    """The schema types that the type `name` refers to, itself included."""
+    seen: set[str] = set()
+    todo = [name]
+    while todo:
+        current = todo.pop()
+        if current in seen:
+            continue
+        seen.add(current)
+        text = json.dumps(DEFS[current])
+        todo += [d for d in DEFS if f'"#/$defs/{d}"' in text]
+    return seen
+
+
+# The witnesses of the checks, which Python keeps as the JSON data they are (`Hypothesis.witness`).
+WITNESSES = reachable("Witness")
+
+
 def test_every_schema_type_is_read_by_python() -> None:
     read = (set(RECORDS.values()) | set(ENUMS.values()) | set(ARRAYS) | set(PATH_RECORDS)
-            | {"Hypothesis"})
+            | {"Hypothesis"} | WITNESSES)
     assert set(DEFS) == read, (
         f"schema types Python does not read: {sorted(set(DEFS) - read)}; "
         f"mapped but not in the schema: {sorted(read - set(DEFS))}"
@@ -152,3 +172,34 @@ def test_the_path_holds_every_key_of_a_path_step() -> None:
     assert bands, "the scene breaks contacts into bands"
     for band in bands:
         assert set(band) == set(DEFS["Band"]["properties"])
+
+
+def with_hypotheses(scene: granet.Scene) -> granet.Scene:
+    """`scene` with its hypotheses checked in the result."""
+    data = scene.to_dict()
+    data.setdefault("outputs", {})["hypotheses"] = True
+    return granet.Scene.from_dict(data)
+
+
+# Scenes whose results between them hold every check's certificate and most kinds of failure:
+# a regular scene (every hypothesis holds), hex boxes with indented sides (a boundary disk off the
+# outer face, a lone boundary contact, a wide gap), a uniform-δ lattice (non-generic pre-stress),
+# polydisperse disks joined by touching (not a triangulation, not Delaunay, floppy, unanchored),
+# and an updated load path.
+CONFORMING = {
+    "regular": lambda: granet.Scene.regular(6, 5),
+    "hex box": lambda: granet.Scene.hex(6, 6, jitter=0.05, lift=0.01),
+    "uniform lattice": lambda: granet.Scene.hex(6, 6, lift=0.01, delta=1.0),
+    "touching polydisperse": lambda: granet.Scene.hex(
+        8, 8, polydispersity=0.1, jitter=0.1, seed=4, lift=0.01, rule="touching"),
+    "load path": lambda: granet.Scene.hex(
+        6, 6, lift=0.02, effects={"geometry": "updated", "steps": 3}),
+}
+
+
+@pytest.mark.parametrize("name", list(CONFORMING))
+def test_results_conform_to_the_schema(name: str) -> None:
+    report = json.loads(with_hypotheses(CONFORMING[name]()).solve().to_json())
+    jsonschema.validate(report, SCHEMA)
+    checks = report["hypotheses"].values()
+    assert sum("witness" in c for c in checks) >= 9, report["hypotheses"]
