@@ -492,7 +492,8 @@ class Hypothesis:
     """What was decided and how."""
     witness: Any = None
     """A certificate for True where one exists, the vertices or edges at fault for False
-    (plain JSON data); None when there is none."""
+    (plain JSON data, its keys per check in docs/model.md and typed in
+    :func:`granet.result_schema`); None when there is none."""
 
     @classmethod
     def _from(cls, raw: Mapping[str, Any]) -> Hypothesis:
