@@ -118,7 +118,6 @@ fn a_certified_answer_restarts_warm_without_an_interior_point() {
         &problem,
         &settings,
         Some(solver::Warm {
-            solid: None,
             z: &cold.z,
             lambda: &cold.lambda,
         }),
@@ -148,7 +147,6 @@ fn a_poor_warm_start_hands_over_to_the_interior_point() {
         &problem,
         &settings,
         Some(solver::Warm {
-            solid: None,
             z: &z,
             lambda: &lambda,
         }),

@@ -138,11 +138,7 @@ pub fn walk_with(
             .warm_start
             .as_ref()
             .filter(|_| settings.certified() && path_settings.warm_start)
-            .map(|(z, lambda, solid)| solver::Warm {
-                z,
-                lambda,
-                solid: solid.as_deref(),
-            });
+            .map(|(z, lambda)| solver::Warm { z, lambda });
         let solution = super::timed(&mut walked.parts, name, || {
             solver::solve(&problem, settings, warm, factorizer)
         });
@@ -199,7 +195,7 @@ struct PathState {
     z_total: Vec<f64>,
     factorizer: Option<Factorizer>,
     /// The previous step's increment and multipliers, while the graph stays the same.
-    warm_start: Option<(Vec<f64>, Vec<f64>, Option<Vec<bool>>)>,
+    warm_start: Option<(Vec<f64>, Vec<f64>)>,
     /// Contacts made and lost when the contacts were last found again.
     made: usize,
     lost: usize,
@@ -524,11 +520,7 @@ impl PathState {
         self.made = made;
         self.lost = lost;
         if made + lost == 0 {
-            self.warm_start = Some((
-                solution.z.clone(),
-                solution.lambda.clone(),
-                solution.solid.clone(),
-            ));
+            self.warm_start = Some((solution.z.clone(), solution.lambda.clone()));
             return;
         }
         let mut rest = Vec::with_capacity(next.edge_count());

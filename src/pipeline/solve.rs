@@ -140,11 +140,9 @@ fn in_steps(
                 let z: Vec<f64> = previous.z.iter().map(|v| v * ratio).collect();
                 (z, previous.lambda.clone())
             });
-        let warm = extrapolated.as_ref().map(|(z, lambda)| solver::Warm {
-            z,
-            lambda,
-            solid: None,
-        });
+        let warm = extrapolated
+            .as_ref()
+            .map(|(z, lambda)| solver::Warm { z, lambda });
         let solution = timed(&mut parts, name, || {
             solver::solve(&step, settings, warm, &mut factorizer)
         });

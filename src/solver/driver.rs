@@ -37,8 +37,6 @@ pub struct Warm<'a> {
     pub z: &'a [f64],
     /// `λ̃`.
     pub lambda: &'a [f64],
-    /// The rows `(z̃, λ̃)` held shut, when known (else those with `λ̃ > 0`).
-    pub solid: Option<&'a [bool]>,
 }
 
 /// Solves the problem as `settings` ask, from `warm` when given (certified route only), with the
@@ -257,9 +255,6 @@ fn certificate(
         reason: (!verified).then_some(Unverified::ToleranceNotReached),
     }
 }
-
-/// Rounds of the warm face solve at most (each one factorization).
-const WARM_FACE_ROUNDS: usize = 12;
 
 /// An answer of a projection and its backward error.
 struct Attempt {
@@ -510,9 +505,6 @@ impl<'a> Certified<'a> {
         let problem = self.problem;
         let warm = warm
             .filter(|w| w.z.len() == problem.unknowns() && w.lambda.len() == problem.rows.len())?;
-        if let Some(a) = self.warm_face(&warm) {
-            return Some(a);
-        }
         let theta = problem.theta(warm.z);
         let point = Iterate {
             z: warm.z.to_vec(),
@@ -520,74 +512,6 @@ impl<'a> Certified<'a> {
             lambda: warm.lambda.to_vec(),
         };
         self.project(&point)
-    }
-
-    /// The active-set step from the previous answer: the face of the rows it held with a
-    /// multiplier, solved on this problem's data, rows that close joining it and rows that pull
-    /// leaving it, round by round.
-    fn warm_face(&mut self, warm: &Warm<'_>) -> Option<Attempt> {
-        let started = Instant::now();
-        let problem = self.problem;
-        let solid: Vec<bool> = match warm.solid {
-            Some(solid) if solid.len() == problem.rows.len() => solid.to_vec(),
-            _ => warm.lambda.iter().map(|&l| l > 0.0).collect(),
-        };
-        let settings = super::settings::CertifySettings {
-            face_rounds: WARM_FACE_ROUNDS,
-            ..self.settings.certify
-        };
-        let mut face = certify::face_solve(
-            problem,
-            warm.z,
-            warm.lambda,
-            &solid,
-            &settings,
-            self.factorizer,
-        )?;
-        problem.without_free(&mut face.z, self.free);
-        let (factor, weights) = face.factor;
-        let m = certify::backward_error(
-            problem,
-            &face.z,
-            &face.lambda,
-            &face.solid,
-            &factor,
-            &weights,
-        );
-        self.factorizer.recycle(factor);
-        let epsilon = m.epsilon();
-        log::info!(
-            "warm face: {} solid, ε {epsilon:.1e} (imposed {:.1e}, pre-stress {:.1e}), {} \
-             factorizations, {} solves",
-            m.solid.iter().filter(|&&s| s).count(),
-            m.imposed,
-            m.prestress,
-            face.factorizations,
-            face.solves
-        );
-        let verified = epsilon <= self.settings.certify.tolerance;
-        self.phases.push(Phase {
-            kind: PhaseKind::Projection,
-            end: if verified {
-                PhaseEnd::Done
-            } else {
-                PhaseEnd::NotVerified
-            },
-            iterations: 0,
-            factorizations: face.factorizations,
-            seconds: started.elapsed().as_secs_f64(),
-            gap: None,
-            epsilon: Some(epsilon),
-        });
-        self.projections += face.factorizations;
-        verified.then_some(Attempt {
-            z: face.z,
-            lambda: m.lambda,
-            solid: m.solid,
-            imposed: m.imposed,
-            prestress: m.prestress,
-            factorizations: face.factorizations,
-        })
     }
 
     /// The interior point, a projection after each decade of the gap.
@@ -924,7 +848,6 @@ mod tests {
         let settings = Settings::default();
         let cold = solve(&problem, &settings, None, &mut Factorizer::new(&problem));
         let warm = Warm {
-            solid: None,
             z: &cold.z,
             lambda: &cold.lambda,
         };
