@@ -11,7 +11,8 @@ pub struct Check {
     /// `true`, `false`, or `null` (undecided, with the reason in `detail`).
     pub holds: Option<bool>,
     /// For `true`: a certificate where one exists; for `false`: the vertices or edges that
-    /// break it (one type per hypothesis, in [`witness`]).
+    /// break it (one type per hypothesis, in [`witness`]). Absent from the JSON when there is
+    /// none (`default` tells the schema so).
     #[serde(skip_serializing_if = "Witness::is_none", default)]
     pub witness: Witness,
     /// What was decided and how.
