@@ -215,29 +215,18 @@ pub fn run(
     factorizer: &mut Factorizer,
 ) -> IpmRun {
     let m = problem.rows.len();
-    let nz = problem.unknowns();
-    let kappa = problem.kappa;
-    let rho = settings.regularization;
-    let delta = &problem.delta_scaled;
     let zero = vec![0.0; if reference.is_none() { m } else { 0 }];
     let reference = reference.unwrap_or(&zero);
-    let Iterate { z, s, lambda } = point;
     let floor = targets.residual.max(settings.residual_floor);
-    let end;
-    let mut best_merit = f64::INFINITY;
-    let mut since_best = 0;
+    let mut watch = Watch::new();
     let mut iterations = 0;
-    // The iterate nearest the targets so far (merit, iterate, measures, pass).
-    let mut kept: Option<(f64, Iterate, [f64; 3], u32)> = None;
-    let mut pass = 0u32;
-    let mut measures;
     let mut taken = (0.0, 0.0);
-    loop {
-        pass += 1;
-        let theta = problem.theta(z);
+    let (end, mut measured) = loop {
+        watch.pass += 1;
+        let measured = Measured::at(problem, point, reference, settings.regularization);
         if targets
             .feasible
-            .is_some_and(|tolerance| violation(&theta) <= tolerance)
+            .is_some_and(|tolerance| violation(&measured.theta) <= tolerance)
         {
             log::info!(
                 "interior point: a point of the constraint set after {iterations} iterations"
@@ -251,6 +240,84 @@ pub fn run(
                 last: None,
             };
         }
+        log::debug!(
+            "interior point {iterations}: gap {:.1e}, primal {:.1e}, dual {:.1e}, last steps \
+             {:.3} (primal) {:.3} (dual)",
+            measured.gap,
+            measured.primal,
+            measured.dual,
+            taken.0,
+            taken.1
+        );
+        let verdict = watch.verdict(
+            &measured,
+            point,
+            Budget {
+                iterations,
+                settings,
+                targets,
+                floor,
+                stop,
+            },
+        );
+        if let Some(end) = verdict {
+            break (end, measured.measures());
+        }
+        iterations += 1;
+        let Some(step) = newton_step(
+            problem, point, &measured, settings, targets, floor, factorizer,
+        ) else {
+            break (IpmEnd::Breakdown, measured.measures());
+        };
+        taken = (step.alpha_p, step.alpha_d);
+        step.apply(point);
+    };
+    let last = watch.hand_back(end, point, &mut measured);
+    log::info!(
+        "interior point: {end} after {iterations} iterations (gap {:.1e}, primal {:.1e}, \
+         dual {:.1e})",
+        measured[0],
+        measured[1],
+        measured[2]
+    );
+    IpmRun {
+        end,
+        iterations,
+        gap: measured[0],
+        primal: measured[1],
+        dual: measured[2],
+        last,
+    }
+}
+
+/// The residuals and the gap of an iterate, as the stopping tests and the Newton system use
+/// them.
+struct Measured {
+    /// `θ(z)`.
+    theta: Vec<f64>,
+    /// The dual residual `Rᵀ(κθ - δ - λ)`.
+    rd: Vec<f64>,
+    /// The primal residual `θ + ρ(λ - λ̄) - s`, per row.
+    rp: Vec<f64>,
+    /// `μ = s·λ / m`.
+    mu: f64,
+    /// The size of the terms of the dual residual.
+    term: f64,
+    /// The objective `f(θ)`.
+    objective: f64,
+    /// The relative gap and residuals.
+    gap: f64,
+    primal: f64,
+    dual: f64,
+}
+
+impl Measured {
+    fn at(problem: &Problem, point: &Iterate, reference: &[f64], rho: f64) -> Measured {
+        let m = problem.rows.len();
+        let kappa = problem.kappa;
+        let delta = &problem.delta_scaled;
+        let Iterate { z, s, lambda } = point;
+        let theta = problem.theta(z);
         let rd_rows: Vec<f64> = (0..m)
             .map(|r| kappa * theta[r] - delta[r] - lambda[r])
             .collect();
@@ -267,25 +334,72 @@ pub fn run(
             .map(|r| 0.5 * kappa * theta[r] * theta[r] - delta[r] * theta[r])
             .sum();
         let gap = mu * m as f64 / 1.0f64.max(objective.abs());
-        measures = [gap, primal, dual];
-        log::debug!(
-            "interior point {iterations}: gap {gap:.1e}, primal {primal:.1e}, dual {dual:.1e}, \
-             last steps {:.3} (primal) {:.3} (dual)",
-            taken.0,
-            taken.1
-        );
+        Measured {
+            theta,
+            rd,
+            rp,
+            mu,
+            term,
+            objective,
+            gap,
+            primal,
+            dual,
+        }
+    }
+
+    /// `[gap, primal, dual]`.
+    fn measures(&self) -> [f64; 3] {
+        [self.gap, self.primal, self.dual]
+    }
+}
+
+/// What the stopping tests of a run are measured against.
+struct Budget<'a> {
+    iterations: u32,
+    settings: &'a IpmSettings,
+    targets: Targets,
+    floor: f64,
+    stop: &'a Stop,
+}
+
+/// The progress of a run: the best merit so far and how long ago, and the iterate nearest the
+/// targets.
+struct Watch {
+    best_merit: f64,
+    since_best: u32,
+    /// The iterate nearest the targets so far (merit, iterate, measures, pass).
+    kept: Option<(f64, Iterate, [f64; 3], u32)>,
+    /// Iterates measured so far.
+    pass: u32,
+}
+
+impl Watch {
+    fn new() -> Watch {
+        Watch {
+            best_merit: f64::INFINITY,
+            since_best: 0,
+            kept: None,
+            pass: 0,
+        }
+    }
+
+    /// How the run ends at this iterate, if it does: converged, stalled, capped, diverged or
+    /// stopped; keeps the iterate when it is the nearest to the targets so far.
+    fn verdict(&mut self, at: &Measured, point: &Iterate, budget: Budget<'_>) -> Option<IpmEnd> {
+        let Budget {
+            iterations,
+            settings,
+            targets,
+            floor,
+            stop,
+        } = budget;
+        let (gap, primal, dual) = (at.gap, at.primal, at.dual);
         if primal <= floor && dual <= floor && gap <= targets.gap {
-            end = IpmEnd::Converged;
-            break;
+            return Some(IpmEnd::Converged);
         }
         let merit = (primal / floor).max(dual / floor).max(gap / targets.gap);
-        if kept.as_ref().is_none_or(|(q, ..)| merit < *q) {
-            let copy = Iterate {
-                z: z.clone(),
-                s: s.clone(),
-                lambda: lambda.clone(),
-            };
-            kept = Some((merit, copy, measures, pass));
+        if self.kept.as_ref().is_none_or(|(q, ..)| merit < *q) {
+            self.kept = Some((merit, point.clone(), at.measures(), self.pass));
         }
         // Progress: the merit halves within the stall window once the gap is small enough for
         // rounding to stop it; above that, 10 % is progress.
@@ -294,181 +408,260 @@ pub fn run(
         } else {
             0.9
         };
-        if merit < needed * best_merit {
-            best_merit = merit;
-            since_best = 0;
+        if merit < needed * self.best_merit {
+            self.best_merit = merit;
+            self.since_best = 0;
         } else {
-            since_best += 1;
-            if since_best >= settings.stall_iterations {
-                end = IpmEnd::Stalled {
+            self.since_best += 1;
+            if self.since_best >= settings.stall_iterations {
+                return Some(IpmEnd::Stalled {
                     jammed: gap >= settings.rounding_gap,
-                };
-                break;
+                });
             }
         }
         if iterations >= settings.max_iter {
-            end = IpmEnd::Capped;
-            break;
+            return Some(IpmEnd::Capped);
         }
-        if !(inf(lambda) < settings.diverged && inf(s) < settings.diverged) {
-            end = IpmEnd::Diverged;
-            break;
+        if !(inf(&point.lambda) < settings.diverged && inf(&point.s) < settings.diverged) {
+            return Some(IpmEnd::Diverged);
         }
-        if let Some(reason) = stop.reached() {
-            end = IpmEnd::Stopped(reason);
-            break;
+        stop.reached().map(IpmEnd::Stopped)
+    }
+
+    /// A run that did not converge leaves in `point` the iterate nearest the targets (and its
+    /// measures in `measures`) and hands back the last one.
+    fn hand_back(
+        self,
+        end: IpmEnd,
+        point: &mut Iterate,
+        measures: &mut [f64; 3],
+    ) -> Option<Iterate> {
+        if end == IpmEnd::Converged {
+            return None;
         }
-        iterations += 1;
-        // W = λ/(s + ρλ); the matrix weights κ + W.
-        let denominators: Vec<f64> = (0..m).map(|r| s[r] + rho * lambda[r]).collect();
-        let w: Vec<f64> = (0..m).map(|r| lambda[r] / denominators[r]).collect();
-        let weights: Vec<f64> = w.iter().map(|w| kappa + w).collect();
-        let llt = match factorizer.factor(&weights) {
-            Ok((llt, _)) => llt,
-            Err(_) => {
-                end = IpmEnd::Breakdown;
-                break;
-            }
-        };
-        // One Newton direction for the complementarity right-hand side `r_c`
-        // (`λ∘ds + s∘dλ = r_c`); `residuals: false` leaves out r_d and r_p (a corrector).
-        let solve_for = |rc: &[f64], residuals: bool| -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-            let k = if residuals { 1.0 } else { 0.0 };
-            let rows: Vec<f64> = (0..m)
-                .map(|r| (rc[r] - k * lambda[r] * rp[r]) / denominators[r])
-                .collect();
-            let rt = problem.rt_mul(&rows);
-            let rhs: Vec<f64> = (0..nz).map(|i| rt[i] - k * rd[i]).collect();
-            let dz = llt.solve(&rhs);
-            let rdz = problem.r_mul(&dz);
-            let dl: Vec<f64> = (0..m).map(|r| rows[r] - w[r] * rdz[r]).collect();
-            let ds: Vec<f64> = (0..m).map(|r| rdz[r] + rho * dl[r] + k * rp[r]).collect();
-            (dz, ds, dl)
-        };
-        let rc_aff: Vec<f64> = (0..m).map(|r| -s[r] * lambda[r]).collect();
-        let (_, ds_a, dl_a) = solve_for(&rc_aff, true);
-        let steps = |ds: &[f64], dl: &[f64], fraction: f64| {
-            (
-                step_to_boundary(s, ds, fraction),
-                step_to_boundary(lambda, dl, fraction),
-            )
-        };
-        let (aff_p, aff_d) = steps(&ds_a, &dl_a, 1.0);
-        let mu_aff = (0..m)
-            .map(|r| (s[r] + aff_p * ds_a[r]) * (lambda[r] + aff_d * dl_a[r]))
-            .sum::<f64>()
-            / m.max(1) as f64;
-        let centring = (mu_aff / mu).clamp(0.0, 1.0).powi(3);
-        let target = (centring * mu)
-            .max(settings.gap_floor * targets.gap * 1.0f64.max(objective.abs()) / m.max(1) as f64);
-        let rc: Vec<f64> = (0..m)
-            .map(|r| target - s[r] * lambda[r] - ds_a[r] * dl_a[r])
+        let pass = self.pass;
+        let (_, best, best_measures, _) = self.kept.filter(|&(_, _, _, at)| at != pass)?;
+        *measures = best_measures;
+        Some(std::mem::replace(point, best))
+    }
+}
+
+/// One step of the method: its direction and the primal and dual step lengths.
+struct Step {
+    dz: Vec<f64>,
+    ds: Vec<f64>,
+    dl: Vec<f64>,
+    alpha_p: f64,
+    alpha_d: f64,
+}
+
+impl Step {
+    /// Moves `point` by the step, keeping `s` and `λ` positive.
+    fn apply(&self, point: &mut Iterate) {
+        let Iterate { z, s, lambda } = point;
+        for (zi, dzi) in z.iter_mut().zip(&self.dz) {
+            *zi += self.alpha_p * dzi;
+        }
+        for r in 0..s.len() {
+            s[r] = (s[r] + self.alpha_p * self.ds[r]).max(f64::MIN_POSITIVE);
+            lambda[r] = (lambda[r] + self.alpha_d * self.dl[r]).max(f64::MIN_POSITIVE);
+        }
+    }
+}
+
+/// The Newton system of an iterate, factored: `Rᵀ diag(κ + W) R` with `W = λ/(s + ρλ)`.
+struct Newton<'a> {
+    problem: &'a Problem,
+    factor: &'a super::normal::Factor,
+    denominators: Vec<f64>,
+    w: Vec<f64>,
+    at: &'a Measured,
+    lambda: &'a [f64],
+    rho: f64,
+}
+
+impl Newton<'_> {
+    /// One Newton direction for the complementarity right-hand side `r_c`
+    /// (`λ∘ds + s∘dλ = r_c`); `residuals: false` leaves out r_d and r_p (a corrector).
+    fn solve(&self, rc: &[f64], residuals: bool) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let (problem, lambda, rho) = (self.problem, self.lambda, self.rho);
+        let (rp, rd) = (&self.at.rp, &self.at.rd);
+        let m = problem.rows.len();
+        let nz = problem.unknowns();
+        let k = if residuals { 1.0 } else { 0.0 };
+        let rows: Vec<f64> = (0..m)
+            .map(|r| (rc[r] - k * lambda[r] * rp[r]) / self.denominators[r])
             .collect();
-        let (mut dz, mut ds, mut dl) = solve_for(&rc, true);
-        let step = |ds: &[f64], dl: &[f64]| steps(ds, dl, settings.step_fraction);
-        let (mut alpha_p, mut alpha_d) = step(&ds, &dl);
-        // Gondzio's centrality correctors: push the products of a longer trial step back into
-        // [0.1, 10] times the target; kept when the step grows.
-        for _ in 0..settings.correctors {
-            let alpha = alpha_p.min(alpha_d);
-            if alpha >= 0.999 {
-                break;
-            }
-            let (trial_p, trial_d) = ((2.0 * alpha_p).min(1.0), (2.0 * alpha_d).min(1.0));
-            let t: Vec<f64> = (0..m)
-                .map(|r| {
-                    let v = (s[r] + trial_p * ds[r]) * (lambda[r] + trial_d * dl[r]);
-                    if v < 0.1 * target {
-                        0.1 * target - v
-                    } else if v > 10.0 * target {
-                        (10.0 * target - v).max(-10.0 * target)
-                    } else {
-                        0.0
-                    }
-                })
-                .collect();
-            let (cz, cs, cl) = solve_for(&t, false);
-            let nds: Vec<f64> = ds.iter().zip(&cs).map(|(a, b)| a + b).collect();
-            let ndl: Vec<f64> = dl.iter().zip(&cl).map(|(a, b)| a + b).collect();
-            let (next_p, next_d) = step(&nds, &ndl);
-            if next_p.min(next_d) < 1.01 * alpha {
-                break;
-            }
-            (alpha_p, alpha_d) = (next_p, next_d);
-            for i in 0..nz {
-                dz[i] += cz[i];
-            }
-            ds = nds;
-            dl = ndl;
-        }
-        // Unequal lengths leave `(α_p - α_d) κRᵀR dz` in the dual residual and
-        // `(α_d - α_p) ρ dλ` in the primal one: the longer step is cut so that each stays
-        // within the residual a common step would leave plus the current gap.
-        if alpha_p != alpha_d {
-            let rdz: Vec<f64> = (0..m).map(|r| ds[r] - rho * dl[r] - rp[r]).collect();
-            let kappa_rdz: Vec<f64> = rdz.iter().map(|v| kappa * v).collect();
-            let common = 1.0 - alpha_p.min(alpha_d);
-            let slack = gap.max(0.1 * floor);
-            let mut cut = f64::INFINITY;
-            let dual_coupling = inf(&problem.rt_mul(&kappa_rdz));
-            if dual_coupling > 0.0 {
-                cut = cut.min((common * inf(&rd) + slack * term) / dual_coupling);
-            }
-            let primal_coupling = rho * inf(&dl);
-            if primal_coupling > 0.0 {
-                let scale = 1.0f64.max(inf(&theta));
-                cut = cut.min((common * inf(&rp) + slack * scale) / primal_coupling);
-            }
-            if (alpha_p - alpha_d).abs() > cut {
-                if alpha_p > alpha_d {
-                    alpha_p = alpha_d + cut;
-                } else {
-                    alpha_d = alpha_p + cut;
-                }
-            }
-        }
-        let alpha = alpha_p.min(alpha_d);
-        if alpha.is_nan() || alpha <= 0.0 || !dz.iter().all(|v| v.is_finite()) {
-            factorizer.recycle(llt);
-            end = IpmEnd::Breakdown;
+        let rt = problem.rt_mul(&rows);
+        let rhs: Vec<f64> = (0..nz).map(|i| rt[i] - k * rd[i]).collect();
+        let dz = self.factor.solve(&rhs);
+        let rdz = problem.r_mul(&dz);
+        let dl: Vec<f64> = (0..m).map(|r| rows[r] - self.w[r] * rdz[r]).collect();
+        let ds: Vec<f64> = (0..m).map(|r| rdz[r] + rho * dl[r] + k * rp[r]).collect();
+        (dz, ds, dl)
+    }
+}
+
+/// The step from `point`: Mehrotra's predictor and corrector, Gondzio's centrality correctors,
+/// and the step lengths, the longer one cut to what its coupling allows. `None` when the matrix
+/// does not factor or the step is not finite.
+fn newton_step(
+    problem: &Problem,
+    point: &Iterate,
+    at: &Measured,
+    settings: &IpmSettings,
+    targets: Targets,
+    floor: f64,
+    factorizer: &mut Factorizer,
+) -> Option<Step> {
+    let m = problem.rows.len();
+    let rho = settings.regularization;
+    let Iterate { s, lambda, .. } = point;
+    let denominators: Vec<f64> = (0..m).map(|r| s[r] + rho * lambda[r]).collect();
+    let w: Vec<f64> = (0..m).map(|r| lambda[r] / denominators[r]).collect();
+    let weights: Vec<f64> = w.iter().map(|w| problem.kappa + w).collect();
+    let (factor, _) = factorizer.factor(&weights).ok()?;
+    let newton = Newton {
+        problem,
+        factor: &factor,
+        denominators,
+        w,
+        at,
+        lambda,
+        rho,
+    };
+    let step = directed(&newton, point, settings, targets, floor);
+    factorizer.recycle(factor);
+    step
+}
+
+/// [`newton_step`] with the system factored.
+fn directed(
+    newton: &Newton<'_>,
+    point: &Iterate,
+    settings: &IpmSettings,
+    targets: Targets,
+    floor: f64,
+) -> Option<Step> {
+    let (problem, at) = (newton.problem, newton.at);
+    let m = problem.rows.len();
+    let Iterate { s, lambda, .. } = point;
+    let rc_aff: Vec<f64> = (0..m).map(|r| -s[r] * lambda[r]).collect();
+    let (_, ds_a, dl_a) = newton.solve(&rc_aff, true);
+    let steps = |ds: &[f64], dl: &[f64], fraction: f64| {
+        (
+            step_to_boundary(s, ds, fraction),
+            step_to_boundary(lambda, dl, fraction),
+        )
+    };
+    let (aff_p, aff_d) = steps(&ds_a, &dl_a, 1.0);
+    let mu_aff = (0..m)
+        .map(|r| (s[r] + aff_p * ds_a[r]) * (lambda[r] + aff_d * dl_a[r]))
+        .sum::<f64>()
+        / m.max(1) as f64;
+    let centring = (mu_aff / at.mu).clamp(0.0, 1.0).powi(3);
+    let target = (centring * at.mu)
+        .max(settings.gap_floor * targets.gap * 1.0f64.max(at.objective.abs()) / m.max(1) as f64);
+    let rc: Vec<f64> = (0..m)
+        .map(|r| target - s[r] * lambda[r] - ds_a[r] * dl_a[r])
+        .collect();
+    let (dz, ds, dl) = newton.solve(&rc, true);
+    let step = |ds: &[f64], dl: &[f64]| steps(ds, dl, settings.step_fraction);
+    let (alpha_p, alpha_d) = step(&ds, &dl);
+    let mut next = Step {
+        dz,
+        ds,
+        dl,
+        alpha_p,
+        alpha_d,
+    };
+    corrected(newton, point, &mut next, target, settings, step);
+    coupled(newton, &mut next, floor);
+    let alpha = next.alpha_p.min(next.alpha_d);
+    if alpha.is_nan() || alpha <= 0.0 || !next.dz.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    Some(next)
+}
+
+/// Gondzio's centrality correctors: push the products of a longer trial step back into
+/// [0.1, 10] times the target; kept when the step grows.
+fn corrected(
+    newton: &Newton<'_>,
+    point: &Iterate,
+    next: &mut Step,
+    target: f64,
+    settings: &IpmSettings,
+    step: impl Fn(&[f64], &[f64]) -> (f64, f64),
+) {
+    let m = newton.problem.rows.len();
+    let Iterate { s, lambda, .. } = point;
+    for _ in 0..settings.correctors {
+        let alpha = next.alpha_p.min(next.alpha_d);
+        if alpha >= 0.999 {
             break;
         }
-        factorizer.recycle(llt);
-        taken = (alpha_p, alpha_d);
-        for i in 0..nz {
-            z[i] += alpha_p * dz[i];
+        let (trial_p, trial_d) = ((2.0 * next.alpha_p).min(1.0), (2.0 * next.alpha_d).min(1.0));
+        let t: Vec<f64> = (0..m)
+            .map(|r| {
+                let v = (s[r] + trial_p * next.ds[r]) * (lambda[r] + trial_d * next.dl[r]);
+                if v < 0.1 * target {
+                    0.1 * target - v
+                } else if v > 10.0 * target {
+                    (10.0 * target - v).max(-10.0 * target)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let (cz, cs, cl) = newton.solve(&t, false);
+        let nds: Vec<f64> = next.ds.iter().zip(&cs).map(|(a, b)| a + b).collect();
+        let ndl: Vec<f64> = next.dl.iter().zip(&cl).map(|(a, b)| a + b).collect();
+        let (next_p, next_d) = step(&nds, &ndl);
+        if next_p.min(next_d) < 1.01 * alpha {
+            break;
         }
-        for r in 0..m {
-            s[r] = (s[r] + alpha_p * ds[r]).max(f64::MIN_POSITIVE);
-            lambda[r] = (lambda[r] + alpha_d * dl[r]).max(f64::MIN_POSITIVE);
+        (next.alpha_p, next.alpha_d) = (next_p, next_d);
+        for (dz, c) in next.dz.iter_mut().zip(&cz) {
+            *dz += c;
         }
+        next.ds = nds;
+        next.dl = ndl;
     }
-    // A run that did not converge hands back the iterate nearest the targets.
-    let mut last = None;
-    if end != IpmEnd::Converged {
-        if let Some((_, best, best_measures, _)) = kept.filter(|&(_, _, _, at)| at != pass) {
-            last = Some(Iterate {
-                z: std::mem::replace(z, best.z),
-                s: std::mem::replace(s, best.s),
-                lambda: std::mem::replace(lambda, best.lambda),
-            });
-            measures = best_measures;
-        }
+}
+
+/// Unequal lengths leave `(α_p - α_d) κRᵀR dz` in the dual residual and `(α_d - α_p) ρ dλ` in
+/// the primal one: the longer step is cut so that each stays within the residual a common step
+/// would leave plus the current gap.
+fn coupled(newton: &Newton<'_>, next: &mut Step, floor: f64) {
+    let (problem, at, rho) = (newton.problem, newton.at, newton.rho);
+    let m = problem.rows.len();
+    let kappa = problem.kappa;
+    if next.alpha_p == next.alpha_d {
+        return;
     }
-    log::info!(
-        "interior point: {end} after {iterations} iterations (gap {:.1e}, primal {:.1e}, \
-         dual {:.1e})",
-        measures[0],
-        measures[1],
-        measures[2]
-    );
-    IpmRun {
-        end,
-        iterations,
-        gap: measures[0],
-        primal: measures[1],
-        dual: measures[2],
-        last,
+    let rdz: Vec<f64> = (0..m)
+        .map(|r| next.ds[r] - rho * next.dl[r] - at.rp[r])
+        .collect();
+    let kappa_rdz: Vec<f64> = rdz.iter().map(|v| kappa * v).collect();
+    let common = 1.0 - next.alpha_p.min(next.alpha_d);
+    let slack = at.gap.max(0.1 * floor);
+    let mut cut = f64::INFINITY;
+    let dual_coupling = inf(&problem.rt_mul(&kappa_rdz));
+    if dual_coupling > 0.0 {
+        cut = cut.min((common * inf(&at.rd) + slack * at.term) / dual_coupling);
+    }
+    let primal_coupling = rho * inf(&next.dl);
+    if primal_coupling > 0.0 {
+        let scale = 1.0f64.max(inf(&at.theta));
+        cut = cut.min((common * inf(&at.rp) + slack * scale) / primal_coupling);
+    }
+    if (next.alpha_p - next.alpha_d).abs() > cut {
+        if next.alpha_p > next.alpha_d {
+            next.alpha_p = next.alpha_d + cut;
+        } else {
+            next.alpha_d = next.alpha_p + cut;
+        }
     }
 }
 
