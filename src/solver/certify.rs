@@ -365,6 +365,80 @@ pub fn face_solve(
         factorizations += 1;
         let mut theta = problem.theta(&z);
         let cut = settings.solid_share * settings.tolerance * reach(&theta);
+        let round = FaceRound {
+            problem,
+            factor: &factor,
+            weights: &weights,
+            settings,
+            rho,
+            size,
+        };
+        let (round_solves, trail) = round.descend(&solid, &mut z, &mut theta, &mut mu);
+        solves += round_solves;
+        let closed: Vec<usize> = (0..m).filter(|&r| !solid[r] && theta[r] < -cut).collect();
+        let pulling: Vec<usize> = (0..m).filter(|&r| solid[r] && mu[r] < 0.0).collect();
+        log::debug!(
+            "face solve, round {factorizations}: {} rows held, {} open rows closed, {} held rows \
+             pulling, |θ_B| {:.1e}, stationarity {:?}",
+            solid.iter().filter(|&&s| s).count(),
+            closed.len(),
+            pulling.len(),
+            (0..m)
+                .filter(|&r| solid[r])
+                .fold(0.0f64, |a, r| a.max(theta[r].abs())),
+            trail.iter().map(|t| format!("{t:.1e}")).collect::<Vec<_>>()
+        );
+        let done = closed.is_empty() && pulling.is_empty();
+        if done || factorizations >= settings.face_rounds {
+            let (lambda, held_solves) = round.multipliers(&mut solid, &theta, &mu, cut);
+            solves += held_solves;
+            return Some(Face {
+                z,
+                lambda,
+                solid,
+                factorizations,
+                solves,
+                factor: (factor, weights),
+            });
+        }
+        factorizer.recycle(factor);
+        for r in closed {
+            solid[r] = true;
+        }
+        for r in pulling {
+            solid[r] = false;
+            mu[r] = 0.0;
+        }
+    }
+}
+
+/// One round of the face solve: its factor and weights.
+struct FaceRound<'a> {
+    problem: &'a Problem,
+    factor: &'a Factor,
+    weights: &'a [f64],
+    settings: &'a CertifySettings,
+    rho: f64,
+    /// The size of the terms of the stationarity residual.
+    size: f64,
+}
+
+impl FaceRound<'_> {
+    /// The method of multipliers with this factor: Newton steps on `f(θ) - μ·θ_B + ρ/2 |θ_B|²`
+    /// and `μ_B -= ρ θ_B`, until stationarity reaches a small share of the tolerance or stops
+    /// improving. Returns the solves and the stationarity of each step (relative).
+    fn descend(
+        &self,
+        solid: &[bool],
+        z: &mut [f64],
+        theta: &mut Vec<f64>,
+        mu: &mut [f64],
+    ) -> (usize, Vec<f64>) {
+        let (problem, factor, weights) = (self.problem, self.factor, self.weights);
+        let (settings, rho, size) = (self.settings, self.rho, self.size);
+        let m = problem.rows.len();
+        let kappa = problem.kappa;
+        let mut solves = 0;
         let mut last = f64::INFINITY;
         let mut trail = Vec::new();
         for _ in 0..settings.face_solves {
@@ -386,77 +460,64 @@ pub fn face_solve(
                 break;
             }
             last = now;
-            let dz = weighted_solve(problem, &factor, &weights, &rhs, settings.refinements);
+            let dz = weighted_solve(problem, factor, weights, &rhs, settings.refinements);
             solves += 1;
             z.iter_mut().zip(&dz).for_each(|(a, b)| *a += b);
-            theta = problem.theta(&z);
+            *theta = problem.theta(z);
             for r in 0..m {
                 if solid[r] {
                     mu[r] -= rho * theta[r];
                 }
             }
         }
-        let closed: Vec<usize> = (0..m).filter(|&r| !solid[r] && theta[r] < -cut).collect();
-        let pulling: Vec<usize> = (0..m).filter(|&r| solid[r] && mu[r] < 0.0).collect();
-        log::debug!(
-            "face solve, round {factorizations}: {} rows held, {} open rows closed, {} held rows \
-             pulling, |θ_B| {:.1e}, stationarity {:?}",
-            solid.iter().filter(|&&s| s).count(),
-            closed.len(),
-            pulling.len(),
-            (0..m)
-                .filter(|&r| solid[r])
-                .fold(0.0f64, |a, r| a.max(theta[r].abs())),
-            trail.iter().map(|t| format!("{t:.1e}")).collect::<Vec<_>>()
-        );
-        let done = closed.is_empty() && pulling.is_empty();
-        if done || factorizations >= settings.face_rounds {
-            // The multiplier updates carry the rounding of `θ_B` times `ρ`; what stationarity
-            // still misses with the face shut is taken up by the held rows' multipliers, in
-            // proportion to their weights (the dual side of the projection, with this factor).
-            let mut lambda: Vec<f64> = (0..m)
-                .map(|r| if solid[r] { mu[r].max(0.0) } else { 0.0 })
-                .collect();
-            // As in the projection, every row within a share of the tolerance of zero is solid.
-            for r in 0..m {
-                if !solid[r] && theta[r] <= cut {
-                    solid[r] = true;
-                }
+        (solves, trail)
+    }
+
+    /// The multipliers of the rows held shut when the face is done: `μ_B`, then what
+    /// stationarity still misses taken up by them in proportion to their weights; every row
+    /// within `cut` of zero joins `solid`. Returns `λ` and the solves.
+    fn multipliers(
+        &self,
+        solid: &mut [bool],
+        theta: &[f64],
+        mu: &[f64],
+        cut: f64,
+    ) -> (Vec<f64>, usize) {
+        let (problem, factor, weights, settings) =
+            (self.problem, self.factor, self.weights, self.settings);
+        let m = problem.rows.len();
+        let kappa = problem.kappa;
+        let mut solves = 0;
+        // The multiplier updates carry the rounding of `θ_B` times `ρ`; what stationarity
+        // still misses with the face shut is taken up by the held rows' multipliers, in
+        // proportion to their weights (the dual side of the projection, with this factor).
+        let mut lambda: Vec<f64> = (0..m)
+            .map(|r| if solid[r] { mu[r].max(0.0) } else { 0.0 })
+            .collect();
+        // As in the projection, every row within a share of the tolerance of zero is solid.
+        for r in 0..m {
+            if !solid[r] && theta[r] <= cut {
+                solid[r] = true;
             }
-            for _ in 0..2 {
-                let residual = rt_mul_dd(problem, |r, v| {
-                    if !solid[r] {
-                        v.add_prod(kappa, theta[r]);
-                    }
-                    v.add(-problem.delta_scaled[r]);
-                    v.add(-lambda[r]);
-                });
-                let y = weighted_solve(problem, &factor, &weights, &residual, settings.refinements);
-                solves += 1;
-                let ry = problem.r_mul(&y);
-                for r in 0..m {
-                    if solid[r] {
-                        lambda[r] = (lambda[r] + weights[r] * ry[r]).max(0.0);
-                    }
+        }
+        for _ in 0..2 {
+            let residual = rt_mul_dd(problem, |r, v| {
+                if !solid[r] {
+                    v.add_prod(kappa, theta[r]);
                 }
-            }
-            return Some(Face {
-                z,
-                lambda,
-                solid,
-                factorizations,
-                solves,
-                factor: (factor, weights),
+                v.add(-problem.delta_scaled[r]);
+                v.add(-lambda[r]);
             });
+            let y = weighted_solve(problem, factor, weights, &residual, settings.refinements);
+            solves += 1;
+            let ry = problem.r_mul(&y);
+            for r in 0..m {
+                if solid[r] {
+                    lambda[r] = (lambda[r] + weights[r] * ry[r]).max(0.0);
+                }
+            }
         }
-        factorizer.recycle(factor);
-        for r in closed {
-            solid[r] = true;
-        }
-        for r in pulling {
-            solid[r] = false;
-            mu[r] = 0.0;
-        }
+        (lambda, solves)
     }
 }
 

@@ -299,15 +299,54 @@ fn attempt(
         });
         return None;
     };
-    let mut factorizations = projection.factorizations;
+    let (sure, solves) = (projection.sure, projection.solves);
     problem.without_free(&mut projection.z, free);
+    let mut a = measured(problem, projection, tolerance, factorizer);
+    // Where the solid rows do not hold every particle, the displacements along the face must
+    // minimize the energy too: the face solve moves `z` and `λ` together.
+    if a.epsilon() > tolerance {
+        on_the_face(problem, &mut a, settings, free, factorizer);
+    }
+    let epsilon = a.epsilon();
+    log::info!(
+        "projection: {sure} sure rows, {} solid, ε {epsilon:.1e} (imposed {:.1e}, pre-stress \
+         {:.1e}), {} factorizations, {solves} solves",
+        a.solid.iter().filter(|&&s| s).count(),
+        a.imposed,
+        a.prestress,
+        a.factorizations,
+    );
+    phases.push(Phase {
+        kind: PhaseKind::Projection,
+        end: if epsilon <= tolerance {
+            PhaseEnd::Done
+        } else {
+            PhaseEnd::NotVerified
+        },
+        iterations: 0,
+        factorizations: a.factorizations,
+        seconds: started.elapsed().as_secs_f64(),
+        gap: None,
+        epsilon: Some(epsilon),
+    });
+    Some(a)
+}
+
+/// The backward error of a projection: `Δδ` first from the dual side's own factor, and only
+/// when that bound misses, from `RᵀR`, whose `Δδ` has the least norm. The pre-stress part is
+/// infinite when the imposed elongations already miss the tolerance.
+fn measured(
+    problem: &Problem,
+    projection: certify::Projection,
+    tolerance: f64,
+    factorizer: &mut Factorizer,
+) -> Attempt {
+    let mut factorizations = projection.factorizations;
     let theta = problem.theta(&projection.z);
     let (imposed, solid) =
         certify::imposed_error(problem, &projection.z, &theta, &projection.solid);
     let mut measured = None;
     if imposed <= tolerance {
-        // `Δδ` first from the dual side's own factor; only when that bound misses, from `RᵀR`,
-        // whose `Δδ` has the least norm.
         if let Some((factor, weights)) = &projection.dual {
             measured = Some(certify::backward_error(
                 problem,
@@ -341,73 +380,62 @@ fn attempt(
     } else if let Some((factor, _)) = projection.dual {
         factorizer.recycle(factor);
     }
-    let (mut prestress, mut lambda, mut solid) = match measured {
+    let (prestress, lambda, solid) = match measured {
         Some(m) => (m.prestress, m.lambda, m.solid),
         None => (f64::INFINITY, projection.lambda, solid),
     };
-    let mut imposed = imposed;
-    let mut z = projection.z;
-    // Where the solid rows do not hold every particle, the displacements along the face must
-    // minimize the energy too: the face solve moves `z` and `λ` together.
-    if imposed.max(prestress) > tolerance {
-        if let Some(mut face) =
-            certify::face_solve(problem, &z, &lambda, &solid, &settings.certify, factorizer)
-        {
-            problem.without_free(&mut face.z, free);
-            factorizations += face.factorizations;
-            let (factor, weights) = face.factor;
-            let m = certify::backward_error(
-                problem,
-                &face.z,
-                &face.lambda,
-                &face.solid,
-                &factor,
-                &weights,
-            );
-            factorizer.recycle(factor);
-            log::debug!(
-                "face solve: ε {:.1e} (imposed {:.1e}, pre-stress {:.1e}) in {} solves",
-                m.epsilon(),
-                m.imposed,
-                m.prestress,
-                face.solves
-            );
-            if m.epsilon() < imposed.max(prestress) {
-                (imposed, prestress, lambda, solid, z) =
-                    (m.imposed, m.prestress, m.lambda, m.solid, face.z);
-            }
-        }
-    }
-    let epsilon = imposed.max(prestress);
-    log::info!(
-        "projection: {} sure rows, {} solid, ε {:.1e} (imposed {imposed:.1e}, pre-stress \
-         {prestress:.1e}), {factorizations} factorizations, {} solves",
-        projection.sure,
-        solid.iter().filter(|&&s| s).count(),
-        epsilon,
-        projection.solves
-    );
-    phases.push(Phase {
-        kind: PhaseKind::Projection,
-        end: if epsilon <= tolerance {
-            PhaseEnd::Done
-        } else {
-            PhaseEnd::NotVerified
-        },
-        iterations: 0,
-        factorizations,
-        seconds: started.elapsed().as_secs_f64(),
-        gap: None,
-        epsilon: Some(epsilon),
-    });
-    Some(Attempt {
-        z,
+    Attempt {
+        z: projection.z,
         lambda,
         solid,
         imposed,
         prestress,
         factorizations,
-    })
+    }
+}
+
+/// Moves `a` along its face by the face solve ([`certify::face_solve`]), keeping the result
+/// when its backward error is smaller; its factorizations count either way.
+fn on_the_face(
+    problem: &Problem,
+    a: &mut Attempt,
+    settings: &Settings,
+    free: &[FreeDirection],
+    factorizer: &mut Factorizer,
+) {
+    let Some(mut face) = certify::face_solve(
+        problem,
+        &a.z,
+        &a.lambda,
+        &a.solid,
+        &settings.certify,
+        factorizer,
+    ) else {
+        return;
+    };
+    problem.without_free(&mut face.z, free);
+    a.factorizations += face.factorizations;
+    let (factor, weights) = face.factor;
+    let m = certify::backward_error(
+        problem,
+        &face.z,
+        &face.lambda,
+        &face.solid,
+        &factor,
+        &weights,
+    );
+    factorizer.recycle(factor);
+    log::debug!(
+        "face solve: ε {:.1e} (imposed {:.1e}, pre-stress {:.1e}) in {} solves",
+        m.epsilon(),
+        m.imposed,
+        m.prestress,
+        face.solves
+    );
+    if m.epsilon() < a.epsilon() {
+        (a.imposed, a.prestress, a.lambda, a.solid, a.z) =
+            (m.imposed, m.prestress, m.lambda, m.solid, face.z);
+    }
 }
 
 /// How the interior point and its projections ended without a certificate.
