@@ -1,5 +1,5 @@
 //! The load path on the command line: the table `granet run` prints, exit status 2 for bad
-//! load-path keys, and `granet bench path`.
+//! load-path keys, `granet bench path` and `granet export --steps`.
 #![cfg(feature = "cli")]
 
 mod common;
@@ -79,4 +79,42 @@ fn bench_path_gives_a_row() {
     assert!(row["symbolic_reused"].as_u64().unwrap() >= 1, "{row}");
     let out = granet(&["bench", "path", "--steps", "0"]);
     assert_eq!(out.status.code(), Some(2));
+}
+
+/// `granet export --steps` writes one archive a step of a load path, and names the field for
+/// a scene without one.
+#[test]
+fn export_steps_writes_one_archive_a_step() {
+    let path = scene_file("export.toml", "steps = 2\ngeometry = \"updated\"");
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("export-steps");
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = granet(&[
+        "export",
+        path.to_str().unwrap(),
+        "--steps",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["step001.npz", "step002.npz"]);
+    let fixed = scene_file("fixed.toml", "steps = 2");
+    let out = granet(&[
+        "export",
+        fixed.to_str().unwrap(),
+        "--steps",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("effects.geometry"));
 }

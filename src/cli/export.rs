@@ -1,5 +1,6 @@
 //! `granet export`: a scene's assembled, nondimensionalized QP as a NumPy `.npz` archive, for
-//! other solvers (the arrays of Python's `Scene.problem()`; `granet.load_problem` reads it).
+//! other solvers (the arrays of Python's `Scene.problem()`; `granet.load_problem` reads it);
+//! with `--steps`, each load-path step's problem beside granet's answer to it.
 
 use std::io;
 use std::path::Path;
@@ -8,6 +9,9 @@ use npyz::npz::NpzWriter;
 use npyz::WriterBuilder;
 
 use crate::model::problem::Export;
+use crate::model::scene::Geometry;
+use crate::pipeline::load_path::{self, PathSettings, StepSolved};
+use crate::solver::{Settings, Solution};
 use crate::{Built, Error, Scene};
 
 /// Builds and assembles `scene` and writes its problem to `path`; returns the problem.
@@ -15,11 +19,51 @@ pub fn export(scene: &Scene, path: &Path) -> Result<Export, Error> {
     let built = Built::new(scene)?;
     let problem = built.assemble(scene);
     let export = problem.export(&built.graph, &built.boundary);
-    write(&export, path).map_err(|e| Error::Io {
+    write(&export, None, path).map_err(|e| io_error(path, &e))?;
+    Ok(export)
+}
+
+fn io_error(path: &Path, e: &io::Error) -> Error {
+    Error::Io {
         path: path.display().to_string(),
         message: e.to_string(),
-    })?;
-    Ok(export)
+    }
+}
+
+/// Walks the load path of `scene` (`[effects] geometry = "updated"`) and writes each step's
+/// problem, linearized at that step's geometry, to `dir/stepKKK.npz` with granet's answer
+/// (`z` the step's increment, `theta`, `lambda`, and `solid`, 1 for a certified solid row,
+/// 0 for a broken one, all -1 when the step is not certified); returns the files written.
+pub fn export_steps(scene: &Scene, dir: &Path) -> Result<Vec<std::path::PathBuf>, Error> {
+    if scene.effects.geometry != Geometry::Updated {
+        return Err(Error::field(
+            "effects.geometry",
+            "--steps exports the steps of a load path: the scene needs geometry = \"updated\"",
+        ));
+    }
+    scene.validate()?;
+    std::fs::create_dir_all(dir).map_err(|e| io_error(dir, &e))?;
+    let built = Built::new(scene)?;
+    let settings = Settings::from_scene(&scene.solve);
+    let steps = scene.effects.steps;
+    let fractions: Vec<f64> = (1..=steps).map(|k| k as f64 / steps as f64).collect();
+    let mut written = Vec::new();
+    let mut observe = |step: StepSolved<'_>| {
+        let path = dir.join(format!("step{:03}.npz", step.step));
+        let export = step.problem.export(step.graph, step.boundary);
+        write(&export, Some(step.solution), &path).map_err(|e| io_error(&path, &e))?;
+        written.push(path);
+        Ok(())
+    };
+    load_path::walk_observed(
+        scene,
+        &built,
+        &settings,
+        &fractions,
+        &PathSettings::default(),
+        &mut observe,
+    )?;
+    Ok(written)
 }
 
 /// Writes one array of `data` with `shape` into the archive.
@@ -36,7 +80,7 @@ fn array<T: npyz::AutoSerialize + Copy>(
         .extend(data.iter().copied())
 }
 
-fn write(export: &Export, path: &Path) -> io::Result<()> {
+fn write(export: &Export, answer: Option<&Solution>, path: &Path) -> io::Result<()> {
     let mut npz = NpzWriter::create(path)?;
     let n = |v: &[_]| [v.len() as u64];
     let edges: Vec<i64> = export.edges.iter().flatten().copied().collect();
@@ -64,6 +108,20 @@ fn write(export: &Export, path: &Path) -> io::Result<()> {
         ("d", export.d),
     ] {
         array(&mut npz, name, &[value], &[])?;
+    }
+    if let Some(solution) = answer {
+        for (name, values) in [
+            ("z", &solution.z),
+            ("theta", &solution.theta),
+            ("lambda", &solution.lambda),
+        ] {
+            array(&mut npz, name, values, &[values.len() as u64])?;
+        }
+        let solid: Vec<i8> = match &solution.solid {
+            Some(solid) => solid.iter().map(|&s| i8::from(s)).collect(),
+            None => vec![-1; solution.theta.len()],
+        };
+        array(&mut npz, "solid", &solid, &[solid.len() as u64])?;
     }
     npz.zip_writer().finish()?;
     Ok(())

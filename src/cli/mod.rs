@@ -127,9 +127,13 @@ enum Command {
     Export {
         /// The scene file (the embedded default scene when none is given).
         scene: Option<PathBuf>,
-        /// The archive to write.
+        /// The archive to write (the directory, with --steps).
         #[arg(long)]
         out: PathBuf,
+        /// Walk the scene's load path (`geometry = "updated"`) and write each step's problem
+        /// with granet's answer to it as OUT/stepKKK.npz.
+        #[arg(long)]
+        steps: bool,
     },
     /// Benchmarks (`granet bench accuracy`).
     Bench {
@@ -566,8 +570,8 @@ fn dispatch(command: &Command, host: &Host<'_>) -> Result<bool, Error> {
             warn_uncertified(report);
             Ok(report.status == crate::solver::Status::Optimal)
         }),
-        Command::Export { scene, out } => {
-            load(scene.as_ref()).and_then(|scene| export_command(&scene, out))
+        Command::Export { scene, out, steps } => {
+            load(scene.as_ref()).and_then(|scene| export_command(&scene, out, *steps))
         }
         Command::Check { scene, json } => load(Some(scene)).and_then(|scene| {
             let report = crate::check(&scene)?;
@@ -659,8 +663,14 @@ fn warn_uncertified(report: &crate::Report) {
     }
 }
 
-/// `export`: writes the scene's QP to `out` and tells its shape.
-fn export_command(scene: &Scene, out: &Path) -> Result<bool, Error> {
+/// `export`: writes the scene's QP to `out` and tells its shape, or with `steps` each step's
+/// of its load path into the directory `out`.
+fn export_command(scene: &Scene, out: &Path, steps: bool) -> Result<bool, Error> {
+    if steps {
+        let written = export::export_steps(scene, out)?;
+        println!("{}: {} steps", out.display(), written.len());
+        return Ok(true);
+    }
     let problem = export::export(scene, out)?;
     println!(
         "{}: {} rows, {} unknowns, {} entries of R, kappa {:.3e}, length scale {:.3e}",

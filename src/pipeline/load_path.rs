@@ -111,6 +111,40 @@ pub fn walk_with(
     fractions: &[f64],
     path_settings: &PathSettings,
 ) -> Result<Walk> {
+    walk_observed(
+        scene,
+        built,
+        settings,
+        fractions,
+        path_settings,
+        &mut |_| Ok(()),
+    )
+}
+
+/// One step's linearized problem and its answer, as [`walk_observed`] hands them out.
+pub struct StepSolved<'a> {
+    /// The step, from 1.
+    pub step: usize,
+    /// The problem solved at the step's geometry.
+    pub problem: &'a Problem,
+    /// The contact graph the problem's rows come from.
+    pub graph: &'a ContactGraph,
+    /// The step's boundary (its prescribed displacements those of the increment).
+    pub boundary: &'a Boundary,
+    /// The step's answer (`z` the increment).
+    pub solution: &'a Solution,
+}
+
+/// [`walk_with`], handing each step's problem and answer to `observe` as it is solved (what
+/// `granet export --steps` writes); an error from `observe` ends the walk with that error.
+pub fn walk_observed(
+    scene: &Scene,
+    built: &Built,
+    settings: &Settings,
+    fractions: &[f64],
+    path_settings: &PathSettings,
+    observe: &mut dyn FnMut(StepSolved<'_>) -> Result<()>,
+) -> Result<Walk> {
     if fractions.is_empty() {
         return Err(Error::field(
             "effects.steps",
@@ -142,6 +176,13 @@ pub fn walk_with(
         let solution = super::timed(&mut walked.parts, name, || {
             solver::solve(&problem, settings, warm, factorizer)
         });
+        observe(StepSolved {
+            step,
+            problem: &problem,
+            graph: &state.graph,
+            boundary: &boundary,
+            solution: &solution,
+        })?;
         walked
             .steps
             .push(super::solve::record(step, fraction, started, &solution));

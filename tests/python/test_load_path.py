@@ -154,3 +154,37 @@ def test_each_step_says_which_geometric_hypotheses_fail_and_whether_it_percolate
     plain = granet.Scene.hex(6, 6, lift=0.02, effects={"geometry": "updated", "steps": 2}).solve()
     assert plain.path["failed_hypotheses"] == [None, None]
     assert np.isnan(plain.path["percolates"]).all()
+
+
+def test_each_exported_step_holds_its_problem_and_granet_s_certified_answer(tmp_path: Any) -> None:
+    """``granet export --steps`` writes one archive a step; each reads back with
+    ``granet.load_problem``, and the answer beside it satisfies that step's KKT conditions
+    recomputed from the arrays: shut rows at zero, open rows positive, multipliers only on
+    shut rows, stationarity to rounding."""
+    import subprocess
+    import sys
+
+    steps = 3
+    path = tmp_path / "path.toml"
+    path_scene(steps).write(path)
+    out = tmp_path / "steps"
+    done = subprocess.run([sys.executable, "-m", "granet", "export", str(path), "--steps",
+                           "--out", str(out)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    archives = sorted(out.glob("step*.npz"))
+    assert [a.name for a in archives] == [f"step{k:03d}.npz" for k in range(1, steps + 1)]
+    for archive in archives:
+        p = granet.load_problem(archive)
+        with np.load(archive) as f:
+            z, lam, solid = f["z"], f["lambda"], f["solid"]
+        assert set(np.unique(solid)) <= {0, 1}, "every step certified"
+        theta = p.R @ z + p.a
+        shut = solid == 1
+        scale = max(1.0, np.abs(theta).max())
+        assert np.abs(theta[shut]).max() <= 1e-9 * scale
+        assert theta[~shut].min() > 0 and lam.min() >= 0 and not lam[~shut].any()
+        stationarity = p.R.T @ (p.kappa * theta - p.delta - lam)
+        assert np.abs(stationarity).max() <= 1e-9 * max(1.0, np.abs(lam).max())
+    done = subprocess.run([sys.executable, "-m", "granet", "export", "--steps", "--out",
+                           str(tmp_path / "none")], capture_output=True, text=True)
+    assert done.returncode == 2 and "effects.geometry" in done.stderr
