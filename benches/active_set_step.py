@@ -47,7 +47,10 @@ class Bordered:
         self.base = np.asarray(base, dtype=int)
         Rb = R[self.base]
         self.K = sparse.bmat([[G, Rb.T], [Rb, None]], format="csc")
+        started = time.perf_counter()
         self.lu = splinalg.splu(self.K, permc_spec="COLAMD")
+        self.factor_seconds = time.perf_counter() - started
+        self.solve_seconds = 0.0
         self.position = {int(r): i for i, r in enumerate(self.base)}
         self.border: list[tuple[str, int]] = []
         self.columns: list[np.ndarray] = []
@@ -55,9 +58,13 @@ class Bordered:
         self.solves = 0
 
     def _solve_base(self, b: np.ndarray) -> np.ndarray:
+        """One solve with the base factor and one step of refinement (two triangular pairs)."""
         self.solves += 1
+        started = time.perf_counter()
         x = self.lu.solve(b)
-        return x + self.lu.solve(b - self.K @ x)
+        x += self.lu.solve(b - self.K @ x)
+        self.solve_seconds += time.perf_counter() - started
+        return x
 
     def _border(self, kind: str, r: int) -> None:
         v = np.zeros(self.K.shape[0])
@@ -139,7 +146,8 @@ def homotopy(R: Any, a: np.ndarray, delta: np.ndarray, kappa: float, W: list[int
              max_breakpoints: int = 5000) -> tuple[np.ndarray, dict[int, float], list[int], dict]:
     E, m = R.shape
     G = (kappa * (R.T @ R)).tocsc()
-    count = dict(breakpoints=0, adds=0, drops=0, exchanges=0, factorizations=1, solves=0)
+    count: dict[str, Any] = dict(breakpoints=0, adds=0, drops=0, exchanges=0, factorizations=1,
+                                 solves=0, factor_seconds=0.0, solve_seconds=0.0)
     B = Bordered(G, R, W)
 
     def eqp(a_t: np.ndarray, d_t: np.ndarray) -> tuple[np.ndarray, dict[int, float]]:
@@ -159,6 +167,7 @@ def homotopy(R: Any, a: np.ndarray, delta: np.ndarray, kappa: float, W: list[int
     count["start_violated"] = int((theta < -tol).sum())
     count["start_negative"] = int(sum(v < 0 for v in lam.values()))
     da, dd = a - a0, delta - d0
+    moved: set[int] = set()
     t = 0.0
     while t < 1.0 and count["breakpoints"] < max_breakpoints:
         a_t, d_t = a0 + t * da, d0 + t * dd
@@ -186,6 +195,7 @@ def homotopy(R: Any, a: np.ndarray, delta: np.ndarray, kappa: float, W: list[int
         count["breakpoints"] += 1
         if t_drop <= tau[r_add]:
             B.drop(r_drop)
+            moved.add(r_drop)
             count["drops"] += 1
         else:
             z, lam = eqp(a0 + t * da, d0 + t * dd)
@@ -195,6 +205,7 @@ def homotopy(R: Any, a: np.ndarray, delta: np.ndarray, kappa: float, W: list[int
             s, xi = B.solve(n, np.zeros(E))
             if np.abs(G @ s).max() > 1e-7 * np.abs(n).max():
                 B.add(r_add)
+                moved.add(r_add)
                 count["adds"] += 1
             else:  # n_r = Σ ξ_j n_j: exchange with the row the dual ratio test picks
                 big = max(abs(v) for v in xi.values())
@@ -206,14 +217,21 @@ def homotopy(R: Any, a: np.ndarray, delta: np.ndarray, kappa: float, W: list[int
                 _, j = max((v, r) for r, v in positive if max(lam[r], 0.0) / v <= bound)
                 B.drop(j)
                 B.add(r_add)
+                moved |= {j, r_add}
                 count["exchanges"] += 1
         if len(B.border) > refactor:
             count["solves"] += B.solves
+            count["factor_seconds"] += B.factor_seconds
+            count["solve_seconds"] += B.solve_seconds
             B = Bordered(G, R, B.working())
             count["factorizations"] += 1
     count["finished"] = int(t >= 1.0)
     z, lam = eqp(a, delta)
     count["solves"] += B.solves
+    count["factor_seconds"] += B.factor_seconds
+    count["solve_seconds"] += B.solve_seconds
+    count["joined"] = len(set(B.working()) - set(int(r) for r in W))
+    count["distinct"] = len(moved)
     return z, lam, B.working(), count
 
 
@@ -228,8 +246,8 @@ def main() -> None:
     archives = sorted(args.steps.glob("step*.npz"))[args.first - 1 : args.last]
     print("| step | changed | breakpoints (add / drop / exchange) | solves | factors "
           "| solid rows unlike granet's | max abs z - z_granet | min theta | min lambda "
-          "| stationarity | s |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "| stationarity | rows into the basis, net | rows moved | factor s | solve s | s |")
+    print("|---" * 15 + "|")
     W: list[int] = []
     previous = None
     for k, path in enumerate(archives, start=args.first):
@@ -256,8 +274,19 @@ def main() -> None:
         print(f"| {k} | {changed} | {c['breakpoints']} ({c['adds']} / {c['drops']} / "
               f"{c['exchanges']}){'' if c['finished'] else ' unfinished'} | {c['solves']} | "
               f"{c['factorizations']} | {unlike} | {np.abs(z - z_ref).max():.1e} | "
-              f"{theta.min():.1e} | {lam_all.min():.1e} | {stationarity:.1e} | {seconds:.0f} |",
-              flush=True)
+              f"{theta.min():.1e} | {lam_all.min():.1e} | {stationarity:.1e} | {c['joined']} | "
+              f"{c['distinct']} | {c['factor_seconds'] / c['factorizations']:.2f} | "
+              f"{c['solve_seconds'] / c['solves']:.4f} | {seconds:.0f} |", flush=True)
+    if archives:
+        N = (p.R.T @ p.R + 1e-12 * sparse.eye(p.R.shape[1])).tocsc()
+        started = time.perf_counter()
+        lu = splinalg.splu(N, permc_spec="MMD_AT_PLUS_A")
+        factor = time.perf_counter() - started
+        started = time.perf_counter()
+        lu.solve(np.ones(N.shape[0]))
+        print(f"\nthe normal matrix RᵀR of the last step (the pattern the interior point factors at "
+              f"every iteration), by the same SuperLU: factor {factor:.2f} s, solve "
+              f"{time.perf_counter() - started:.4f} s")
 
 
 if __name__ == "__main__":
