@@ -255,7 +255,9 @@ def main() -> None:
         with np.load(path) as f:
             z_ref, solid_ref = f["z"], f["solid"]
         if k == args.first:
+            started = time.perf_counter()
             W = list(vertex_basis(p.R, p.a, p.delta, p.kappa, z_ref, solid_ref))
+            basis_seconds, basis_rows = time.perf_counter() - started, len(W)
         started = time.perf_counter()
         z, lam, W, c = homotopy(p.R, p.a, p.delta, p.kappa, W, eps=args.eps)
         seconds = time.perf_counter() - started
@@ -278,6 +280,7 @@ def main() -> None:
               f"{c['distinct']} | {c['factor_seconds'] / c['factorizations']:.2f} | "
               f"{c['solve_seconds'] / c['solves']:.4f} | {seconds:.0f} |", flush=True)
     if archives:
+        print(f"\nthe first basis, {basis_rows} rows: HiGHS in {basis_seconds:.0f} s")
         N = (p.R.T @ p.R + 1e-12 * sparse.eye(p.R.shape[1])).tocsc()
         started = time.perf_counter()
         lu = splinalg.splu(N, permc_spec="MMD_AT_PLUS_A")
