@@ -59,7 +59,7 @@ pub fn path(sizes: &[usize], steps: usize) -> Result<Vec<PathRow>, Error> {
         scene.validate()?;
         let built = Built::new(&scene)?;
         let settings = Settings::from_scene(&scene.solve);
-        let fractions: Vec<f64> = (1..=steps).map(|k| k as f64 / steps as f64).collect();
+        let fractions = load_path::even_fractions(steps);
         let started = std::time::Instant::now();
         let walk = load_path::walk(&scene, &built, &settings, &fractions)?;
         let path_seconds = started.elapsed().as_secs_f64();

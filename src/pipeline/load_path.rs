@@ -96,6 +96,11 @@ impl Default for PathSettings {
     }
 }
 
+/// The fractions `k/K` of the wall motion at which the `K` steps of `[effects] steps = K` end.
+pub fn even_fractions(steps: usize) -> Vec<f64> {
+    (1..=steps).map(|k| k as f64 / steps as f64).collect()
+}
+
 /// Walks the load path through the wall positions at `fractions` of the scene's motion (in
 /// order; `k/K` for `[effects] steps = K`, any sequence for other paths, a reversed one
 /// included). Fails, naming the step and particles, when the walls pass through each other.

@@ -51,8 +51,7 @@ pub fn solve(
 ) -> Result<Solved> {
     let mut parts = Vec::new();
     let solved = if scene.effects.geometry == Geometry::Updated {
-        let steps = scene.effects.steps;
-        let fractions: Vec<f64> = (1..=steps).map(|k| k as f64 / steps as f64).collect();
+        let fractions = load_path::even_fractions(scene.effects.steps);
         let walk = load_path::walk(scene, built, settings, &fractions)?;
         parts = walk.parts;
         Solved {
