@@ -239,51 +239,7 @@ impl PyOutcome {
                 .map(|(_, _, f)| f.clone())
                 .collect::<Vec<_>>(),
         )?;
-        let flat: Vec<f64> = d
-            .segments
-            .iter()
-            .flat_map(|g| g.ends.iter().flatten().copied())
-            .collect();
-        let segments = numpy::ndarray::Array3::from_shape_vec((d.segments.len(), 2, 2), flat)
-            .expect("two ends of two coordinates per segment");
-        out.set_item("segments", segments.into_pyarray(py))?;
-        out.set_item(
-            "colours",
-            d.segments
-                .iter()
-                .map(|g| g.colour.clone())
-                .collect::<Vec<_>>(),
-        )?;
-        out.set_item(
-            "widths",
-            d.segments
-                .iter()
-                .map(|g| g.width)
-                .collect::<Vec<_>>()
-                .into_pyarray(py),
-        )?;
-        let dash = |g: &crate::report::plot::Segment| match g.dash {
-            crate::report::plot::Dash::Solid => "solid",
-            crate::report::plot::Dash::Dashed => "dashed",
-            crate::report::plot::Dash::Dotted => "dotted",
-        };
-        out.set_item("dashes", d.segments.iter().map(dash).collect::<Vec<_>>())?;
-        out.set_item(
-            "shades",
-            d.segments
-                .iter()
-                .map(|g| g.shade.unwrap_or(f64::NAN))
-                .collect::<Vec<_>>()
-                .into_pyarray(py),
-        )?;
-        out.set_item(
-            "clusters",
-            d.segments
-                .iter()
-                .map(|g| g.cluster.map_or(-1, |k| k as i64))
-                .collect::<Vec<_>>()
-                .into_pyarray(py),
-        )?;
+        set_segments(py, &out, &d.segments)?;
         out.set_item(
             "rattlers",
             d.rattlers
@@ -304,41 +260,10 @@ impl PyOutcome {
         }
         out.set_item("reaction_max", d.reaction_max)?;
         match &d.colour_bar {
-            Some(bar) => {
-                let entry = PyDict::new(py);
-                entry.set_item("low", bar.low)?;
-                entry.set_item("high", bar.high)?;
-                entry.set_item("log", bar.log)?;
-                entry.set_item("label", bar.label.clone())?;
-                let (positions, labels): (Vec<f64>, Vec<String>) =
-                    bar.ticks.iter().cloned().unzip();
-                entry.set_item("positions", positions)?;
-                entry.set_item("labels", labels)?;
-                out.set_item("colour_bar", entry)?;
-            }
+            Some(bar) => out.set_item("colour_bar", colour_bar(py, bar)?)?,
             None => out.set_item("colour_bar", py.None())?,
         }
-        out.set_item(
-            "walls",
-            d.segments
-                .iter()
-                .map(|g| g.wall)
-                .collect::<Vec<_>>()
-                .into_pyarray(py),
-        )?;
-        let legend = PyList::empty(py);
-        for entry in &d.legend {
-            let mark = match entry.mark {
-                crate::report::plot::Mark::Disk => "disk",
-                crate::report::plot::Mark::Line(crate::report::plot::Dash::Solid) => "line",
-                crate::report::plot::Mark::Line(crate::report::plot::Dash::Dashed) => "dashed",
-                crate::report::plot::Mark::Line(crate::report::plot::Dash::Dotted) => "dotted",
-                crate::report::plot::Mark::Ring => "ring",
-                crate::report::plot::Mark::Arrow => "arrow",
-            };
-            legend.append((entry.label.clone(), entry.colour.clone(), mark))?;
-        }
-        out.set_item("legend", legend)?;
+        out.set_item("legend", legend(py, &d.legend)?)?;
         out.set_item("title", d.title)?;
         Ok(out)
     }
@@ -379,4 +304,85 @@ impl PyOutcome {
         let values: Vec<f64> = rho.into_iter().map(|r| r.unwrap_or(f64::NAN)).collect();
         Ok(values.into_pyarray(py))
     }
+}
+
+/// The per-segment arrays of a drawing into `out`: `segments` (S, 2, 2), `colours`, `widths`,
+/// `dashes`, `shades`, `clusters` and `walls`.
+fn set_segments(
+    py: Python<'_>,
+    out: &Bound<'_, PyDict>,
+    segments: &[crate::report::plot::Segment],
+) -> PyResult<()> {
+    use crate::report::plot::Dash;
+    let flat: Vec<f64> = segments
+        .iter()
+        .flat_map(|g| g.ends.iter().flatten().copied())
+        .collect();
+    let ends = numpy::ndarray::Array3::from_shape_vec((segments.len(), 2, 2), flat)
+        .expect("two ends of two coordinates per segment");
+    out.set_item("segments", ends.into_pyarray(py))?;
+    let colours: Vec<String> = segments.iter().map(|g| g.colour.clone()).collect();
+    out.set_item("colours", colours)?;
+    let widths: Vec<f64> = segments.iter().map(|g| g.width).collect();
+    out.set_item("widths", widths.into_pyarray(py))?;
+    let dashes: Vec<&str> = segments
+        .iter()
+        .map(|g| match g.dash {
+            Dash::Solid => "solid",
+            Dash::Dashed => "dashed",
+            Dash::Dotted => "dotted",
+        })
+        .collect();
+    out.set_item("dashes", dashes)?;
+    let shades: Vec<f64> = segments
+        .iter()
+        .map(|g| g.shade.unwrap_or(f64::NAN))
+        .collect();
+    out.set_item("shades", shades.into_pyarray(py))?;
+    let clusters: Vec<i64> = segments
+        .iter()
+        .map(|g| g.cluster.map_or(-1, |k| k as i64))
+        .collect();
+    out.set_item("clusters", clusters.into_pyarray(py))?;
+    let walls: Vec<bool> = segments.iter().map(|g| g.wall).collect();
+    out.set_item("walls", walls.into_pyarray(py))?;
+    Ok(())
+}
+
+/// A drawing's colour bar as a dict: `low`, `high`, `log`, `label`, tick `positions` and
+/// `labels`.
+fn colour_bar<'py>(
+    py: Python<'py>,
+    bar: &crate::report::plot::ColourBar,
+) -> PyResult<Bound<'py, PyDict>> {
+    let entry = PyDict::new(py);
+    entry.set_item("low", bar.low)?;
+    entry.set_item("high", bar.high)?;
+    entry.set_item("log", bar.log)?;
+    entry.set_item("label", bar.label.clone())?;
+    let (positions, labels): (Vec<f64>, Vec<String>) = bar.ticks.iter().cloned().unzip();
+    entry.set_item("positions", positions)?;
+    entry.set_item("labels", labels)?;
+    Ok(entry)
+}
+
+/// A drawing's legend as a list of `(label, colour, mark)`.
+fn legend<'py>(
+    py: Python<'py>,
+    entries: &[crate::report::plot::Legend],
+) -> PyResult<Bound<'py, PyList>> {
+    use crate::report::plot::{Dash, Mark};
+    let legend = PyList::empty(py);
+    for entry in entries {
+        let mark = match entry.mark {
+            Mark::Disk => "disk",
+            Mark::Line(Dash::Solid) => "line",
+            Mark::Line(Dash::Dashed) => "dashed",
+            Mark::Line(Dash::Dotted) => "dotted",
+            Mark::Ring => "ring",
+            Mark::Arrow => "arrow",
+        };
+        legend.append((entry.label.clone(), entry.colour.clone(), mark))?;
+    }
+    Ok(legend)
 }

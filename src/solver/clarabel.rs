@@ -7,7 +7,7 @@
 
 use super::settings::Settings;
 use super::types::{kkt_residuals, Kkt, Method, Phase, PhaseEnd, PhaseKind, Solution, Status};
-use crate::model::problem::{csc_from_triplets, Problem};
+use crate::model::problem::{csc_from_triplets, Csc, Problem};
 use crate::model::scene::QpForm;
 
 /// Solves the QP with clarabel in the form of `settings`; when clarabel ends with reduced
@@ -89,17 +89,15 @@ impl Drop for LogLines {
     }
 }
 
-fn solve_form(problem: &Problem, settings: &Settings, form: QpForm) -> Solution {
-    use clarabel::solver::{
-        DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
-    };
-    let nz = problem.unknowns();
-    let m = problem.rows.len();
+/// clarabel's settings for `settings`: its tolerances, iteration limit and linear solver on a
+/// problem of `size` unknowns and constraints.
+fn clarabel_settings(
+    settings: &Settings,
+    size: usize,
+    verbose: bool,
+) -> clarabel::solver::DefaultSettings<f64> {
     let tol = settings.tolerance;
-    // clarabel prints its iterations to stdout, where the summary or the JSON goes: with `-vv`
-    // (the log at debug level) they go to the log instead, a line at a time ([`LogLines`]).
-    let verbose = log::log_enabled!(log::Level::Debug);
-    let clarabel_settings = DefaultSettingsBuilder::default()
+    clarabel::solver::DefaultSettingsBuilder::default()
         .verbose(verbose)
         .max_iter(settings.ipm.max_iter)
         .tol_gap_abs(tol)
@@ -111,11 +109,27 @@ fn solve_form(problem: &Problem, settings: &Settings, form: QpForm) -> Solution 
         // Iterative refinement off and faer's supernodal LDLᵀ on large problems: both measured
         // in `docs/performance.md`.
         .iterative_refinement_enable(false)
-        .direct_solve_method(if nz + m > 100_000 { "faer" } else { "qdldl" }.to_string())
+        .direct_solve_method(if size > 100_000 { "faer" } else { "qdldl" }.to_string())
         .build()
-        .expect("these clarabel settings are valid");
+        .expect("these clarabel settings are valid")
+}
+
+/// The problem in clarabel's form `min ½xᵀPx + qᵀx`, `Ax + s = b`, `s` in the cones.
+fn form_data(
+    problem: &Problem,
+    form: QpForm,
+) -> (
+    Csc,
+    Vec<f64>,
+    Csc,
+    Vec<f64>,
+    Vec<clarabel::solver::SupportedConeT<f64>>,
+) {
+    use clarabel::solver::{NonnegativeConeT, ZeroConeT};
+    let nz = problem.unknowns();
+    let m = problem.rows.len();
     let r = problem.r_triplets();
-    let (p, q, a, b, cones) = match form {
+    match form {
         QpForm::Reduced => {
             let p = csc_from_triplets(
                 nz,
@@ -158,7 +172,19 @@ fn solve_form(problem: &Problem, settings: &Settings, form: QpForm) -> Solution 
             b.resize(2 * m, 0.0);
             (p, q, a, b, vec![ZeroConeT(m), NonnegativeConeT(m)])
         }
-    };
+    }
+}
+
+/// One clarabel solve of `problem` in `form`, its answer and status as granet's.
+fn solve_form(problem: &Problem, settings: &Settings, form: QpForm) -> Solution {
+    use clarabel::solver::{DefaultSolver, IPSolver, SolverStatus};
+    let nz = problem.unknowns();
+    let m = problem.rows.len();
+    // clarabel prints its iterations to stdout, where the summary or the JSON goes: with `-vv`
+    // (the log at debug level) they go to the log instead, a line at a time ([`LogLines`]).
+    let verbose = log::log_enabled!(log::Level::Debug);
+    let clarabel_settings = clarabel_settings(settings, nz + m, verbose);
+    let (p, q, a, b, cones) = form_data(problem, form);
     let started = std::time::Instant::now();
     let phase = |end: PhaseEnd, iterations: u32| Phase {
         kind: PhaseKind::Clarabel,
