@@ -114,17 +114,18 @@ fn clarabel_settings(
         .expect("these clarabel settings are valid")
 }
 
-/// The problem in clarabel's form `min ½xᵀPx + qᵀx`, `Ax + s = b`, `s` in the cones.
-fn form_data(
-    problem: &Problem,
-    form: QpForm,
-) -> (
-    Csc,
-    Vec<f64>,
-    Csc,
-    Vec<f64>,
-    Vec<clarabel::solver::SupportedConeT<f64>>,
-) {
+/// The problem in clarabel's form: `min ½xᵀPx + qᵀx` subject to `Ax + s = b`, `s` in the
+/// cones.
+struct ClarabelData {
+    p: Csc,
+    q: Vec<f64>,
+    a: Csc,
+    b: Vec<f64>,
+    cones: Vec<clarabel::solver::SupportedConeT<f64>>,
+}
+
+/// `problem` in clarabel's form `form`.
+fn form_data(problem: &Problem, form: QpForm) -> ClarabelData {
     use clarabel::solver::{NonnegativeConeT, ZeroConeT};
     let nz = problem.unknowns();
     let m = problem.rows.len();
@@ -148,7 +149,13 @@ fn form_data(
                 .collect();
             let q = problem.rt_mul(&ka);
             let a = csc_from_triplets(m, nz, r.into_iter().map(|(i, j, v)| (i, j, -v)).collect());
-            (p, q, a, problem.a_scaled.clone(), vec![NonnegativeConeT(m)])
+            ClarabelData {
+                p,
+                q,
+                a,
+                b: problem.a_scaled.clone(),
+                cones: vec![NonnegativeConeT(m)],
+            }
         }
         QpForm::Lifted => {
             let n = nz + m;
@@ -170,7 +177,13 @@ fn form_data(
             let a = csc_from_triplets(2 * m, n, t);
             let mut b = problem.a_scaled.clone();
             b.resize(2 * m, 0.0);
-            (p, q, a, b, vec![ZeroConeT(m), NonnegativeConeT(m)])
+            ClarabelData {
+                p,
+                q,
+                a,
+                b,
+                cones: vec![ZeroConeT(m), NonnegativeConeT(m)],
+            }
         }
     }
 }
@@ -184,7 +197,7 @@ fn solve_form(problem: &Problem, settings: &Settings, form: QpForm) -> Solution 
     // (the log at debug level) they go to the log instead, a line at a time ([`LogLines`]).
     let verbose = log::log_enabled!(log::Level::Debug);
     let clarabel_settings = clarabel_settings(settings, nz + m, verbose);
-    let (p, q, a, b, cones) = form_data(problem, form);
+    let ClarabelData { p, q, a, b, cones } = form_data(problem, form);
     let started = std::time::Instant::now();
     let phase = |end: PhaseEnd, iterations: u32| Phase {
         kind: PhaseKind::Clarabel,
