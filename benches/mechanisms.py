@@ -13,10 +13,12 @@ multipliers can beat.
 Then the energy is minimized along the mechanisms with every contact kept from overlapping (a
 QP in as many unknowns as there are mechanisms, HiGHS): how far the answer moves, how much
 energy that frees, and which open contacts shut on the way, with their elongation in granet's
-answer.
+answer. Those contacts join the solid set and the search starts again, round by round, until
+the set leaves no mechanism; each round prints the largest reaction ``|push| / σ`` the null
+vectors that are not mechanisms would ask for.
 
     pip install numpy scipy highspy pypardiso
-    python benches/mechanisms.py SCENE.toml [--modes 16] [--iterations 8]
+    python benches/mechanisms.py SCENE.toml [--modes 16] [--iterations 8] [--rounds 6]
 
 Results and their reading: docs/certificate.md, "When it is not verified".
 """
@@ -52,6 +54,16 @@ def mechanisms(rb: sparse.csr_matrix, modes: int, iterations: int) -> tuple[np.n
         v, _ = np.linalg.qr(solver.solve(a, np.ascontiguousarray(v)))
     _, sigma, wt = np.linalg.svd(rb @ v, full_matrices=False)
     return v @ wt.T, sigma
+
+
+def pushes(
+    p: "granet.Problem", v: np.ndarray, theta: np.ndarray, solid: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``R v`` of each null vector, the pre-stress's push along it with the solid rows shut,
+    and the lower bound ``|push| / |R v|₁`` that push sets on ε where ``R_B v = 0``."""
+    rv = p.R @ v
+    push = rv.T @ (p.kappa * np.where(solid, 0.0, theta) - p.delta)
+    return rv, push, np.abs(push) / np.abs(rv).sum(axis=0)
 
 
 def follow(
@@ -92,6 +104,7 @@ def main() -> None:
     parser.add_argument("scene")
     parser.add_argument("--modes", type=int, default=16, help="null vectors sought")
     parser.add_argument("--iterations", type=int, default=8, help="inverse iterations")
+    parser.add_argument("--rounds", type=int, default=6, help="rounds of following them")
     args = parser.parse_args()
 
     scene = granet.Scene.from_file(args.scene)
@@ -116,13 +129,13 @@ def main() -> None:
 
     started = time.perf_counter()
     v, sigma = mechanisms(rb, args.modes, args.iterations)
-    rv = p.R @ v
-    shut = np.where(solid, 0.0, theta)
-    push = rv.T @ (p.kappa * shut - p.delta)
-    bound = np.abs(push) / np.abs(rv).sum(axis=0)
+    rv, push, bound = pushes(p, v, theta, solid)
     print(f"null space of R_B: {time.perf_counter() - started:.1f} s")
     # Off a mechanism, a reaction of size |push| / σ along v balances the push.
-    print("| σ (R_B v) | push (R v)·(κθ − δ) | ε at least (σ = 0) | reaction to balance it, abs(push) / σ |")
+    print(
+        "| σ (R_B v) | push (R v)·(κθ − δ) | ε at least (σ = 0) | reaction to balance it, "
+        "abs(push) / σ |"
+    )
     print("|---|---|---|---|")
     for s, f, b in zip(sigma, push, bound):
         print(f"| {s:.1e} | {f:.2e} | {b:.1e} | {abs(f) / s:.1e} |")
@@ -151,6 +164,48 @@ def main() -> None:
     for r, mu in zip(binding, duals):
         i, j = p.edges[r]
         print(f"| ({i}, {j}) | {theta[r]:.1e} | {mu:.1e} |")
+    rounds(p, theta, solid, (v, sigma), args)
+
+
+def rounds(
+    p: "granet.Problem",
+    answer: np.ndarray,
+    solid: np.ndarray,
+    first: tuple[np.ndarray, np.ndarray],
+    args: argparse.Namespace,
+) -> None:
+    """Follows the mechanisms round by round from the null space `first` of the solid set: the
+    contacts that bind (and any open one pushed past zero) join the solid set, shut, until the
+    set leaves no mechanism."""
+    theta = answer.copy()
+    solid = solid.copy()
+    print(
+        "| round | solid | mechanisms | ε at least | contacts that join | their elongation in "
+        "granet's answer | largest abs(push) / σ off the mechanisms |"
+    )
+    print("|---|---|---|---|---|---|---|")
+    for k in range(args.rounds):
+        v, sigma = first if k == 0 else mechanisms(p.R[solid].tocsr(), args.modes, args.iterations)
+        rv, push, bound = pushes(p, v, theta, solid)
+        exact = sigma < MECHANISM
+        bound = bound[exact]
+        near = (np.abs(push) / sigma)[~exact]
+        row = f"| {k} | {solid.sum()} | {exact.sum()} | {bound.max() if exact.any() else 0.0:.1e} |"
+        tail = f" {near.max() if len(near) else 0.0:.1e} |"
+        if not exact.any():
+            print(row + " | |" + tail)
+            return
+        alpha, binding, _ = follow(rv[:, exact], theta, p.kappa, p.delta)
+        theta = theta + rv[:, exact] @ alpha
+        joining = np.zeros(len(theta), dtype=bool)
+        joining[binding] = True
+        joining |= ~solid & (theta < 0.0)
+        joining &= ~solid
+        solid |= joining
+        theta[solid] = 0.0
+        shut = answer[joining]
+        print(row + f" {joining.sum()} | {shut.min():.1e} to {shut.max():.1e} |" + tail)
+    print(f"(stopped after {args.rounds} rounds)")
 
 
 if __name__ == "__main__":
