@@ -147,24 +147,12 @@ def main() -> None:
     if not exact.any():
         return
 
-    g = rv[:, exact]
-    alpha, binding, duals = follow(g, theta, p.kappa, p.delta)
-    moved = theta + g @ alpha
-
-    def energy(t: np.ndarray) -> float:
-        return 0.5 * p.kappa * t @ t - p.delta @ t
-
-    print(
-        f"along them: the answer moves by {np.abs(v[:, exact] @ alpha).max():.1e} (units of the "
-        f"wall motion), the energy falls by {energy(theta) - energy(moved):.1e}, and "
-        f"{len(binding)} contacts bind:"
-    )
-    print("| contact | elongation in granet's answer | multiplier |")
-    print("|---|---|---|")
-    for r, mu in zip(binding, duals):
-        i, j = p.edges[r]
-        print(f"| ({i}, {j}) | {theta[r]:.1e} | {mu:.1e} |")
     rounds(p, theta, solid, (v, sigma), args)
+
+
+def energy(p: "granet.Problem", theta: np.ndarray) -> float:
+    """The scaled problem's objective at elongations `theta`."""
+    return 0.5 * p.kappa * theta @ theta - p.delta @ theta
 
 
 def rounds(
@@ -176,14 +164,10 @@ def rounds(
 ) -> None:
     """Follows the mechanisms round by round from the null space `first` of the solid set: the
     contacts that bind (and any open one pushed past zero) join the solid set, shut, until the
-    set leaves no mechanism."""
+    set leaves no mechanism. Prints the first round's binding contacts, then a row a round."""
     theta = answer.copy()
     solid = solid.copy()
-    print(
-        "| round | solid | mechanisms | ε at least | contacts that join | their elongation in "
-        "granet's answer | largest abs(push) / σ off the mechanisms |"
-    )
-    print("|---|---|---|---|---|---|---|")
+    table = []
     for k in range(args.rounds):
         v, sigma = first if k == 0 else mechanisms(p.R[solid].tocsr(), args.modes, args.iterations)
         rv, push, bound = pushes(p, v, theta, solid)
@@ -193,10 +177,22 @@ def rounds(
         row = f"| {k} | {solid.sum()} | {exact.sum()} | {bound.max() if exact.any() else 0.0:.1e} |"
         tail = f" {near.max() if len(near) else 0.0:.1e} |"
         if not exact.any():
-            print(row + " | |" + tail)
-            return
-        alpha, binding, _ = follow(rv[:, exact], theta, p.kappa, p.delta)
-        theta = theta + rv[:, exact] @ alpha
+            table.append(row + " | |" + tail)
+            break
+        alpha, binding, duals = follow(rv[:, exact], theta, p.kappa, p.delta)
+        moved = theta + rv[:, exact] @ alpha
+        if k == 0:
+            print(
+                f"along them: the answer moves by {np.abs(v[:, exact] @ alpha).max():.1e} (units "
+                f"of the wall motion), the energy falls by "
+                f"{energy(p, theta) - energy(p, moved):.1e}, and {len(binding)} contacts bind:"
+            )
+            print("| contact | elongation in granet's answer | multiplier |")
+            print("|---|---|---|")
+            for r, mu in zip(binding, duals):
+                i, j = p.edges[r]
+                print(f"| ({i}, {j}) | {answer[r]:.1e} | {mu:.1e} |")
+        theta = moved
         joining = np.zeros(len(theta), dtype=bool)
         joining[binding] = True
         joining |= ~solid & (theta < 0.0)
@@ -204,9 +200,15 @@ def rounds(
         solid |= joining
         theta[solid] = 0.0
         shut = answer[joining]
-        print(row + f" {joining.sum()} | {shut.min():.1e} to {shut.max():.1e} |" + tail)
-    print(f"(stopped after {args.rounds} rounds)")
-
+        table.append(row + f" {joining.sum()} | {shut.min():.1e} to {shut.max():.1e} |" + tail)
+    else:
+        table.append(f"(stopped after {args.rounds} rounds)")
+    print(
+        "| round | solid | mechanisms | ε at least | contacts that join | their elongation in "
+        "granet's answer | largest abs(push) / σ off the mechanisms |"
+    )
+    print("|---|---|---|---|---|---|---|")
+    print("\n".join(table))
 
 if __name__ == "__main__":
     main()

@@ -88,13 +88,16 @@ fn export_steps_writes_one_archive_a_step() {
     let path = scene_file("export.toml", "steps = 2\ngeometry = \"updated\"");
     let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("export-steps");
     let _ = std::fs::remove_dir_all(&dir);
-    let out = granet(&[
-        "export",
-        path.to_str().unwrap(),
-        "--steps",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
+    let export_steps = |scene: &std::path::Path| {
+        granet(&[
+            "export",
+            scene.to_str().unwrap(),
+            "--steps",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+    };
+    let out = export_steps(&path);
     assert_eq!(
         out.status.code(),
         Some(0),
@@ -108,13 +111,7 @@ fn export_steps_writes_one_archive_a_step() {
     names.sort();
     assert_eq!(names, ["step001.npz", "step002.npz"]);
     let fixed = scene_file("fixed.toml", "steps = 2");
-    let out = granet(&[
-        "export",
-        fixed.to_str().unwrap(),
-        "--steps",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
+    let out = export_steps(&fixed);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("effects.geometry"));
 }

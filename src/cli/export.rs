@@ -11,7 +11,6 @@ use npyz::WriterBuilder;
 use crate::model::problem::Export;
 use crate::model::scene::Geometry;
 use crate::pipeline::load_path::{self, PathSettings, StepSolved};
-use crate::solver::settings::Stop;
 use crate::solver::{Settings, Solution};
 use crate::{Built, Error, Scene};
 
@@ -45,10 +44,7 @@ pub fn export_steps(scene: &Scene, dir: &Path) -> Result<Vec<std::path::PathBuf>
     scene.validate()?;
     std::fs::create_dir_all(dir).map_err(|e| io_error(dir, &e))?;
     let built = Built::new(scene)?;
-    let settings = Settings {
-        stop: Stop::after(scene.solve.time_limit, None),
-        ..Settings::from_scene(&scene.solve)
-    };
+    let settings = Settings::for_run(&scene.solve, None);
     let fractions = load_path::even_fractions(scene.effects.steps);
     let mut written = Vec::new();
     let mut observe = |step: StepSolved<'_>| {

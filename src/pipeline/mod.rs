@@ -16,7 +16,7 @@ use crate::error::Result;
 use crate::model::problem::Problem;
 use crate::model::scene::Scene;
 use crate::report::output::{Report, Stage};
-use crate::solver::{self, Settings, Status};
+use crate::solver::{Settings, Status};
 
 mod analyse;
 mod compose;
@@ -134,10 +134,7 @@ pub fn run_detailed_until(scene: &Scene, interrupt: Option<Arc<AtomicBool>>) -> 
         .hypotheses
         .then(|| check_hypotheses(scene, &built, &mut timer));
     let problem = assemble(scene, &built, &mut timer);
-    let settings = Settings {
-        stop: solver::settings::Stop::after(scene.solve.time_limit, interrupt),
-        ..Settings::from_scene(&scene.solve)
-    };
+    let settings = Settings::for_run(&scene.solve, interrupt);
     let mut solved = solve::solve(scene, &built, &problem, &settings, &mut timer)?;
     // Along an updated load path the answer is the last step's, on its graph.
     let (built, problem) = match solved.walked.take() {

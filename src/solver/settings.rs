@@ -138,6 +138,15 @@ impl Settings {
         }
     }
 
+    /// The settings of one run of a scene: [`Settings::from_scene`], stopping after the
+    /// scene's `time_limit` (counted from now) or on `interrupt`.
+    pub fn for_run(solve: &SolveSettings, interrupt: Option<Arc<AtomicBool>>) -> Self {
+        Settings {
+            stop: Stop::after(solve.time_limit, interrupt),
+            ..Self::from_scene(solve)
+        }
+    }
+
     /// Whether the answer is certified.
     pub fn certified(&self) -> bool {
         self.method == SolveMethod::Certified
